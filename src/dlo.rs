@@ -1,0 +1,464 @@
+//! The deformable linear object as a Rapier multibody: capsules joined by spherical joints with
+//! implicit bending and twisting springs.
+//!
+//! This module owns the Rapier objects of one DLO (its links, the fixed anchor, the kinematic
+//! gripper and its weld, the nails) and nothing else: it is given the caller's body, collider and
+//! joint sets and only touches the handles it created there. That is what lets a DLO live inside
+//! someone else's Rapier app (see [`Dlo::build`]).
+//!
+//! # Discretisation
+//! A rod of length `L`, bending rigidity `EI` and twisting rigidity `GJ` is cut into `N` links
+//! of length `l = L / N`. Each joint stands for a length `l` of rod, so its angular spring has
+//! stiffness `EI / l` (bending axes) and `GJ / l` (twist, the link axis). The clamp at the fixed
+//! end stands for half a link and gets `2 EI / l`: with the links' masses lumped at their centres
+//! this makes the static tip deflection of a cantilever the trapezoidal rule of the beam integral,
+//! exact as `N` grows and within a few percent at `N = 20`. Damping is Kelvin-Voigt:
+//! each joint's damping is `damping_time` times its stiffness.
+//!
+//! Rapier integrates the joint springs on the joint's accumulated angular coordinates, which
+//! drift away from the true relative rotation once a joint has turned about several axes.
+//! [`Dlo::prepare_step`] re-centres each spring's rest value every step so the restoring torque
+//! is always `-k log(R)` of the actual relative rotation `R`.
+
+use crate::scene::{DloSpec, InitialShape, Mass, Stiffness, Vec3};
+use rapier3d::math::{Pose, Rotation, Vector};
+use rapier3d::prelude::*;
+
+/// Collision group of every DLO link: links never collide with each other.
+pub const DLO_GROUP: Group = Group::GROUP_32;
+
+/// An error while building or changing a DLO.
+#[derive(Debug, thiserror::Error)]
+pub enum DloError {
+    /// Rapier refused a multibody joint (e.g. a body already in another multibody).
+    #[error("rapier refused the multibody joint of link {link}")]
+    JointRefused {
+        /// The link index.
+        link: usize,
+    },
+    /// An arc-length position outside the DLO.
+    #[error("arc length {s} m is outside the DLO (0..={length} m)")]
+    OutOfRange {
+        /// The requested arc length.
+        s: f32,
+        /// The DLO's length.
+        length: f32,
+    },
+    /// A nail handle that is not (or no longer) nailed.
+    #[error("nail {0} is not active")]
+    UnknownNail(usize),
+}
+
+/// Physical constants of the discretised rod, derived from a [`DloSpec`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RodConstants {
+    /// Number of links N.
+    pub links: usize,
+    /// Length of one link, m.
+    pub link_length: f32,
+    /// Total length, m.
+    pub length: f32,
+    /// Radius, m.
+    pub radius: f32,
+    /// Mass of one link, kg.
+    pub link_mass: f32,
+    /// Bending rigidity EI, N m^2.
+    pub bending_rigidity: f32,
+    /// Twisting rigidity GJ, N m^2.
+    pub twisting_rigidity: f32,
+    /// Kelvin-Voigt relaxation time, s.
+    pub damping_time: f32,
+}
+
+impl RodConstants {
+    /// Derives the constants of the discretised rod.
+    pub fn from_spec(spec: &DloSpec) -> Self {
+        let links = spec.links.0;
+        let length = spec.length.0;
+        let radius = spec.radius.0;
+        let total_mass = match spec.mass {
+            Mass::LinearDensity(rho) => rho.0 * length,
+            Mass::Total(m) => m.0,
+        };
+        let (bending_rigidity, twisting_rigidity) = match spec.stiffness {
+            Stiffness::Rigidities { bending, twisting } => (bending.0, twisting.0),
+            Stiffness::Moduli { young, shear } => {
+                let i = std::f32::consts::PI * radius.powi(4) / 4.0;
+                (young.0 * i, shear.0 * 2.0 * i)
+            }
+        };
+        RodConstants {
+            links,
+            link_length: length / links as f32,
+            length,
+            radius,
+            link_mass: total_mass / links as f32,
+            bending_rigidity,
+            twisting_rigidity,
+            damping_time: spec.damping_time.0,
+        }
+    }
+
+    /// Angular spring stiffness of joint `j` (0 = the clamp at the fixed end) as
+    /// `(twist, bend)` in N m / rad.
+    pub fn joint_stiffness(&self, j: usize) -> (f32, f32) {
+        let span = if j == 0 { 0.5 } else { 1.0 } * self.link_length;
+        (self.twisting_rigidity / span, self.bending_rigidity / span)
+    }
+}
+
+/// The sets of the Rapier world a DLO is added to.
+pub struct RapierSets<'a> {
+    /// Rigid bodies.
+    pub bodies: &'a mut RigidBodySet,
+    /// Colliders.
+    pub colliders: &'a mut ColliderSet,
+    /// Impulse joints (the gripper weld and nails live here).
+    pub impulse_joints: &'a mut ImpulseJointSet,
+    /// Multibody joints (the rod itself lives here).
+    pub multibody_joints: &'a mut MultibodyJointSet,
+}
+
+/// Identifies a nail made by [`Dlo::nail`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct NailId(pub usize);
+
+#[derive(Clone, Copy, Debug)]
+struct Nail {
+    joint: ImpulseJointHandle,
+    link: usize,
+    local: Vector,
+    world: Vector,
+}
+
+/// One DLO inside a Rapier world: handles to what it created there.
+#[derive(Clone, Debug)]
+pub struct Dlo {
+    constants: RodConstants,
+    anchor: RigidBodyHandle,
+    links: Vec<RigidBodyHandle>,
+    gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
+    nail_base: RigidBodyHandle,
+    nails: Vec<Option<Nail>>,
+}
+
+impl Dlo {
+    /// Adds a DLO described by `spec` to the given sets. With `with_gripper` the far end is
+    /// welded to a new velocity-based kinematic body (the controlled gripper); otherwise it is
+    /// free.
+    ///
+    /// The DLO starts in the shape of `spec.shape` with its joints at the corresponding angles
+    /// (springs rest at a straight rod), so the caller should let it settle before measuring.
+    pub fn build(
+        spec: &DloSpec,
+        with_gripper: bool,
+        sets: RapierSets<'_>,
+    ) -> Result<Dlo, DloError> {
+        let c = RodConstants::from_spec(spec);
+        let h = 0.5 * c.link_length;
+        let (root_rotation, per_joint_turn) = initial_frame(spec);
+        let anchor = sets.bodies.insert(
+            RigidBodyBuilder::fixed()
+                .pose(Pose::from_parts(v(spec.fixed_end), root_rotation))
+                .build(),
+        );
+        let nail_base = sets.bodies.insert(RigidBodyBuilder::fixed().build());
+
+        let inertia_axis = 0.5 * c.link_mass * c.radius * c.radius;
+        let inertia_perp =
+            c.link_mass * (3.0 * c.radius * c.radius + c.link_length * c.link_length) / 12.0;
+        let mprops = MassProperties::new(
+            Vector::ZERO,
+            c.link_mass,
+            Vector::new(inertia_axis, inertia_perp, inertia_perp),
+        );
+        let groups = InteractionGroups::new(DLO_GROUP, !DLO_GROUP, InteractionTestMode::And);
+
+        let mut links = Vec::with_capacity(c.links);
+        let mut parent = anchor;
+        for i in 0..c.links {
+            // Poses are overwritten by forward kinematics below; only the topology matters here.
+            let body = sets.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .additional_mass_properties(mprops)
+                    .can_sleep(false)
+                    .build(),
+            );
+            sets.colliders.insert_with_parent(
+                ColliderBuilder::capsule_x(h, c.radius)
+                    .density(0.0)
+                    .friction(spec.friction.0)
+                    .collision_groups(groups)
+                    .build(),
+                body,
+                sets.bodies,
+            );
+            let anchor1 = if i == 0 {
+                Vector::ZERO
+            } else {
+                Vector::new(h, 0.0, 0.0)
+            };
+            let joint = SphericalJointBuilder::new()
+                .local_anchor1(anchor1)
+                .local_anchor2(Vector::new(-h, 0.0, 0.0))
+                .contacts_enabled(false);
+            sets.multibody_joints
+                .insert(parent, body, joint, true)
+                .ok_or(DloError::JointRefused { link: i })?;
+            links.push(body);
+            parent = body;
+        }
+
+        let mut dlo = Dlo {
+            constants: c,
+            anchor,
+            links,
+            gripper: None,
+            nail_base,
+            nails: Vec::new(),
+        };
+        dlo.configure_multibody(sets.multibody_joints, sets.bodies, per_joint_turn);
+
+        if with_gripper {
+            let last = &sets.bodies[*dlo.links.last().expect("at least one link")];
+            let tip = *last.position() * Vector::new(h, 0.0, 0.0);
+            let gripper = sets.bodies.insert(
+                RigidBodyBuilder::kinematic_velocity_based()
+                    .pose(Pose::from_parts(tip, last.position().rotation))
+                    .build(),
+            );
+            let weld = FixedJointBuilder::new()
+                .local_anchor1(Vector::ZERO)
+                .local_anchor2(Vector::new(h, 0.0, 0.0));
+            let weld = sets
+                .impulse_joints
+                .insert(gripper, *dlo.links.last().unwrap(), weld, true);
+            dlo.gripper = Some((gripper, weld));
+        }
+        Ok(dlo)
+    }
+
+    /// Sets the initial joint angles, springs and damping, and places the links.
+    fn configure_multibody(
+        &self,
+        multibodies: &mut MultibodyJointSet,
+        bodies: &mut RigidBodySet,
+        per_joint_turn: f32,
+    ) {
+        let c = self.constants;
+        let (mb, _) = multibodies
+            .get_mut(MultibodyJointHandle(self.links[0].0))
+            .expect("link 0 is in a multibody");
+        mb.set_self_contacts_enabled(false);
+        // Collapses the fixed root's DoFs so the generalised indices below are final.
+        mb.forward_kinematics(bodies, true);
+        for j in 0..c.links {
+            let link = mb.link_mut(j + 1).expect("one multibody link per DLO link");
+            let turn = if j == 0 { 0.5 } else { 1.0 } * per_joint_turn;
+            link.joint.apply_displacement(&[0.0, 0.0, turn]);
+            let (k_twist, k_bend) = c.joint_stiffness(j);
+            link.joint.set_spring(3, k_twist, 0.0);
+            link.joint.set_spring(4, k_bend, 0.0);
+            link.joint.set_spring(5, k_bend, 0.0);
+        }
+        mb.forward_kinematics(bodies, true);
+        mb.update_rigid_bodies(bodies, true);
+        let ids: Vec<usize> = (1..=c.links)
+            .map(|j| mb.link(j).unwrap().assembly_id())
+            .collect();
+        let damping = mb.damping_mut();
+        for (j, &id) in ids.iter().enumerate() {
+            let (k_twist, k_bend) = c.joint_stiffness(j);
+            damping[id] = c.damping_time * k_twist;
+            damping[id + 1] = c.damping_time * k_bend;
+            damping[id + 2] = c.damping_time * k_bend;
+        }
+    }
+
+    /// Call once before every physics step: re-centres the joint springs on the true relative
+    /// rotations (see the module docs). Allocates nothing.
+    pub fn prepare_step(&self, multibodies: &mut MultibodyJointSet) {
+        let Some((mb, _)) = multibodies.get_mut(MultibodyJointHandle(self.links[0].0)) else {
+            return;
+        };
+        let c = self.constants;
+        for j in 0..c.links {
+            let Some(link) = mb.link_mut(j + 1) else {
+                return;
+            };
+            let q = link.joint.coords();
+            let log = link.joint.joint_rot().to_scaled_axis();
+            let (k_twist, k_bend) = c.joint_stiffness(j);
+            link.joint.set_spring(3, k_twist, q[3] - log.x);
+            link.joint.set_spring(4, k_bend, q[4] - log.y);
+            link.joint.set_spring(5, k_bend, q[5] - log.z);
+        }
+    }
+
+    /// The rod constants.
+    pub fn constants(&self) -> &RodConstants {
+        &self.constants
+    }
+
+    /// Handles of the links, from the fixed end to the gripper.
+    pub fn links(&self) -> &[RigidBodyHandle] {
+        &self.links
+    }
+
+    /// The fixed body holding the first end (the multibody root).
+    pub fn anchor(&self) -> RigidBodyHandle {
+        self.anchor
+    }
+
+    /// The kinematic gripper body, if the far end is held.
+    pub fn gripper(&self) -> Option<RigidBodyHandle> {
+        self.gripper.map(|g| g.0)
+    }
+
+    /// World position of the point at arc length `s` (clamped to the DLO).
+    pub fn point_at(&self, bodies: &RigidBodySet, s: f32) -> Vector {
+        let (link, local) = self.locate(s);
+        *bodies[self.links[link]].position() * local
+    }
+
+    /// World positions of the points at the given arc lengths, written into `out`.
+    pub fn points_at(&self, bodies: &RigidBodySet, arc_lengths: &[f32], out: &mut [Vector]) {
+        for (o, &s) in out.iter_mut().zip(arc_lengths) {
+            *o = self.point_at(bodies, s);
+        }
+    }
+
+    fn locate(&self, s: f32) -> (usize, Vector) {
+        let c = &self.constants;
+        let s = s.clamp(0.0, c.length);
+        let link = ((s / c.link_length) as usize).min(c.links - 1);
+        let x = s - (link as f32 + 0.5) * c.link_length;
+        (link, Vector::new(x, 0.0, 0.0))
+    }
+
+    /// The gripper's position, if held.
+    pub fn gripper_position(&self, bodies: &RigidBodySet) -> Option<Vector> {
+        self.gripper.map(|(g, _)| bodies[g].translation())
+    }
+
+    /// Sets the gripper's linear velocity (the control input). Without a gripper, does nothing.
+    pub fn set_gripper_velocity(&self, bodies: &mut RigidBodySet, velocity: Vector) {
+        if let Some((g, _)) = self.gripper {
+            bodies[g].set_linvel(velocity, true);
+        }
+    }
+
+    /// Distance between the gripper and the end of the DLO it holds (0 without a gripper).
+    pub fn gripper_gap(&self, bodies: &RigidBodySet) -> f32 {
+        let Some((g, _)) = self.gripper else {
+            return 0.0;
+        };
+        let end = self.point_at(bodies, self.constants.length);
+        (bodies[g].translation() - end).length()
+    }
+
+    /// Largest distance between the end of a link and the start of the next one.
+    pub fn max_joint_gap(&self, bodies: &RigidBodySet) -> f32 {
+        let h = 0.5 * self.constants.link_length;
+        let mut gap: f32 = 0.0;
+        for pair in self.links.windows(2) {
+            let a = *bodies[pair[0]].position() * Vector::new(h, 0.0, 0.0);
+            let b = *bodies[pair[1]].position() * Vector::new(-h, 0.0, 0.0);
+            gap = gap.max((a - b).length());
+        }
+        let root = bodies[self.anchor].translation();
+        let first = *bodies[self.links[0]].position() * Vector::new(-h, 0.0, 0.0);
+        gap.max((root - first).length())
+    }
+
+    /// Nails the point at arc length `s` to the world where it is now.
+    pub fn nail(
+        &mut self,
+        s: f32,
+        bodies: &mut RigidBodySet,
+        impulse_joints: &mut ImpulseJointSet,
+    ) -> Result<NailId, DloError> {
+        if !(0.0..=self.constants.length).contains(&s) {
+            return Err(DloError::OutOfRange {
+                s,
+                length: self.constants.length,
+            });
+        }
+        let (link, local) = self.locate(s);
+        let world = *bodies[self.links[link]].position() * local;
+        let joint = SphericalJointBuilder::new()
+            .local_anchor1(world)
+            .local_anchor2(local)
+            .contacts_enabled(false);
+        let joint = impulse_joints.insert(self.nail_base, self.links[link], joint, true);
+        self.nails.push(Some(Nail {
+            joint,
+            link,
+            local,
+            world,
+        }));
+        Ok(NailId(self.nails.len() - 1))
+    }
+
+    /// Removes a nail.
+    pub fn release(
+        &mut self,
+        nail: NailId,
+        impulse_joints: &mut ImpulseJointSet,
+    ) -> Result<(), DloError> {
+        let n = self
+            .nails
+            .get_mut(nail.0)
+            .and_then(Option::take)
+            .ok_or(DloError::UnknownNail(nail.0))?;
+        impulse_joints.remove(n.joint, true);
+        Ok(())
+    }
+
+    /// How far a nailed point has moved from where it was nailed.
+    pub fn nail_drift(&self, nail: NailId, bodies: &RigidBodySet) -> Result<f32, DloError> {
+        let n = self
+            .nails
+            .get(nail.0)
+            .copied()
+            .flatten()
+            .ok_or(DloError::UnknownNail(nail.0))?;
+        let now = *bodies[self.links[n.link]].position() * n.local;
+        Ok((now - n.world).length())
+    }
+
+    /// Ids of the nails currently in place.
+    pub fn active_nails(&self) -> impl Iterator<Item = NailId> + '_ {
+        self.nails
+            .iter()
+            .enumerate()
+            .filter_map(|(i, n)| n.map(|_| NailId(i)))
+    }
+}
+
+fn v(a: Vec3) -> Vector {
+    Vector::new(a[0], a[1], a[2])
+}
+
+/// The root frame (local x along the DLO's first tangent, local y the side it turns towards)
+/// and the turn of each joint about local z.
+fn initial_frame(spec: &DloSpec) -> (Rotation, f32) {
+    let chord = v(spec.direction).normalize();
+    let (tangent, turn_towards, bend) = match spec.shape {
+        InitialShape::Straight => (chord, chord.any_orthonormal_vector(), 0.0),
+        InitialShape::Arc { bend_deg, bulge } => {
+            let bend = bend_deg.0.to_radians();
+            let side = v(bulge) - chord * v(bulge).dot(chord);
+            let side = side.normalize();
+            // Leave towards the bulge by half the bend, then turn back across the chord.
+            let tangent = chord * (0.5 * bend).cos() + side * (0.5 * bend).sin();
+            let across = side * (0.5 * bend).cos() - chord * (0.5 * bend).sin();
+            (tangent, -across, bend)
+        }
+    };
+    let x = tangent;
+    let y = (turn_towards - x * turn_towards.dot(x)).normalize();
+    let z = x.cross(y);
+    let rotation = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(x, y, z));
+    (rotation, bend / spec.links.0 as f32)
+}

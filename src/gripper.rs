@@ -1,0 +1,100 @@
+//! Limits on the gripper command: speed limit, workspace box, locked axes.
+//!
+//! Pure functions of the command and the gripper position; the last stage of the data flow
+//! before the command reaches the kinematic body.
+
+use crate::scene::{GripperSpec, Vec3};
+use rapier3d::math::Vector;
+
+/// Bounds applied to every gripper command.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CommandLimits {
+    /// Largest speed, m/s.
+    pub speed_limit: Option<f32>,
+    /// Workspace the gripper may not leave: (min, max).
+    pub workspace: Option<(Vec3, Vec3)>,
+    /// Axes whose command is forced to zero.
+    pub locked: [bool; 3],
+}
+
+impl From<&GripperSpec> for CommandLimits {
+    fn from(g: &GripperSpec) -> Self {
+        CommandLimits {
+            speed_limit: g.speed_limit.map(|s| s.0),
+            workspace: g.workspace.map(|w| (w.min, w.max)),
+            locked: [g.locked_axes.x, g.locked_axes.y, g.locked_axes.z],
+        }
+    }
+}
+
+impl CommandLimits {
+    /// The command actually applied for `u` when the gripper is at `position` and the command
+    /// is held for `horizon` seconds: locked axes zeroed, non-finite components zeroed, the
+    /// speed scaled down to the limit (direction kept), then each axis clipped so the gripper
+    /// stays in the workspace.
+    ///
+    /// ```
+    /// use rapier_dlo::gripper::CommandLimits;
+    /// use rapier3d::math::Vector;
+    /// let limits = CommandLimits { speed_limit: Some(0.1), workspace: None, locked: [false, false, true] };
+    /// let u = limits.apply(Vector::ZERO, Vector::new(0.3, 0.0, 1.0), 0.1);
+    /// assert!((u - Vector::new(0.1, 0.0, 0.0)).length() < 1e-6);
+    /// ```
+    pub fn apply(&self, position: Vector, u: Vector, horizon: f32) -> Vector {
+        let mut u = u;
+        for i in 0..3 {
+            if self.locked[i] || !u[i].is_finite() {
+                u[i] = 0.0;
+            }
+        }
+        if let Some(limit) = self.speed_limit {
+            let speed = u.length();
+            if speed > limit {
+                u *= limit / speed;
+            }
+        }
+        if let Some((min, max)) = self.workspace {
+            for i in 0..3 {
+                let next = position[i] + u[i] * horizon;
+                if next > max[i] {
+                    u[i] = ((max[i] - position[i]) / horizon).min(0.0_f32.max(u[i]));
+                } else if next < min[i] {
+                    u[i] = ((min[i] - position[i]) / horizon).max(0.0_f32.min(u[i]));
+                }
+            }
+        }
+        u
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clips_at_workspace_walls() {
+        let limits = CommandLimits {
+            speed_limit: None,
+            workspace: Some(([0.0; 3], [1.0; 3])),
+            locked: [false; 3],
+        };
+        let u = limits.apply(
+            Vector::new(0.95, 0.5, 0.02),
+            Vector::new(1.0, 0.1, -1.0),
+            0.1,
+        );
+        assert!((u.x - 0.5).abs() < 1e-5, "{u}");
+        assert!((u.y - 0.1).abs() < 1e-6);
+        assert!((u.z + 0.2).abs() < 1e-5, "{u}");
+        // Outside already: never pushed further out.
+        let u = limits.apply(Vector::new(1.2, 0.5, 0.5), Vector::new(0.3, 0.0, 0.0), 0.1);
+        assert!(u.x <= 0.0);
+    }
+
+    #[test]
+    fn nan_command_becomes_zero() {
+        let limits = CommandLimits::default();
+        let u = limits.apply(Vector::ZERO, Vector::new(f32::NAN, 1.0, 0.0), 0.1);
+        assert_eq!(u, Vector::new(0.0, 1.0, 0.0));
+    }
+}

@@ -1,0 +1,160 @@
+//! Headless runs of a scripted scene: the gripper follows the scene's open-loop motion, and
+//! every control step is logged.
+//!
+//! Owns the trajectory log format (CSV) and the run summary (JSON). Reads the world through its
+//! public API only.
+
+use crate::motion::Script;
+use crate::scene::Scene;
+use crate::world::{DloWorld, SimError};
+use rapier3d::math::Vector;
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// An error of a headless run.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The simulation failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// An output file could not be written.
+    #[error("{file}: cannot write: {source}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+}
+
+/// What a run measured, written as `summary.json`.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct RunSummary {
+    /// Simulated seconds after settling.
+    pub sim_seconds: f64,
+    /// Wall-clock seconds of the run (settling excluded).
+    pub wall_seconds: f64,
+    /// Simulated seconds per wall second.
+    pub real_time_factor: f64,
+    /// Physics steps.
+    pub steps: u64,
+    /// Largest gap between consecutive links seen at any control step, m.
+    pub max_joint_gap_m: f32,
+    /// Largest gap of the gripper weld seen at any control step, m.
+    pub max_gripper_gap_m: f32,
+    /// Whether the simulation produced NaN or infinity (the run stops there).
+    pub nan_detected: bool,
+    /// Largest feature speed seen, m/s.
+    pub max_feature_speed_m_s: f32,
+}
+
+/// One logged control step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Gripper position.
+    pub gripper: Vector,
+    /// Gripper velocity applied over the last period.
+    pub gripper_velocity: Vector,
+    /// Feature positions.
+    pub features: Vec<Vector>,
+}
+
+/// Runs the scene's script for `scene.duration` seconds, calling `on_sample` at every control
+/// step (time 0 included). A blow-up ends the run with `nan_detected` set rather than an error,
+/// so the summary still reports what happened.
+pub fn run_scripted(
+    scene: &Scene,
+    mut on_sample: impl FnMut(&DloWorld),
+) -> Result<RunSummary, SimError> {
+    let mut world = DloWorld::new(scene)?;
+    let start = world.gripper_position().unwrap_or(Vector::ZERO);
+    let script = scene.motion.clone().map(|m| Script::new(m, start));
+    let period = world.control_period();
+    let controls = (scene.duration.0 / period).round() as u64;
+    let mut summary = RunSummary::default();
+    let clock = Instant::now();
+    on_sample(&world);
+    for _ in 0..controls {
+        let r = world.gripper_position().unwrap_or(Vector::ZERO);
+        let u = script
+            .as_ref()
+            .map_or(Vector::ZERO, |s| s.command(world.time() as f32, r, period));
+        match world.step_control(u) {
+            Ok(_) => {}
+            Err(SimError::NonFinite { .. }) => {
+                summary.nan_detected = true;
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+        summary.max_joint_gap_m = summary.max_joint_gap_m.max(world.max_joint_gap());
+        summary.max_gripper_gap_m = summary.max_gripper_gap_m.max(world.gripper_gap());
+        let speed = world
+            .feature_velocities()
+            .iter()
+            .map(|v| v.length())
+            .fold(0.0, f32::max);
+        summary.max_feature_speed_m_s = summary.max_feature_speed_m_s.max(speed);
+        on_sample(&world);
+    }
+    summary.wall_seconds = clock.elapsed().as_secs_f64();
+    summary.sim_seconds = world.time();
+    summary.steps = world.steps();
+    summary.real_time_factor = summary.sim_seconds / summary.wall_seconds.max(1e-9);
+    Ok(summary)
+}
+
+/// Header of `trajectory.csv` for `m` features.
+pub fn trajectory_header(m: usize) -> String {
+    let mut h = String::from("t,r_x,r_y,r_z");
+    for i in 1..=m {
+        for a in ["x", "y", "z"] {
+            h.push_str(&format!(",x{i}_{a}"));
+        }
+    }
+    h
+}
+
+/// Runs a scripted scene and writes `dir/trajectory.csv` and `dir/summary.json`.
+pub fn run_to_dir(scene: &Scene, dir: &Path) -> Result<RunSummary, RunError> {
+    let io = |file: &Path| {
+        let file = file.to_path_buf();
+        move |source| RunError::Io {
+            file: file.clone(),
+            source,
+        }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let csv_path = dir.join("trajectory.csv");
+    let file = std::fs::File::create(&csv_path).map_err(io(&csv_path))?;
+    let mut csv = std::io::BufWriter::new(file);
+    writeln!(csv, "{}", trajectory_header(scene.features.count.0)).map_err(io(&csv_path))?;
+    let mut write_error = None;
+    let mut line = String::new();
+    let summary = run_scripted(scene, |w| {
+        use std::fmt::Write as _;
+        line.clear();
+        let r = w.gripper_position().unwrap_or(Vector::ZERO);
+        let _ = write!(line, "{:.4},{},{},{}", w.time(), r.x, r.y, r.z);
+        for p in w.features() {
+            let _ = write!(line, ",{},{},{}", p.x, p.y, p.z);
+        }
+        if let Err(e) = writeln!(csv, "{line}")
+            && write_error.is_none()
+        {
+            write_error = Some(e);
+        }
+    })?;
+    if let Some(e) = write_error {
+        return Err(io(&csv_path)(e));
+    }
+    csv.flush().map_err(io(&csv_path))?;
+    let json_path = dir.join("summary.json");
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+    std::fs::write(&json_path, json).map_err(io(&json_path))?;
+    Ok(summary)
+}

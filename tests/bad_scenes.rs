@@ -1,0 +1,88 @@
+//! Malformed scenes are refused with a typed error naming the file, position and field.
+
+use rapier_dlo::{Scene, SceneError};
+
+fn refuse(text: &str) -> SceneError {
+    match Scene::from_ron_str("bad.ron", text) {
+        Ok(_) => panic!("scene was accepted:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+fn assert_names(err: &SceneError, field: &str, line: usize) {
+    let msg = err.to_string();
+    assert_eq!(err.field(), Some(field), "{msg}");
+    assert!(msg.starts_with(&format!("bad.ron:{line}:")), "{msg}");
+    assert!(msg.contains(field), "{msg}");
+}
+
+#[test]
+fn syntax_error_names_position() {
+    let err = refuse("(\n  dlo: (links: 20,, length: 0.5),\n)");
+    assert!(matches!(err, SceneError::Parse { line: 2, .. }), "{err}");
+    assert!(err.to_string().starts_with("bad.ron:2:"), "{err}");
+}
+
+#[test]
+fn unknown_field_is_refused() {
+    let err = refuse("(\n  dlo: (\n    links: 20,\n    lenght: 0.5,\n  ),\n)");
+    let msg = err.to_string();
+    assert!(msg.starts_with("bad.ron:4:"), "{msg}");
+    assert!(msg.contains("lenght"), "{msg}");
+}
+
+#[test]
+fn zero_links_is_refused() {
+    let err = refuse("(\n  dlo: (\n    links: 0,\n  ),\n)");
+    assert_names(&err, "links", 3);
+    assert!(err.to_string().contains("at least 1"), "{err}");
+}
+
+#[test]
+fn negative_length_is_refused() {
+    let err = refuse("(\n  dlo: (\n    length: -0.5,\n  ),\n)");
+    assert_names(&err, "length", 3);
+    assert!(err.to_string().contains("positive"), "{err}");
+}
+
+#[test]
+fn radius_larger_than_a_link_is_refused() {
+    let err = refuse("(\n  dlo: (\n    links: 20,\n    length: 0.5,\n    radius: 0.02,\n  ),\n)");
+    assert!(
+        matches!(
+            err,
+            SceneError::Invalid {
+                line: 5,
+                column: 5,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert_names(&err, "dlo.radius", 5);
+}
+
+#[test]
+fn straight_rope_between_two_grippers_is_refused() {
+    let err = refuse("(dlo: (shape: Straight))");
+    assert_eq!(err.field(), Some("dlo.shape"), "{err}");
+    assert!(err.to_string().contains("singular"), "{err}");
+}
+
+#[test]
+fn missing_file_names_the_file() {
+    let err = Scene::load("no/such/scene.ron").unwrap_err();
+    assert!(matches!(err, SceneError::Io { .. }));
+    assert!(err.to_string().contains("no/such/scene.ron"), "{err}");
+}
+
+#[test]
+fn shipped_scenes_load() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+}

@@ -1,0 +1,36 @@
+//! The rope stays connected and finite through the shipped 60 s free-space motion.
+
+mod common;
+
+use rapier_dlo::runner::run_scripted;
+
+#[test]
+fn free_motion_stays_connected_and_finite() {
+    let scene = common::shipped_scene("free_motion.ron");
+    assert_eq!(scene.duration.0, 60.0);
+    let mut fastest_gripper: f32 = 0.0;
+    let summary = run_scripted(&scene, |w| {
+        fastest_gripper = fastest_gripper.max(w.gripper_velocity().length());
+    })
+    .unwrap();
+    assert!(!summary.nan_detected);
+    assert!(
+        (summary.sim_seconds - 60.0).abs() < 1e-3,
+        "{}",
+        summary.sim_seconds
+    );
+    assert!(
+        fastest_gripper > 0.03 && fastest_gripper <= 0.05 + 1e-4,
+        "{fastest_gripper}"
+    );
+    assert!(
+        summary.max_joint_gap_m < 1e-3,
+        "joint gap {} m",
+        summary.max_joint_gap_m
+    );
+    assert!(
+        summary.max_gripper_gap_m < 2e-3,
+        "gripper weld gap {} m",
+        summary.max_gripper_gap_m
+    );
+}
