@@ -16,7 +16,7 @@
 //! assert_eq!(scene.features.count.0, 10); // defaults fill the rest
 //! ```
 
-use serde::{Deserialize, Deserializer};
+use serde::{Deserialize, Deserializer, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -84,7 +84,8 @@ impl SceneError {
 }
 
 /// A strictly positive, finite number. Refused at parse time otherwise.
-#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize)]
+#[serde(transparent)]
 pub struct Positive(pub f32);
 
 impl<'de> Deserialize<'de> for Positive {
@@ -101,7 +102,8 @@ impl<'de> Deserialize<'de> for Positive {
 }
 
 /// A finite number that is zero or more.
-#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize)]
+#[serde(transparent)]
 pub struct NonNegative(pub f32);
 
 impl<'de> Deserialize<'de> for NonNegative {
@@ -118,7 +120,8 @@ impl<'de> Deserialize<'de> for NonNegative {
 }
 
 /// A count of one or more.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(transparent)]
 pub struct Count(pub usize);
 
 impl<'de> Deserialize<'de> for Count {
@@ -162,7 +165,7 @@ impl Default for PhysicsSpec {
 }
 
 /// How heavy the DLO is.
-#[derive(Clone, Copy, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 pub enum Mass {
     /// Mass per unit length in kg/m.
     LinearDensity(Positive),
@@ -171,7 +174,7 @@ pub enum Mass {
 }
 
 /// How stiff the DLO is against bending and twisting.
-#[derive(Clone, Copy, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 pub enum Stiffness {
     /// Material moduli in Pa; the section is the DLO's circular cross-section
     /// (`I = pi r^4 / 4`, `J = pi r^4 / 2`).
@@ -191,7 +194,7 @@ pub enum Stiffness {
 }
 
 /// The DLO's shape at the start, before it settles.
-#[derive(Clone, Copy, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 pub enum InitialShape {
     /// Straight along the fixed end's direction. Only allowed without a second gripper:
     /// a straight rope held at both ends is taut and its Jacobian is singular.
@@ -209,7 +212,7 @@ pub enum InitialShape {
 }
 
 /// The deformable linear object.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct DloSpec {
     /// Number of capsule links.
@@ -272,7 +275,7 @@ pub struct LockedAxes {
 }
 
 /// An axis-aligned box.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Aabb {
     /// Lower corner.
@@ -426,6 +429,99 @@ pub struct Scene {
     pub duration: NonNegative,
     /// Open-loop gripper script, if any.
     pub motion: Option<Motion>,
+    /// Random open-loop data collection (see [`crate::dataset`]).
+    pub collect: CollectSpec,
+    /// Offline training of the RBFN (see [`crate::rbfn`]).
+    pub training: TrainSpec,
+}
+
+/// Open-loop data collection: every `period` seconds the gripper gets a random target in
+/// `workspace` and moves straight to it, arriving at the end of the period.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollectSpec {
+    /// Simulated minutes to collect (command-line tools may override it).
+    pub minutes: Positive,
+    /// The period ΔT between random targets, s.
+    pub period: Positive,
+    /// Where targets are drawn.
+    pub workspace: Aabb,
+    /// Largest gripper speed: a target further than `speed_limit * period` is pulled in along
+    /// the way to it.
+    pub speed_limit: Positive,
+    /// Samples per second; also the control rate while collecting.
+    pub sample_rate_hz: Positive,
+    /// Seed of the random targets.
+    pub seed: u64,
+    /// Length of one episode, s. Long collections run as independent episodes in parallel,
+    /// each from a freshly settled DLO and with a seed derived from `seed` and its index.
+    pub episode_seconds: Positive,
+}
+
+impl Default for CollectSpec {
+    fn default() -> Self {
+        CollectSpec {
+            minutes: Positive(5.0),
+            period: Positive(2.0),
+            // Within 91% of a 0.5 m rope's reach from a fixed end at (0, 0, 0.3): never taut.
+            workspace: Aabb {
+                min: [0.25, -0.12, 0.18],
+                max: [0.42, 0.12, 0.40],
+            },
+            speed_limit: Positive(0.05),
+            sample_rate_hz: Positive(10.0),
+            seed: 0,
+            episode_seconds: Positive(60.0),
+        }
+    }
+}
+
+/// Offline training of the RBFN (eqs. 3-10).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainSpec {
+    /// Hidden neurons q.
+    pub neurons: Count,
+    /// Passes over the data.
+    pub epochs: Count,
+    /// Mini-batch size.
+    pub batch: Count,
+    /// Adam learning rate.
+    pub learning_rate: Positive,
+    /// Smooth-L1 threshold beta (eq. 10), on normalised velocities.
+    pub beta: Positive,
+    /// Seed of k-means and of the mini-batch order.
+    pub seed: u64,
+    /// Shapes drawn for k-means.
+    pub kmeans_samples: Count,
+    /// k-means restarts (the best inertia is kept).
+    pub kmeans_restarts: Count,
+    /// Largest number of Lloyd iterations per restart.
+    pub kmeans_iterations: Count,
+    /// Each neuron's initial width is this times its cluster's RMS member distance.
+    pub width_scale: Positive,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    pub threads: Option<Count>,
+}
+
+impl Default for TrainSpec {
+    fn default() -> Self {
+        TrainSpec {
+            neurons: Count(256),
+            epochs: Count(100),
+            batch: Count(512),
+            learning_rate: Positive(0.01),
+            beta: Positive(1.0),
+            seed: 0,
+            kmeans_samples: Count(36_000),
+            kmeans_restarts: Count(2),
+            kmeans_iterations: Count(100),
+            // The authors widen by sqrt(2) x 10; on held-out data it generalises far better than
+            // narrow neurons (5-min model, target error 7% at 14.1 against 30% at 2).
+            width_scale: Positive(14.142136),
+            threads: None,
+        }
+    }
 }
 
 impl Default for Scene {
@@ -440,6 +536,8 @@ impl Default for Scene {
             settle_seconds: NonNegative(2.0),
             duration: NonNegative(10.0),
             motion: None,
+            collect: CollectSpec::default(),
+            training: TrainSpec::default(),
         }
     }
 }
@@ -572,6 +670,13 @@ impl Scene {
             return bad(
                 "features.count",
                 "with include_ends at least 2 features are needed (one per end)".into(),
+            );
+        }
+        let ws = &self.collect.workspace;
+        if (0..3).any(|i| ws.min[i] > ws.max[i]) {
+            return bad(
+                "collect.workspace",
+                "min must not exceed max on any axis".into(),
             );
         }
         if let Some(Motion::Waypoints(w)) = &self.motion {

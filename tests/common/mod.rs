@@ -20,3 +20,11 @@ pub fn shipped_scene(name: &str) -> Scene {
 pub fn inline_scene(text: &str) -> Scene {
     Scene::from_ron_str("inline.ron", text).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// A scene for learning tests: the shipped free-motion rope with a small, fast network.
+pub fn learning_scene() -> Scene {
+    let mut scene = shipped_scene("free_motion.ron");
+    scene.training.neurons.0 = 64;
+    scene.training.epochs.0 = 60;
+    scene
+}

@@ -1,0 +1,47 @@
+//! Collects an open-loop data set from a scene's `collect` settings.
+//!
+//! ```text
+//! cargo run --release --example collect -- scenes/free_motion.ron --minutes 5 --out data/train5.csv
+//! ```
+//! writes the CSV and its `.meta.ron` sidecar.
+
+use clap::Parser;
+use rapier_dlo::{Scene, dataset};
+use std::path::PathBuf;
+
+/// Collect random open-loop gripper motion data.
+#[derive(Parser)]
+struct Args {
+    /// The scene file (RON); its `collect` section sets the workspace, period and speed.
+    scene: PathBuf,
+    /// Simulated minutes (default: the scene's `collect.minutes`).
+    #[arg(long)]
+    minutes: Option<f64>,
+    /// Seed (default: the scene's `collect.seed`).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Output CSV file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    let mut scene = Scene::load(&args.scene)?;
+    if let Some(seed) = args.seed {
+        scene.collect.seed = seed;
+    }
+    let minutes = args.minutes.unwrap_or(scene.collect.minutes.0 as f64);
+    let clock = std::time::Instant::now();
+    let data = dataset::collect(&scene, minutes, true)?;
+    data.save(&args.out)?;
+    println!(
+        "wrote {} samples ({:.1} simulated min, {} episodes) to {} in {:.1} s",
+        data.len(),
+        data.seconds() / 60.0,
+        data.meta.episodes,
+        args.out.display(),
+        clock.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

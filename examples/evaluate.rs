@@ -1,0 +1,51 @@
+//! Evaluates a model on a data set: relative RMS errors of predicted feature and gripper
+//! velocities, next to the constant-Jacobian floor fitted on the same data.
+//!
+//! ```text
+//! cargo run --release --example evaluate -- models/m5.ron data/test1.csv --target 5
+//! ```
+
+use clap::Parser;
+use rapier_dlo::eval::{ConstantJacobian, evaluate};
+use rapier_dlo::{dataset::Dataset, rbfn::Rbfn};
+use std::path::PathBuf;
+
+/// Evaluate an RBFN model on held-out data.
+#[derive(Parser)]
+struct Args {
+    /// The model file.
+    model: PathBuf,
+    /// The data set CSV.
+    data: PathBuf,
+    /// Target feature, 1-based as in the paper.
+    #[arg(long, default_value_t = 5)]
+    target: usize,
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    let model = Rbfn::load(&args.model)?;
+    let data = Dataset::load(&args.data)?;
+    model.check_dimensions(
+        data.meta.m,
+        data.meta.l,
+        data.meta.n,
+        &format!("{}", args.data.display()),
+    )?;
+    anyhow::ensure!(
+        (1..=data.meta.m).contains(&args.target),
+        "--target must be in 1..={}",
+        data.meta.m
+    );
+    let (metrics, _) = evaluate(&model, &data, args.target - 1);
+    let (oracle, _) = evaluate(&ConstantJacobian::fit(&[&data]), &data, args.target - 1);
+    println!(
+        "model:                               {}",
+        serde_json::to_string(&metrics)?
+    );
+    println!(
+        "constant Jacobian fitted on this set: {}",
+        serde_json::to_string(&oracle)?
+    );
+    Ok(())
+}

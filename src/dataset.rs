@@ -1,0 +1,482 @@
+//! Open-loop data collection and dataset files.
+//!
+//! Owns the dataset format: a CSV file readable as-is by pandas or NumPy
+//! (`t, r_x, r_y, r_z, rdot_x, rdot_y, rdot_z, x1_x, ..., xm_z, x1dot_x, ..., xmdot_z, episode`)
+//! plus a RON sidecar `<file>.meta.ron` with what a trainer needs (m, l, n, sample period, DLO,
+//! seed). Collection drives [`DloWorld`]s through their public API; it never reaches into Rapier.
+//!
+//! Long collections run as independent episodes on all cores. Each episode has its own seed,
+//! derived from the scene's, and episodes are concatenated in order, so the data set is the same
+//! bit for bit whatever the thread count.
+
+use crate::rng::{Rng, derive_seed};
+use crate::scene::{CollectSpec, DloSpec, Positive, Scene};
+use crate::world::{DloWorld, SimError};
+use rapier3d::math::Vector;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Version of the dataset metadata format.
+pub const DATASET_FORMAT_VERSION: u32 = 1;
+
+/// An error while collecting, reading or writing a data set.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    /// The simulation failed during collection.
+    #[error("collection episode {episode}: {source}")]
+    Sim {
+        /// The episode index.
+        episode: usize,
+        /// What failed.
+        source: SimError,
+    },
+    /// The scene has no gripper to move.
+    #[error("data collection needs a gripper; the scene has `gripper: None`")]
+    NoGripper,
+    /// A file could not be read or written.
+    #[error("{file}: {source}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The metadata sidecar is malformed.
+    #[error("{file}: {message}")]
+    Meta {
+        /// The sidecar file.
+        file: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A CSV line is malformed: wrong column count, a non-number, or a non-finite value.
+    #[error("{file}:{line}: {message}")]
+    Row {
+        /// The CSV file.
+        file: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Data sets that cannot be used together (different m, l, n or sample period).
+    #[error("data sets do not match: {0}")]
+    Mismatch(String),
+}
+
+/// What a trainer needs to know about a data set.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DatasetMeta {
+    /// [`DATASET_FORMAT_VERSION`].
+    pub format_version: u32,
+    /// Number of features.
+    pub m: usize,
+    /// Dimension of a feature.
+    pub l: usize,
+    /// Dimension of the command.
+    pub n: usize,
+    /// Time between samples, s.
+    pub sample_period: f32,
+    /// Seed the targets were drawn from.
+    pub seed: u64,
+    /// Number of episodes.
+    pub episodes: usize,
+    /// The DLO the data was collected on.
+    pub dlo: DloSpec,
+    /// The collection settings.
+    pub collect: CollectSpec,
+}
+
+/// A data set in memory, one row per sample, columns as flat arrays.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dataset {
+    /// Metadata.
+    pub meta: DatasetMeta,
+    /// Time within the episode, s.
+    pub t: Vec<f32>,
+    /// Episode index of each row.
+    pub episode: Vec<u32>,
+    /// Gripper positions, `n` per row.
+    pub r: Vec<f32>,
+    /// Gripper velocities, `n` per row.
+    pub rdot: Vec<f32>,
+    /// Feature positions, `m * l` per row.
+    pub x: Vec<f32>,
+    /// Feature velocities, `m * l` per row.
+    pub xdot: Vec<f32>,
+}
+
+impl Dataset {
+    fn empty(meta: DatasetMeta) -> Self {
+        Dataset {
+            meta,
+            t: Vec::new(),
+            episode: Vec::new(),
+            r: Vec::new(),
+            rdot: Vec::new(),
+            x: Vec::new(),
+            xdot: Vec::new(),
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Shape (all feature positions) of row `i`.
+    pub fn shape(&self, i: usize) -> &[f32] {
+        let d = self.meta.m * self.meta.l;
+        &self.x[i * d..(i + 1) * d]
+    }
+
+    /// Feature velocities of row `i`.
+    pub fn shape_velocity(&self, i: usize) -> &[f32] {
+        let d = self.meta.m * self.meta.l;
+        &self.xdot[i * d..(i + 1) * d]
+    }
+
+    /// Gripper velocity of row `i`.
+    pub fn command(&self, i: usize) -> &[f32] {
+        let n = self.meta.n;
+        &self.rdot[i * n..(i + 1) * n]
+    }
+
+    /// Simulated seconds of data.
+    pub fn seconds(&self) -> f64 {
+        self.len() as f64 * self.meta.sample_period as f64
+    }
+
+    /// Checks that data sets can be trained on together; returns the shared (m, l, n).
+    pub fn check_compatible(sets: &[&Dataset]) -> Result<(usize, usize, usize), DatasetError> {
+        let first = sets
+            .first()
+            .ok_or_else(|| DatasetError::Mismatch("no data set given".into()))?;
+        let dims = (first.meta.m, first.meta.l, first.meta.n);
+        for s in sets {
+            let other = (s.meta.m, s.meta.l, s.meta.n);
+            if other != dims {
+                return Err(DatasetError::Mismatch(format!(
+                    "(m, l, n) = {dims:?} and {other:?}"
+                )));
+            }
+            if (s.meta.sample_period - first.meta.sample_period).abs() > 1e-6 {
+                return Err(DatasetError::Mismatch(format!(
+                    "sample periods {} s and {} s",
+                    first.meta.sample_period, s.meta.sample_period
+                )));
+            }
+        }
+        Ok(dims)
+    }
+
+    /// The CSV header.
+    pub fn header(m: usize) -> String {
+        let mut h = String::from("t,r_x,r_y,r_z,rdot_x,rdot_y,rdot_z");
+        for suffix in ["", "dot"] {
+            for i in 1..=m {
+                for a in ["x", "y", "z"] {
+                    let _ = write!(h, ",x{i}{suffix}_{a}");
+                }
+            }
+        }
+        h.push_str(",episode");
+        h
+    }
+
+    /// Path of the metadata sidecar of a CSV file.
+    pub fn meta_path(csv: &Path) -> PathBuf {
+        let mut name = csv.as_os_str().to_owned();
+        name.push(".meta.ron");
+        PathBuf::from(name)
+    }
+
+    /// Writes `path` and its sidecar, each atomically (temporary file, then rename).
+    pub fn save(&self, path: &Path) -> Result<(), DatasetError> {
+        let d = self.meta.m * self.meta.l;
+        let n = self.meta.n;
+        let mut text = Dataset::header(self.meta.m);
+        text.push('\n');
+        for i in 0..self.len() {
+            // `{}` prints the shortest text that reads back to the same f32: files round-trip
+            // bit for bit.
+            let _ = write!(text, "{}", self.t[i]);
+            for v in self.r[i * n..(i + 1) * n]
+                .iter()
+                .chain(&self.rdot[i * n..(i + 1) * n])
+                .chain(&self.x[i * d..(i + 1) * d])
+                .chain(&self.xdot[i * d..(i + 1) * d])
+            {
+                let _ = write!(text, ",{v}");
+            }
+            let _ = writeln!(text, ",{}", self.episode[i]);
+        }
+        let meta = ron::ser::to_string_pretty(&self.meta, ron::ser::PrettyConfig::default())
+            .expect("metadata serialises");
+        write_atomically(path, text.as_bytes())?;
+        write_atomically(&Dataset::meta_path(path), meta.as_bytes())
+    }
+
+    /// Reads a data set and its sidecar, checking the header against the metadata, the column
+    /// count of every row and that every value is finite.
+    pub fn load(path: &Path) -> Result<Dataset, DatasetError> {
+        let meta_path = Dataset::meta_path(path);
+        let meta_text = std::fs::read_to_string(&meta_path).map_err(|source| DatasetError::Io {
+            file: meta_path.clone(),
+            source,
+        })?;
+        let meta: DatasetMeta = ron::from_str(&meta_text).map_err(|e| DatasetError::Meta {
+            file: meta_path.clone(),
+            message: e.to_string(),
+        })?;
+        if meta.format_version != DATASET_FORMAT_VERSION {
+            return Err(DatasetError::Meta {
+                file: meta_path,
+                message: format!(
+                    "format version {} is not supported (expected {DATASET_FORMAT_VERSION})",
+                    meta.format_version
+                ),
+            });
+        }
+        if meta.l != 3 || meta.n != 3 {
+            return Err(DatasetError::Meta {
+                file: meta_path,
+                message: format!(
+                    "l = {}, n = {}: CSV data sets hold 3-D features and commands",
+                    meta.l, meta.n
+                ),
+            });
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| DatasetError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        let row_error = |line: usize, message: String| DatasetError::Row {
+            file: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut lines = text.lines();
+        let header = lines.next().unwrap_or("");
+        let expected = Dataset::header(meta.m);
+        if header.trim() != expected {
+            return Err(row_error(
+                1,
+                format!(
+                    "header does not match m = {} from the metadata; expected `{expected}`",
+                    meta.m
+                ),
+            ));
+        }
+        let columns = expected.split(',').count();
+        let d = meta.m * meta.l;
+        let mut data = Dataset::empty(meta);
+        let mut values = Vec::with_capacity(columns);
+        for (k, line) in lines.enumerate() {
+            let line_no = k + 2;
+            if line.trim().is_empty() {
+                continue;
+            }
+            values.clear();
+            for (c, field) in line.split(',').enumerate() {
+                let v: f32 = field.trim().parse().map_err(|_| {
+                    row_error(
+                        line_no,
+                        format!(
+                            "column {} (`{}`): `{field}` is not a number",
+                            c + 1,
+                            column_name(&expected, c)
+                        ),
+                    )
+                })?;
+                if !v.is_finite() {
+                    return Err(row_error(
+                        line_no,
+                        format!(
+                            "column {} (`{}`) is not finite: {v}",
+                            c + 1,
+                            column_name(&expected, c)
+                        ),
+                    ));
+                }
+                values.push(v);
+            }
+            if values.len() != columns {
+                return Err(row_error(
+                    line_no,
+                    format!("{} columns, expected {columns}", values.len()),
+                ));
+            }
+            data.t.push(values[0]);
+            data.r.extend_from_slice(&values[1..4]);
+            data.rdot.extend_from_slice(&values[4..7]);
+            data.x.extend_from_slice(&values[7..7 + d]);
+            data.xdot.extend_from_slice(&values[7 + d..7 + 2 * d]);
+            data.episode.push(values[7 + 2 * d] as u32);
+        }
+        Ok(data)
+    }
+}
+
+fn column_name(header: &str, c: usize) -> &str {
+    header.split(',').nth(c).unwrap_or("?")
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so a
+/// reader never sees a half-written file.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), DatasetError> {
+    let io = |source| DatasetError::Io {
+        file: path.to_path_buf(),
+        source,
+    };
+    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".tmp{}", std::process::id()));
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// Collects `minutes` of open-loop data from `scene` with its `collect` settings, in parallel
+/// episodes on the current rayon pool. `progress` shows a bar of simulated minutes.
+pub fn collect(scene: &Scene, minutes: f64, progress: bool) -> Result<Dataset, DatasetError> {
+    if scene.gripper.is_none() {
+        return Err(DatasetError::NoGripper);
+    }
+    let spec = &scene.collect;
+    let mut scene = scene.clone();
+    scene.control_rate_hz = spec.sample_rate_hz;
+    let period = scene.control_period();
+    let total_samples = (minutes * 60.0 / period as f64).round() as usize;
+    let per_episode = ((spec.episode_seconds.0 / period).round() as usize).max(1);
+    let episodes = total_samples.div_ceil(per_episode);
+    let meta = DatasetMeta {
+        format_version: DATASET_FORMAT_VERSION,
+        m: scene.features.count.0,
+        l: 3,
+        n: 3,
+        sample_period: period,
+        seed: spec.seed,
+        episodes,
+        dlo: scene.dlo.clone(),
+        collect: spec.clone(),
+    };
+    let bar = progress_bar(progress, total_samples as u64, period);
+    let parts: Vec<Result<Dataset, DatasetError>> = (0..episodes)
+        .into_par_iter()
+        .map(|e| {
+            let samples = per_episode.min(total_samples - e * per_episode);
+            collect_episode(&scene, &meta, e, samples, &bar)
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut all = Dataset::empty(meta);
+    for part in parts {
+        let part = part?;
+        all.t.extend(part.t);
+        all.episode.extend(part.episode);
+        all.r.extend(part.r);
+        all.rdot.extend(part.rdot);
+        all.x.extend(part.x);
+        all.xdot.extend(part.xdot);
+    }
+    Ok(all)
+}
+
+fn progress_bar(show: bool, samples: u64, period: f32) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(samples);
+    let minutes = samples as f64 * period as f64 / 60.0;
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "collecting {{bar:40}} {{msg}} of {minutes:.1} simulated min, eta {{eta}}"
+        ))
+        .expect("valid template"),
+    );
+    bar
+}
+
+fn collect_episode(
+    scene: &Scene,
+    meta: &DatasetMeta,
+    episode: usize,
+    samples: usize,
+    bar: &indicatif::ProgressBar,
+) -> Result<Dataset, DatasetError> {
+    let sim_error = |source| DatasetError::Sim { episode, source };
+    let spec = &scene.collect;
+    let mut world = DloWorld::new(scene).map_err(sim_error)?;
+    let mut rng = Rng::new(derive_seed(spec.seed, episode as u64));
+    let period = world.control_period();
+    let steps_per_target = ((spec.period.0 / period).round() as usize).max(1);
+    let m = meta.m;
+    let mut data = Dataset::empty(meta.clone());
+    data.t.reserve(samples);
+    data.x.reserve(samples * m * 3);
+    data.xdot.reserve(samples * m * 3);
+    let mut velocity = Vector::ZERO;
+    for k in 0..samples {
+        if k % steps_per_target == 0 {
+            velocity =
+                random_target_velocity(&mut rng, spec, &world, steps_per_target as f32 * period);
+        }
+        let applied = world.step_control(velocity).map_err(sim_error)?;
+        let r = world
+            .gripper_position()
+            .expect("collection requires a gripper");
+        data.t.push(world.time() as f32);
+        data.episode.push(episode as u32);
+        data.r.extend([r.x, r.y, r.z]);
+        data.rdot.extend([applied.x, applied.y, applied.z]);
+        for p in world.features() {
+            data.x.extend([p.x, p.y, p.z]);
+        }
+        for v in world.feature_velocities() {
+            data.xdot.extend([v.x, v.y, v.z]);
+        }
+        if k % 60 == 59 {
+            bar.inc(60);
+            bar.set_message(format!(
+                "{:.1}",
+                bar.position() as f64 * period as f64 / 60.0
+            ));
+        }
+    }
+    Ok(data)
+}
+
+/// The constant velocity that takes the gripper to a random target in the workspace at the end
+/// of `horizon`, pulled in to the speed limit.
+fn random_target_velocity(
+    rng: &mut Rng,
+    spec: &CollectSpec,
+    world: &DloWorld,
+    horizon: f32,
+) -> Vector {
+    let ws = &spec.workspace;
+    let target = Vector::new(
+        rng.range(ws.min[0] as f64, ws.max[0] as f64) as f32,
+        rng.range(ws.min[1] as f64, ws.max[1] as f64) as f32,
+        rng.range(ws.min[2] as f64, ws.max[2] as f64) as f32,
+    );
+    let r = world.gripper_position().unwrap_or(Vector::ZERO);
+    let v = (target - r) / horizon;
+    let Positive(limit) = spec.speed_limit;
+    if v.length() > limit {
+        v * (limit / v.length())
+    } else {
+        v
+    }
+}

@@ -1,0 +1,263 @@
+//! The radial-basis-function network that maps the DLO's shape to the Jacobians of all its
+//! features (eqs. 3-7), and its model files.
+//!
+//! `vec(J^{x_i}(phi)) = W_i theta(phi)` with Gaussian neurons
+//! `theta_k(phi) = exp(-||phi - mu_k||^2 / sigma_k^2)` (eq. 4). One network outputs all `m`
+//! Jacobians at once: output row `i*l*n + c*l + j` is entry `(j, c)` of `J^{x_i}`, i.e. `vec`
+//! stacks columns (eq. 3). The network works on normalised data; the normalisation is part of
+//! the model, and [`Rbfn::jacobians`] takes and returns physical units.
+//!
+//! This module owns inference and the file format; training lives in [`crate::train`].
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Version of the model file format.
+pub const MODEL_FORMAT_VERSION: u32 = 1;
+
+/// An error of a model file or of using a model.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    /// The file could not be read or written.
+    #[error("{file}: {source}")]
+    Io {
+        /// The model file.
+        file: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The file is not a valid model.
+    #[error("{file}: {message}")]
+    Format {
+        /// The model file.
+        file: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The model was trained for different dimensions than it is used with.
+    #[error("model dimension {name} is {model}, but {context} has {expected}")]
+    Dimension {
+        /// Which dimension (`m`, `l`, `n`, ...).
+        name: &'static str,
+        /// The model's value.
+        model: usize,
+        /// The value it is used with.
+        expected: usize,
+        /// What it is used with.
+        context: String,
+    },
+}
+
+/// Scales that map physical data to the network's normalised inputs and outputs.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Normalisation {
+    /// Mean shape, one value per input component.
+    pub phi_mean: Vec<f32>,
+    /// One scale for all shape components (keeps distances isotropic), m.
+    pub phi_scale: f32,
+    /// RMS feature speed component, m/s.
+    pub xdot_scale: f32,
+    /// RMS command component, m/s.
+    pub rdot_scale: f32,
+}
+
+/// The RBFN and everything needed to use it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Rbfn {
+    /// [`MODEL_FORMAT_VERSION`].
+    pub format_version: u32,
+    /// Number of features m.
+    pub m: usize,
+    /// Feature dimension l.
+    pub l: usize,
+    /// Command dimension n.
+    pub n: usize,
+    /// Hidden neurons q.
+    pub q: usize,
+    /// Input and output scales.
+    pub normalisation: Normalisation,
+    /// Centres, `q x (m l)` row-major, in normalised input units.
+    pub mu: Vec<f32>,
+    /// Widths, `q`.
+    pub sigma: Vec<f32>,
+    /// Output weights, `(m l n) x q` row-major, in normalised units.
+    pub w: Vec<f32>,
+}
+
+impl Rbfn {
+    /// A network with the given centres and widths and zero weights.
+    pub fn new(
+        m: usize,
+        l: usize,
+        n: usize,
+        normalisation: Normalisation,
+        mu: Vec<f32>,
+        sigma: Vec<f32>,
+    ) -> Self {
+        let q = sigma.len();
+        assert_eq!(mu.len(), q * m * l, "centres must be q x (m l)");
+        Rbfn {
+            format_version: MODEL_FORMAT_VERSION,
+            m,
+            l,
+            n,
+            q,
+            normalisation,
+            mu,
+            sigma,
+            w: vec![0.0; m * l * n * q],
+        }
+    }
+
+    /// Input dimension `m l`.
+    pub fn input_dim(&self) -> usize {
+        self.m * self.l
+    }
+
+    /// Output dimension `m l n`.
+    pub fn output_dim(&self) -> usize {
+        self.m * self.l * self.n
+    }
+
+    /// Factor from the network's normalised Jacobian to physical units.
+    pub fn jacobian_scale(&self) -> f32 {
+        self.normalisation.xdot_scale / self.normalisation.rdot_scale
+    }
+
+    /// Normalises a physical shape into `out`.
+    pub fn normalise_shape(&self, phi: &[f32], out: &mut [f32]) {
+        let nrm = &self.normalisation;
+        for ((o, &p), &mean) in out.iter_mut().zip(phi).zip(&nrm.phi_mean) {
+            *o = (p - mean) / nrm.phi_scale;
+        }
+    }
+
+    /// Activations `theta(phi)` (eq. 4) of a physical shape, written into `theta` (length q).
+    /// `scratch` must hold `m l` values. Allocates nothing.
+    pub fn activations(&self, phi: &[f32], scratch: &mut [f32], theta: &mut [f32]) {
+        self.normalise_shape(phi, scratch);
+        let d = self.input_dim();
+        for (k, t) in theta.iter_mut().enumerate() {
+            let mu = &self.mu[k * d..(k + 1) * d];
+            let dist2: f32 = scratch.iter().zip(mu).map(|(a, b)| (a - b) * (a - b)).sum();
+            *t = (-dist2 / (self.sigma[k] * self.sigma[k])).exp();
+        }
+    }
+
+    /// All `m` Jacobians in physical units from activations: `out[i*l*n + c*l + j]` is
+    /// `J^{x_i}_{j c}` (eq. 3 layout).
+    pub fn jacobians_from_activations(&self, theta: &[f32], out: &mut [f32]) {
+        let scale = self.jacobian_scale();
+        for (o, row) in out.iter_mut().zip(self.w.chunks_exact(self.q)) {
+            *o = scale * row.iter().zip(theta).map(|(w, t)| w * t).sum::<f32>();
+        }
+    }
+
+    /// All `m` Jacobians of a physical shape (see [`Rbfn::jacobians_from_activations`]).
+    pub fn jacobians(&self, phi: &[f32], out: &mut [f32]) {
+        let mut scratch = vec![0.0; self.input_dim()];
+        let mut theta = vec![0.0; self.q];
+        self.activations(phi, &mut scratch, &mut theta);
+        self.jacobians_from_activations(&theta, out);
+    }
+
+    /// Predicted feature velocities `J^{x_i} rdot` for all features (eq. 1), physical units.
+    pub fn predict_velocities(&self, phi: &[f32], rdot: &[f32], out: &mut [f32]) {
+        let mut jac = vec![0.0; self.output_dim()];
+        self.jacobians(phi, &mut jac);
+        let (l, n) = (self.l, self.n);
+        for i in 0..self.m {
+            for j in 0..l {
+                out[i * l + j] = (0..n).map(|c| jac[i * l * n + c * l + j] * rdot[c]).sum();
+            }
+        }
+    }
+
+    /// Checks the model's dimensions against what it is used with.
+    pub fn check_dimensions(
+        &self,
+        m: usize,
+        l: usize,
+        n: usize,
+        context: &str,
+    ) -> Result<(), ModelError> {
+        for (name, model, expected) in [("m", self.m, m), ("l", self.l, l), ("n", self.n, n)] {
+            if model != expected {
+                return Err(ModelError::Dimension {
+                    name,
+                    model,
+                    expected,
+                    context: context.to_string(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the model atomically (temporary file, then rename).
+    pub fn save(&self, path: &Path) -> Result<(), ModelError> {
+        let text = ron::ser::to_string(self).expect("model serialises");
+        crate::dataset::write_atomically(path, text.as_bytes()).map_err(|e| match e {
+            crate::dataset::DatasetError::Io { file, source } => ModelError::Io { file, source },
+            other => ModelError::Format {
+                file: path.to_path_buf(),
+                message: other.to_string(),
+            },
+        })
+    }
+
+    /// Reads a model and checks that it is complete and consistent.
+    pub fn load(path: &Path) -> Result<Rbfn, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
+            file: path.to_path_buf(),
+            source,
+        })?;
+        let format = |message: String| ModelError::Format {
+            file: path.to_path_buf(),
+            message,
+        };
+        let model: Rbfn = ron::from_str(&text).map_err(|e| format(e.to_string()))?;
+        if model.format_version != MODEL_FORMAT_VERSION {
+            return Err(format(format!(
+                "format version {} is not supported (expected {MODEL_FORMAT_VERSION})",
+                model.format_version
+            )));
+        }
+        let d = model.input_dim();
+        for (name, len, expected) in [
+            ("mu", model.mu.len(), model.q * d),
+            ("sigma", model.sigma.len(), model.q),
+            ("w", model.w.len(), model.output_dim() * model.q),
+            (
+                "normalisation.phi_mean",
+                model.normalisation.phi_mean.len(),
+                d,
+            ),
+        ] {
+            if len != expected {
+                return Err(format(format!(
+                    "`{name}` has {len} values, expected {expected} for m = {}, l = {}, n = {}, q = {}",
+                    model.m, model.l, model.n, model.q
+                )));
+            }
+        }
+        let nrm = &model.normalisation;
+        let finite = model
+            .mu
+            .iter()
+            .chain(&model.sigma)
+            .chain(&model.w)
+            .chain(&nrm.phi_mean)
+            .chain([&nrm.phi_scale, &nrm.xdot_scale, &nrm.rdot_scale])
+            .all(|v| v.is_finite());
+        if !finite {
+            return Err(format("non-finite parameter".into()));
+        }
+        if nrm.phi_scale <= 0.0 || nrm.xdot_scale <= 0.0 || nrm.rdot_scale <= 0.0 {
+            return Err(format("normalisation scales must be positive".into()));
+        }
+        Ok(model)
+    }
+}

@@ -1,0 +1,675 @@
+//! Offline training of the RBFN: k-means initialisation of the neurons, then Adam on the
+//! smooth-L1 loss of the velocity error (eqs. 8-10), with hand-derived gradients for the
+//! centres mu, the widths sigma and the weights W.
+//!
+//! Reads [`Dataset`]s, writes an [`Rbfn`]. The heavy products run on `matrixmultiply`'s sgemm.
+//! Each mini-batch is cut into fixed chunks whose gradients are computed independently (in
+//! parallel when there are threads) and summed in chunk order, so the trained model is the same
+//! bit for bit whatever the thread count.
+//!
+//! Gradients, for one sample with `e = xdot - J_hat rdot` (eq. 8), `h` the smooth-L1 loss and
+//! `g = h'(e)`: `dL/dout_{(i,c,j)} = -g_{ij} rdot_c`; `dL/dW = dL/dout theta^T`;
+//! `dL/dtheta = W^T dL/dout`; with `t_k = dL/dtheta_k theta_k` and `d_k = ||phi - mu_k||^2`:
+//! `dL/dmu_k = 2 t_k (phi - mu_k) / sigma_k^2` and `dL/dsigma_k = 2 t_k d_k / sigma_k^3`.
+
+use crate::dataset::{Dataset, DatasetError};
+use crate::rbfn::{Normalisation, Rbfn};
+use crate::rng::Rng;
+use crate::scene::TrainSpec;
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Rows per gradient chunk: fixed so that results never depend on the thread count.
+const CHUNK: usize = 128;
+
+/// An error while training.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    /// The data sets cannot be used.
+    #[error(transparent)]
+    Data(#[from] DatasetError),
+    /// Too little data for the requested network.
+    #[error("{samples} samples are too few for {neurons} neurons")]
+    TooFewSamples {
+        /// Samples available.
+        samples: usize,
+        /// Neurons requested.
+        neurons: usize,
+    },
+    /// The loss became NaN or infinite.
+    #[error("training diverged at epoch {epoch} (loss {loss}); lower the learning rate")]
+    Diverged {
+        /// The epoch (1-based).
+        epoch: usize,
+        /// The loss.
+        loss: f64,
+    },
+    /// The thread pool could not be built.
+    #[error("cannot start {threads} training threads: {message}")]
+    Threads {
+        /// Threads requested.
+        threads: usize,
+        /// Why not.
+        message: String,
+    },
+}
+
+/// Training data, normalised, as flat row-major arrays.
+#[derive(Clone, Debug)]
+pub struct TrainData {
+    /// Features m.
+    pub m: usize,
+    /// Feature dimension l.
+    pub l: usize,
+    /// Command dimension n.
+    pub n: usize,
+    /// Normalised shapes, `m l` per row.
+    pub phi: Vec<f32>,
+    /// Normalised feature velocities, `m l` per row.
+    pub xdot: Vec<f32>,
+    /// Normalised commands, `n` per row.
+    pub rdot: Vec<f32>,
+}
+
+impl TrainData {
+    /// Rows.
+    pub fn len(&self) -> usize {
+        self.rdot.len() / self.n
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rdot.is_empty()
+    }
+
+    /// The normalisation fitted to these data sets: mean shape, one shape scale, RMS speeds.
+    pub fn fit_normalisation(sets: &[&Dataset]) -> Result<Normalisation, TrainError> {
+        let (m, l, n) = Dataset::check_compatible(sets)?;
+        let d = m * l;
+        let rows: usize = sets.iter().map(|s| s.len()).sum();
+        let mut mean = vec![0.0f64; d];
+        for s in sets {
+            for row in s.x.chunks_exact(d) {
+                for (acc, v) in mean.iter_mut().zip(row) {
+                    *acc += *v as f64;
+                }
+            }
+        }
+        mean.iter_mut().for_each(|v| *v /= rows.max(1) as f64);
+        let mut var = 0.0f64;
+        let (mut xdot2, mut rdot2) = (0.0f64, 0.0f64);
+        for s in sets {
+            for row in s.x.chunks_exact(d) {
+                var += row
+                    .iter()
+                    .zip(&mean)
+                    .map(|(v, m)| (*v as f64 - m).powi(2))
+                    .sum::<f64>();
+            }
+            xdot2 += s.xdot.iter().map(|v| (*v as f64).powi(2)).sum::<f64>();
+            rdot2 += s.rdot.iter().map(|v| (*v as f64).powi(2)).sum::<f64>();
+        }
+        let count = rows.max(1) as f64;
+        let rms =
+            |sum: f64, per_row: usize| ((sum / (count * per_row as f64)).sqrt() as f32).max(1e-9);
+        Ok(Normalisation {
+            phi_mean: mean.iter().map(|v| *v as f32).collect(),
+            phi_scale: rms(var, d),
+            xdot_scale: rms(xdot2, d),
+            rdot_scale: rms(rdot2, n),
+        })
+    }
+
+    /// The data sets normalised by `nrm`.
+    pub fn new(sets: &[&Dataset], nrm: &Normalisation) -> Result<TrainData, TrainError> {
+        let (m, l, n) = Dataset::check_compatible(sets)?;
+        let mut data = TrainData {
+            m,
+            l,
+            n,
+            phi: Vec::new(),
+            xdot: Vec::new(),
+            rdot: Vec::new(),
+        };
+        for s in sets {
+            for row in s.x.chunks_exact(m * l) {
+                data.phi.extend(
+                    row.iter()
+                        .zip(&nrm.phi_mean)
+                        .map(|(v, mu)| (v - mu) / nrm.phi_scale),
+                );
+            }
+            data.xdot.extend(s.xdot.iter().map(|v| v / nrm.xdot_scale));
+            data.rdot.extend(s.rdot.iter().map(|v| v / nrm.rdot_scale));
+        }
+        Ok(data)
+    }
+}
+
+/// Gradients of the loss with respect to every parameter, laid out as in [`Rbfn`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gradients {
+    /// d loss / d W.
+    pub w: Vec<f32>,
+    /// d loss / d mu.
+    pub mu: Vec<f32>,
+    /// d loss / d sigma.
+    pub sigma: Vec<f32>,
+}
+
+impl Gradients {
+    fn zeros(model: &Rbfn) -> Self {
+        Gradients {
+            w: vec![0.0; model.w.len()],
+            mu: vec![0.0; model.mu.len()],
+            sigma: vec![0.0; model.sigma.len()],
+        }
+    }
+
+    fn clear(&mut self) {
+        self.w.fill(0.0);
+        self.mu.fill(0.0);
+        self.sigma.fill(0.0);
+    }
+
+    fn add(&mut self, other: &Gradients) {
+        for (a, b) in [
+            (&mut self.w, &other.w),
+            (&mut self.mu, &other.mu),
+            (&mut self.sigma, &other.sigma),
+        ] {
+            a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+        }
+    }
+}
+
+/// Buffers for one chunk's forward and backward pass: allocated once per training run.
+struct Workspace {
+    phi: Vec<f32>,
+    xdot: Vec<f32>,
+    rdot: Vec<f32>,
+    dist: Vec<f32>,
+    theta: Vec<f32>,
+    out: Vec<f32>,
+    g_out: Vec<f32>,
+    g_theta: Vec<f32>,
+    g_mu: Vec<f32>,
+    mu_norm2: Vec<f32>,
+    grad: Gradients,
+}
+
+impl Workspace {
+    fn new(model: &Rbfn, rows: usize) -> Self {
+        let (d, q, o) = (model.input_dim(), model.q, model.output_dim());
+        Workspace {
+            phi: vec![0.0; rows * d],
+            xdot: vec![0.0; rows * model.m * model.l],
+            rdot: vec![0.0; rows * model.n],
+            dist: vec![0.0; rows * q],
+            theta: vec![0.0; rows * q],
+            out: vec![0.0; rows * o],
+            g_out: vec![0.0; rows * o],
+            g_theta: vec![0.0; rows * q],
+            g_mu: vec![0.0; q * d],
+            mu_norm2: vec![0.0; q],
+            grad: Gradients::zeros(model),
+        }
+    }
+}
+
+/// `C = alpha A B + beta C` for row-major matrices (`A`: m x k, `B`: k x n), with explicit
+/// row and column strides so transposes cost nothing.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gemm(
+    m: usize,
+    k: usize,
+    n: usize,
+    a: &[f32],
+    (rsa, csa): (usize, usize),
+    b: &[f32],
+    (rsb, csb): (usize, usize),
+    beta: f32,
+    c: &mut [f32],
+    ldc: usize,
+) {
+    if m == 0 || n == 0 {
+        return;
+    }
+    assert!(a.len() > (m - 1) * rsa + k.saturating_sub(1) * csa || k == 0);
+    assert!(b.len() > k.saturating_sub(1) * rsb + (n - 1) * csb || k == 0);
+    assert!(c.len() >= (m - 1) * ldc + n);
+    // SAFETY: the asserts above keep every index sgemm forms inside the slices.
+    unsafe {
+        matrixmultiply::sgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            rsa as isize,
+            csa as isize,
+            b.as_ptr(),
+            rsb as isize,
+            csb as isize,
+            beta,
+            c.as_mut_ptr(),
+            ldc as isize,
+            1,
+        );
+    }
+}
+
+/// Smooth-L1 loss summed over the chunk's rows and components, and its gradient scaled by
+/// `grad_scale`, accumulated into `ws.grad`.
+fn chunk_loss_and_grad(
+    model: &Rbfn,
+    data: &TrainData,
+    rows: &[usize],
+    beta: f32,
+    grad_scale: f32,
+    ws: &mut Workspace,
+) -> f64 {
+    let (d, q, o) = (model.input_dim(), model.q, model.output_dim());
+    let (l, n, ml) = (model.l, model.n, model.m * model.l);
+    let b = rows.len();
+    for (r, &row) in rows.iter().enumerate() {
+        ws.phi[r * d..(r + 1) * d].copy_from_slice(&data.phi[row * d..(row + 1) * d]);
+        ws.xdot[r * ml..(r + 1) * ml].copy_from_slice(&data.xdot[row * ml..(row + 1) * ml]);
+        ws.rdot[r * n..(r + 1) * n].copy_from_slice(&data.rdot[row * n..(row + 1) * n]);
+    }
+    for (k, norm2) in ws.mu_norm2.iter_mut().enumerate() {
+        *norm2 = model.mu[k * d..(k + 1) * d].iter().map(|v| v * v).sum();
+    }
+    // dist = |phi|^2 + |mu|^2 - 2 phi mu^T, then theta = exp(-dist / sigma^2)   (eq. 4)
+    gemm(
+        b,
+        d,
+        q,
+        &ws.phi,
+        (d, 1),
+        &model.mu,
+        (1, d),
+        0.0,
+        &mut ws.dist,
+        q,
+    );
+    for r in 0..b {
+        let phi2: f32 = ws.phi[r * d..(r + 1) * d].iter().map(|v| v * v).sum();
+        for k in 0..q {
+            let i = r * q + k;
+            let dist = (phi2 + ws.mu_norm2[k] - 2.0 * ws.dist[i]).max(0.0);
+            ws.dist[i] = dist;
+            ws.theta[i] = (-dist / (model.sigma[k] * model.sigma[k])).exp();
+        }
+    }
+    // out = theta W^T   (eq. 7: vec J_hat = W_hat theta)
+    gemm(
+        b,
+        q,
+        o,
+        &ws.theta,
+        (q, 1),
+        &model.w,
+        (1, q),
+        0.0,
+        &mut ws.out,
+        o,
+    );
+    let mut loss = 0.0f64;
+    for r in 0..b {
+        let rdot = &ws.rdot[r * n..(r + 1) * n];
+        for i in 0..model.m {
+            for j in 0..l {
+                let base = r * o + i * l * n + j;
+                let pred: f32 = (0..n).map(|c| ws.out[base + c * l] * rdot[c]).sum();
+                let e = ws.xdot[r * ml + i * l + j] - pred; // eq. 8
+                let abs = e.abs();
+                loss += if abs < beta {
+                    0.5 * e * e / beta
+                } else {
+                    abs - 0.5 * beta
+                } as f64; // eqs. 9-10
+                let g = (e / beta).clamp(-1.0, 1.0) * grad_scale;
+                for (c, r) in rdot.iter().enumerate() {
+                    ws.g_out[base + c * l] = -g * r;
+                }
+            }
+        }
+    }
+    gemm(
+        o,
+        b,
+        q,
+        &ws.g_out,
+        (1, o),
+        &ws.theta,
+        (q, 1),
+        1.0,
+        &mut ws.grad.w,
+        q,
+    );
+    gemm(
+        b,
+        o,
+        q,
+        &ws.g_out,
+        (o, 1),
+        &model.w,
+        (q, 1),
+        0.0,
+        &mut ws.g_theta,
+        q,
+    );
+    for (g, t) in ws.g_theta[..b * q].iter_mut().zip(&ws.theta) {
+        *g *= t;
+    }
+    gemm(
+        q,
+        b,
+        d,
+        &ws.g_theta,
+        (1, q),
+        &ws.phi,
+        (d, 1),
+        0.0,
+        &mut ws.g_mu,
+        d,
+    );
+    for k in 0..q {
+        let s = model.sigma[k];
+        let (mut col_sum, mut sigma_acc) = (0.0f32, 0.0f32);
+        for r in 0..b {
+            let t = ws.g_theta[r * q + k];
+            col_sum += t;
+            sigma_acc += t * ws.dist[r * q + k];
+        }
+        ws.grad.sigma[k] += 2.0 * sigma_acc / (s * s * s);
+        let f = 2.0 / (s * s);
+        let mu = &model.mu[k * d..(k + 1) * d];
+        for ((g, a), m) in ws.grad.mu[k * d..(k + 1) * d]
+            .iter_mut()
+            .zip(&ws.g_mu[k * d..(k + 1) * d])
+            .zip(mu)
+        {
+            *g += f * (a - col_sum * m);
+        }
+    }
+    loss
+}
+
+/// Mean smooth-L1 loss over `rows` (summed over components, eq. 9) and its gradient.
+pub fn loss_and_gradient(
+    model: &Rbfn,
+    data: &TrainData,
+    rows: &[usize],
+    beta: f32,
+) -> (f64, Gradients) {
+    let mut ws = Workspace::new(model, rows.len().max(1));
+    let loss = chunk_loss_and_grad(model, data, rows, beta, 1.0 / rows.len() as f32, &mut ws);
+    (loss / rows.len() as f64, ws.grad)
+}
+
+/// Adam (Kingma and Ba) state for one parameter vector.
+struct Adam {
+    m: Vec<f32>,
+    v: Vec<f32>,
+}
+
+impl Adam {
+    fn new(len: usize) -> Self {
+        Adam {
+            m: vec![0.0; len],
+            v: vec![0.0; len],
+        }
+    }
+
+    fn step(&mut self, params: &mut [f32], grad: &[f32], lr: f32, t: i32) {
+        let (b1, b2, eps) = (0.9f32, 0.999f32, 1e-8f32);
+        let c1 = 1.0 - b1.powi(t);
+        let c2 = 1.0 - b2.powi(t);
+        for (((p, g), m), v) in params
+            .iter_mut()
+            .zip(grad)
+            .zip(&mut self.m)
+            .zip(&mut self.v)
+        {
+            *m = b1 * *m + (1.0 - b1) * g;
+            *v = b2 * *v + (1.0 - b2) * g * g;
+            *p -= lr * (*m / c1) / ((*v / c2).sqrt() + eps);
+        }
+    }
+}
+
+/// What a training run measured.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct TrainReport {
+    /// Mean loss per sample in each epoch (normalised units).
+    pub epoch_loss: Vec<f64>,
+    /// Training samples.
+    pub samples: usize,
+    /// Wall time of k-means, s.
+    pub kmeans_seconds: f64,
+    /// Wall time of the epochs, s.
+    pub train_seconds: f64,
+}
+
+/// Runs `f` on a pool of `threads` threads (all cores when `None`).
+pub fn with_threads<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> T + Send,
+) -> Result<T, TrainError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        builder = builder.num_threads(t);
+    }
+    let pool = builder.build().map_err(|e| TrainError::Threads {
+        threads: threads.unwrap_or(0),
+        message: e.to_string(),
+    })?;
+    Ok(pool.install(f))
+}
+
+/// Trains a network on the data sets: normalisation, k-means initialisation, then
+/// `spec.epochs` of Adam. `progress` shows a bar with the epoch and the loss.
+pub fn train(
+    sets: &[&Dataset],
+    spec: &TrainSpec,
+    progress: bool,
+) -> Result<(Rbfn, TrainReport), TrainError> {
+    with_threads(spec.threads.map(|t| t.0), || {
+        train_in_pool(sets, spec, progress)
+    })?
+}
+
+fn train_in_pool(
+    sets: &[&Dataset],
+    spec: &TrainSpec,
+    progress: bool,
+) -> Result<(Rbfn, TrainReport), TrainError> {
+    let nrm = TrainData::fit_normalisation(sets)?;
+    let data = TrainData::new(sets, &nrm)?;
+    let q = spec.neurons.0;
+    if data.len() < q.max(2) {
+        return Err(TrainError::TooFewSamples {
+            samples: data.len(),
+            neurons: q,
+        });
+    }
+    let clock = Instant::now();
+    let mut rng = Rng::new(spec.seed);
+    let (mu, sigma) = crate::kmeans::init_neurons(&data.phi, data.m * data.l, spec, &mut rng);
+    let kmeans_seconds = clock.elapsed().as_secs_f64();
+    let mut model = Rbfn::new(data.m, data.l, data.n, nrm, mu, sigma);
+    let mut report = TrainReport {
+        samples: data.len(),
+        kmeans_seconds,
+        ..TrainReport::default()
+    };
+    let clock = Instant::now();
+    fit(&mut model, &data, spec, &mut rng, progress, &mut report)?;
+    report.train_seconds = clock.elapsed().as_secs_f64();
+    Ok((model, report))
+}
+
+/// Adam epochs on an initialised model (the inner loop of [`train`]; public for benchmarks).
+pub fn fit(
+    model: &mut Rbfn,
+    data: &TrainData,
+    spec: &TrainSpec,
+    rng: &mut Rng,
+    progress: bool,
+    report: &mut TrainReport,
+) -> Result<(), TrainError> {
+    let batch = spec.batch.0;
+    let chunks_per_batch = batch.div_ceil(CHUNK);
+    let mut workspaces: Vec<Workspace> = (0..chunks_per_batch)
+        .map(|_| Workspace::new(model, CHUNK))
+        .collect();
+    let mut total = Gradients::zeros(model);
+    let (mut adam_w, mut adam_mu, mut adam_sigma) = (
+        Adam::new(model.w.len()),
+        Adam::new(model.mu.len()),
+        Adam::new(model.sigma.len()),
+    );
+    let mut order: Vec<usize> = (0..data.len()).collect();
+    let bar = if progress {
+        let bar = indicatif::ProgressBar::new(spec.epochs.0 as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "training {bar:40} epoch {pos}/{len} loss {msg} eta {eta}",
+            )
+            .expect("valid template"),
+        );
+        bar
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let lr = spec.learning_rate.0;
+    let beta = spec.beta.0;
+    let mut t = 0;
+    for epoch in 1..=spec.epochs.0 {
+        rng.shuffle(&mut order);
+        let mut epoch_loss = 0.0;
+        for rows in order.chunks(batch) {
+            let scale = 1.0 / rows.len() as f32;
+            let frozen: &Rbfn = model;
+            let losses: Vec<f64> = workspaces
+                .par_iter_mut()
+                .zip(rows.par_chunks(CHUNK))
+                .map(|(ws, chunk)| {
+                    ws.grad.clear();
+                    chunk_loss_and_grad(frozen, data, chunk, beta, scale, ws)
+                })
+                .collect();
+            total.clear();
+            for ws in workspaces.iter().take(rows.len().div_ceil(CHUNK)) {
+                total.add(&ws.grad);
+            }
+            epoch_loss += losses.iter().sum::<f64>();
+            t += 1;
+            adam_w.step(&mut model.w, &total.w, lr, t);
+            adam_mu.step(&mut model.mu, &total.mu, lr, t);
+            adam_sigma.step(&mut model.sigma, &total.sigma, lr, t);
+        }
+        let mean = epoch_loss / data.len() as f64;
+        if !mean.is_finite() {
+            return Err(TrainError::Diverged { epoch, loss: mean });
+        }
+        report.epoch_loss.push(mean);
+        bar.set_message(format!("{mean:.4}"));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rbfn::Normalisation;
+
+    fn random_problem(rows: usize) -> (Rbfn, TrainData) {
+        let (m, l, n, q) = (2, 3, 3, 5);
+        let d = m * l;
+        let mut rng = Rng::new(3);
+        let mut g = |s: f64| (rng.normal() * s) as f32;
+        let mu: Vec<f32> = (0..q * d).map(|_| g(1.0)).collect();
+        let sigma: Vec<f32> = (0..q).map(|_| 1.5 + g(0.1)).collect();
+        let nrm = Normalisation {
+            phi_mean: vec![0.0; d],
+            phi_scale: 1.0,
+            xdot_scale: 1.0,
+            rdot_scale: 1.0,
+        };
+        let mut model = Rbfn::new(m, l, n, nrm, mu, sigma);
+        model.w.iter_mut().for_each(|w| *w = g(0.5));
+        let data = TrainData {
+            m,
+            l,
+            n,
+            phi: (0..rows * d).map(|_| g(1.0)).collect(),
+            xdot: (0..rows * m * l).map(|_| g(1.5)).collect(),
+            rdot: (0..rows * n).map(|_| g(1.0)).collect(),
+        };
+        (model, data)
+    }
+
+    /// Central differences in f64 of the f32 loss, against the analytic gradient.
+    #[test]
+    fn gradients_match_finite_differences() {
+        let (model, data) = random_problem(40);
+        let rows: Vec<usize> = (0..data.len()).collect();
+        // beta = 0.7 exercises both branches of the smooth-L1 loss.
+        let beta = 0.7;
+        let (_, grad) = loss_and_gradient(&model, &data, &rows, beta);
+        let loss_with = |f: &dyn Fn(&mut Rbfn)| {
+            let mut m = model.clone();
+            f(&mut m);
+            loss_and_gradient(&m, &data, &rows, beta).0
+        };
+        let h = 1e-2f32;
+        let mut worst: f64 = 0.0;
+        let mut check = |name: &str, analytic: f32, plus: f64, minus: f64| {
+            let numeric = (plus - minus) / (2.0 * h as f64);
+            let err =
+                (numeric - analytic as f64).abs() / (numeric.abs() + analytic.abs() as f64 + 1e-2);
+            worst = worst.max(err);
+            assert!(
+                err < 2e-2,
+                "{name}: analytic {analytic} vs numeric {numeric}"
+            );
+        };
+        for i in (0..model.w.len()).step_by(7) {
+            let p = loss_with(&|m| m.w[i] += h);
+            let n = loss_with(&|m| m.w[i] -= h);
+            check(&format!("w[{i}]"), grad.w[i], p, n);
+        }
+        for i in 0..model.mu.len() {
+            let p = loss_with(&|m| m.mu[i] += h);
+            let n = loss_with(&|m| m.mu[i] -= h);
+            check(&format!("mu[{i}]"), grad.mu[i], p, n);
+        }
+        for i in 0..model.sigma.len() {
+            let p = loss_with(&|m| m.sigma[i] += h);
+            let n = loss_with(&|m| m.sigma[i] -= h);
+            check(&format!("sigma[{i}]"), grad.sigma[i], p, n);
+        }
+        assert!(worst < 2e-2);
+    }
+
+    #[test]
+    fn chunked_gradient_equals_whole_batch_gradient() {
+        let (model, data) = random_problem(300);
+        let rows: Vec<usize> = (0..300).collect();
+        let (_, whole) = loss_and_gradient(&model, &data, &rows, 1.0);
+        let mut sum = Gradients::zeros(&model);
+        for chunk in rows.chunks(CHUNK) {
+            let mut ws = Workspace::new(&model, CHUNK);
+            chunk_loss_and_grad(&model, &data, chunk, 1.0, 1.0 / 300.0, &mut ws);
+            sum.add(&ws.grad);
+        }
+        for (a, b) in sum.w.iter().zip(&whole.w) {
+            assert!((a - b).abs() <= 1e-4 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+    }
+}

@@ -1,0 +1,145 @@
+//! Trained on simulator data, the RBFN predicts held-out velocities far better than the best
+//! constant Jacobian; its files round-trip and bad files are refused with clear messages.
+
+mod common;
+
+use rapier_dlo::dataset::{Dataset, DatasetError, collect};
+use rapier_dlo::eval::{ConstantJacobian, evaluate};
+use rapier_dlo::rbfn::{ModelError, Rbfn};
+use rapier_dlo::train::train;
+use std::sync::OnceLock;
+
+/// Two simulated minutes of training data, half a minute of test data, and a model: shared by
+/// the tests of this file (the collection is the slow part).
+fn fixture() -> &'static (Dataset, Dataset, Rbfn) {
+    static FIXTURE: OnceLock<(Dataset, Dataset, Rbfn)> = OnceLock::new();
+    FIXTURE.get_or_init(|| {
+        let mut scene = common::learning_scene();
+        scene.collect.episode_seconds.0 = 30.0;
+        let train_set = collect(&scene, 2.0, false).unwrap();
+        scene.collect.seed = 77;
+        let test_set = collect(&scene, 0.5, false).unwrap();
+        let (model, _) = train(&[&train_set], &scene.training, false).unwrap();
+        (train_set, test_set, model)
+    })
+}
+
+#[test]
+fn model_beats_constant_jacobian_on_held_out_data() {
+    let (train_set, test_set, model) = fixture();
+    let target = 4;
+    let (learned, _) = evaluate(model, test_set, target);
+    let (floor, _) = evaluate(&ConstantJacobian::fit(&[train_set]), test_set, target);
+    println!("learned {learned:?}\nconstant {floor:?}");
+    assert!(
+        learned.ydot_rel_rms_target < 0.6 * floor.ydot_rel_rms_target,
+        "target: learned {:.3} vs constant {:.3}",
+        learned.ydot_rel_rms_target,
+        floor.ydot_rel_rms_target
+    );
+    assert!(learned.ydot_rel_rms_all < 0.6 * floor.ydot_rel_rms_all);
+    assert!(learned.rdot_rel_rms_target < floor.rdot_rel_rms_target);
+}
+
+#[test]
+fn model_round_trips_with_identical_predictions() {
+    let (_, test_set, model) = fixture();
+    let dir = tempdir("roundtrip");
+    let path = dir.join("model.ron");
+    model.save(&path).unwrap();
+    let loaded = Rbfn::load(&path).unwrap();
+    assert_eq!(&loaded, model);
+    let (mut a, mut b) = (vec![0.0; 90], vec![0.0; 90]);
+    for t in 0..test_set.len() {
+        model.jacobians(test_set.shape(t), &mut a);
+        loaded.jacobians(test_set.shape(t), &mut b);
+        assert_eq!(
+            a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+    }
+}
+
+#[test]
+fn model_of_wrong_dimension_is_refused() {
+    let (_, _, model) = fixture();
+    let err = model
+        .check_dimensions(12, 3, 3, "scene task1.ron")
+        .unwrap_err();
+    assert!(matches!(
+        err,
+        ModelError::Dimension {
+            name: "m",
+            model: 10,
+            expected: 12,
+            ..
+        }
+    ));
+    let msg = err.to_string();
+    assert!(
+        msg.contains("m is 10") && msg.contains("12") && msg.contains("task1.ron"),
+        "{msg}"
+    );
+
+    // A file whose arrays do not match its dimensions.
+    let dir = tempdir("wrongdim");
+    let mut broken = model.clone();
+    broken.sigma.pop();
+    let path = dir.join("broken.ron");
+    broken.save(&path).unwrap();
+    let msg = Rbfn::load(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("broken.ron") && msg.contains("sigma") && msg.contains("63"),
+        "{msg}"
+    );
+
+    std::fs::write(&path, "(format_version: 1, m: 10,").unwrap();
+    assert!(matches!(Rbfn::load(&path), Err(ModelError::Format { .. })));
+}
+
+#[test]
+fn dataset_round_trips_and_corrupt_rows_are_refused_by_line() {
+    let (train_set, _, _) = fixture();
+    let dir = tempdir("csv");
+    let path = dir.join("data.csv");
+    train_set.save(&path).unwrap();
+    let loaded = Dataset::load(&path).unwrap();
+    assert_eq!(&loaded, train_set);
+
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    // Line 6 of the file (the 5th data row): a value that is not a number.
+    lines[5] = lines[5].replacen(',', ",abc,", 1);
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    let err = Dataset::load(&path).unwrap_err();
+    assert!(matches!(err, DatasetError::Row { line: 6, .. }), "{err}");
+    assert!(err.to_string().contains("data.csv:6"), "{err}");
+
+    // A NaN on line 3.
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let mut fields: Vec<&str> = lines[2].split(',').collect();
+    fields[9] = "NaN";
+    lines[2] = fields.join(",");
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    let msg = Dataset::load(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("data.csv:3") && msg.contains("x1_z") && msg.contains("not finite"),
+        "{msg}"
+    );
+
+    // A short row.
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    lines[3] = lines[3].rsplit_once(',').unwrap().0.to_string();
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    let msg = Dataset::load(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("data.csv:4") && msg.contains("columns"),
+        "{msg}"
+    );
+}
+
+fn tempdir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("rapier-dlo-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
