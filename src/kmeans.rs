@@ -189,6 +189,7 @@ mod tests {
             .collect();
         let spec = TrainSpec {
             neurons: crate::scene::Count(3),
+            width_scale: crate::scene::Positive(1.0),
             ..TrainSpec::default()
         };
         let (centres, sigma) = init_neurons(&points, 2, &spec, &mut Rng::new(1));
@@ -199,6 +200,7 @@ mod tests {
                 .fold(f32::MAX, f32::min);
             assert!(nearest < 0.1, "no centre near {t:?}: {centres:?}");
         }
-        assert!(sigma.iter().all(|s| *s > 0.1 && *s < 0.5), "{sigma:?}");
+        // RMS distance of a 2-D normal sample with 0.1 per axis: 0.1 sqrt(2).
+        assert!(sigma.iter().all(|s| (s - 0.141).abs() < 0.03), "{sigma:?}");
     }
 }

@@ -13,14 +13,14 @@
 //! `dL/dmu_k = 2 t_k (phi - mu_k) / sigma_k^2` and `dL/dsigma_k = 2 t_k d_k / sigma_k^3`.
 
 use crate::dataset::{Dataset, DatasetError};
-use crate::rbfn::{Normalisation, Rbfn};
+use crate::rbfn::{Normalisation, Rbfn, neuron_exp};
 use crate::rng::Rng;
 use crate::scene::TrainSpec;
 use rayon::prelude::*;
 use std::time::Instant;
 
 /// Rows per gradient chunk: fixed so that results never depend on the thread count.
-const CHUNK: usize = 128;
+const CHUNK: usize = 256;
 
 /// An error while training.
 #[derive(Debug, thiserror::Error)]
@@ -195,6 +195,9 @@ struct Workspace {
     g_theta: Vec<f32>,
     g_mu: Vec<f32>,
     mu_norm2: Vec<f32>,
+    inv_sigma2: Vec<f32>,
+    col_sum: Vec<f32>,
+    sigma_acc: Vec<f32>,
     grad: Gradients,
 }
 
@@ -212,6 +215,9 @@ impl Workspace {
             g_theta: vec![0.0; rows * q],
             g_mu: vec![0.0; q * d],
             mu_norm2: vec![0.0; q],
+            inv_sigma2: vec![0.0; q],
+            col_sum: vec![0.0; q],
+            sigma_acc: vec![0.0; q],
             grad: Gradients::zeros(model),
         }
     }
@@ -269,6 +275,37 @@ fn chunk_loss_and_grad(
     grad_scale: f32,
     ws: &mut Workspace,
 ) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, the only feature the clone is compiled for. Rust never
+        // reassociates float arithmetic, so the clone computes the same bits, only wider.
+        return unsafe { chunk_loss_and_grad_avx2(model, data, rows, beta, grad_scale, ws) };
+    }
+    chunk_loss_and_grad_body(model, data, rows, beta, grad_scale, ws)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn chunk_loss_and_grad_avx2(
+    model: &Rbfn,
+    data: &TrainData,
+    rows: &[usize],
+    beta: f32,
+    grad_scale: f32,
+    ws: &mut Workspace,
+) -> f64 {
+    chunk_loss_and_grad_body(model, data, rows, beta, grad_scale, ws)
+}
+
+#[inline(always)]
+fn chunk_loss_and_grad_body(
+    model: &Rbfn,
+    data: &TrainData,
+    rows: &[usize],
+    beta: f32,
+    grad_scale: f32,
+    ws: &mut Workspace,
+) -> f64 {
     let (d, q, o) = (model.input_dim(), model.q, model.output_dim());
     let (l, n, ml) = (model.l, model.n, model.m * model.l);
     let b = rows.len();
@@ -293,13 +330,21 @@ fn chunk_loss_and_grad(
         &mut ws.dist,
         q,
     );
+    for (k, inv) in ws.inv_sigma2.iter_mut().enumerate() {
+        *inv = 1.0 / (model.sigma[k] * model.sigma[k]);
+    }
     for r in 0..b {
         let phi2: f32 = ws.phi[r * d..(r + 1) * d].iter().map(|v| v * v).sum();
-        for k in 0..q {
-            let i = r * q + k;
-            let dist = (phi2 + ws.mu_norm2[k] - 2.0 * ws.dist[i]).max(0.0);
-            ws.dist[i] = dist;
-            ws.theta[i] = (-dist / (model.sigma[k] * model.sigma[k])).exp();
+        let dist = &mut ws.dist[r * q..(r + 1) * q];
+        let theta = &mut ws.theta[r * q..(r + 1) * q];
+        for (((dist, theta), mu2), inv) in dist
+            .iter_mut()
+            .zip(theta)
+            .zip(&ws.mu_norm2)
+            .zip(&ws.inv_sigma2)
+        {
+            *dist = (phi2 + mu2 - 2.0 * *dist).max(0.0);
+            *theta = neuron_exp(-*dist * inv);
         }
     }
     // out = theta W^T   (eq. 7: vec J_hat = W_hat theta)
@@ -375,15 +420,26 @@ fn chunk_loss_and_grad(
         &mut ws.g_mu,
         d,
     );
+    ws.col_sum.fill(0.0);
+    ws.sigma_acc.fill(0.0);
+    for r in 0..b {
+        let g = &ws.g_theta[r * q..(r + 1) * q];
+        let dist = &ws.dist[r * q..(r + 1) * q];
+        for (((c, a), g), dist) in ws
+            .col_sum
+            .iter_mut()
+            .zip(&mut ws.sigma_acc)
+            .zip(g)
+            .zip(dist)
+        {
+            *c += g;
+            *a += g * dist;
+        }
+    }
     for k in 0..q {
         let s = model.sigma[k];
-        let (mut col_sum, mut sigma_acc) = (0.0f32, 0.0f32);
-        for r in 0..b {
-            let t = ws.g_theta[r * q + k];
-            col_sum += t;
-            sigma_acc += t * ws.dist[r * q + k];
-        }
-        ws.grad.sigma[k] += 2.0 * sigma_acc / (s * s * s);
+        let col_sum = ws.col_sum[k];
+        ws.grad.sigma[k] += 2.0 * ws.sigma_acc[k] / (s * s * s);
         let f = 2.0 / (s * s);
         let mu = &model.mu[k * d..(k + 1) * d];
         for ((g, a), m) in ws.grad.mu[k * d..(k + 1) * d]
@@ -445,6 +501,8 @@ impl Adam {
 pub struct TrainReport {
     /// Mean loss per sample in each epoch (normalised units).
     pub epoch_loss: Vec<f64>,
+    /// Wall time of each epoch, s.
+    pub epoch_seconds: Vec<f64>,
     /// Training samples.
     pub samples: usize,
     /// Wall time of k-means, s.
@@ -548,6 +606,7 @@ pub fn fit(
     let beta = spec.beta.0;
     let mut t = 0;
     for epoch in 1..=spec.epochs.0 {
+        let clock = Instant::now();
         rng.shuffle(&mut order);
         let mut epoch_loss = 0.0;
         for rows in order.chunks(batch) {
@@ -576,6 +635,7 @@ pub fn fit(
             return Err(TrainError::Diverged { epoch, loss: mean });
         }
         report.epoch_loss.push(mean);
+        report.epoch_seconds.push(clock.elapsed().as_secs_f64());
         bar.set_message(format!("{mean:.4}"));
         bar.inc(1);
     }
