@@ -2,12 +2,16 @@
 //!
 //! ```text
 //! cargo run --release --example run_scene -- scenes/free_motion.ron --out out/free_motion
+//! cargo run --release --example run_scene -- scenes/task1_fixed_target.ron --out out/task1
 //! ```
-//! writes `trajectory.csv` (time, gripper position, every feature position) and `summary.json`.
+//! A scene without a `task` runs its scripted gripper motion and writes `trajectory.csv` and
+//! `summary.json`. A task scene runs the task twice, with and without the online update (making
+//! and caching its model first if the file is missing), and writes per-run CSV logs, plots,
+//! snapshots and `summary.json`.
 
 use anyhow::Context;
 use clap::Parser;
-use rapier_dlo::Scene;
+use rapier_dlo::{Scene, report, runner, tasks};
 use std::path::PathBuf;
 
 /// Run a rapier-dlo scene headless.
@@ -23,18 +27,30 @@ struct Args {
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let scene = Scene::load(&args.scene)?;
-    let summary = rapier_dlo::runner::run_to_dir(&scene, &args.out)
-        .with_context(|| format!("running {}", args.scene.display()))?;
-    println!("{}", serde_json::to_string_pretty(&summary)?);
-    println!(
-        "wrote {}/trajectory.csv and summary.json",
-        args.out.display()
-    );
-    if summary.nan_detected {
-        anyhow::bail!(
+    let context = || format!("running {}", args.scene.display());
+    if scene.task.is_none() {
+        let summary = runner::run_to_dir(&scene, &args.out).with_context(context)?;
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!(
+            "wrote {}/trajectory.csv and summary.json",
+            args.out.display()
+        );
+        anyhow::ensure!(
+            !summary.nan_detected,
             "the simulation blew up (NaN); see {}/summary.json",
             args.out.display()
         );
+        return Ok(());
+    }
+    let model = tasks::ensure_model(&scene, true).with_context(context)?;
+    let runs = tasks::run_both(&scene, &model).with_context(context)?;
+    let files = report::write_task_outputs(&args.out, &scene, &runs)?;
+    for run in &runs {
+        println!("{}", serde_json::to_string_pretty(&run.summary)?);
+    }
+    println!("wrote {} files to {}:", files.len(), args.out.display());
+    for f in files {
+        println!("  {}", f.display());
     }
     Ok(())
 }

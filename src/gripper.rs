@@ -29,9 +29,9 @@ impl From<&GripperSpec> for CommandLimits {
 
 impl CommandLimits {
     /// The command actually applied for `u` when the gripper is at `position` and the command
-    /// is held for `horizon` seconds: locked axes zeroed, non-finite components zeroed, the
-    /// speed scaled down to the limit (direction kept), then each axis clipped so the gripper
-    /// stays in the workspace.
+    /// is held for `horizon` seconds: locked axes zeroed, non-finite components zeroed, each
+    /// axis clipped so the gripper stays in (or heads back into) the workspace, then the speed
+    /// scaled down to the limit, direction kept. The result never exceeds the speed limit.
     ///
     /// ```
     /// use rapier_dlo::gripper::CommandLimits;
@@ -43,14 +43,8 @@ impl CommandLimits {
     pub fn apply(&self, position: Vector, u: Vector, horizon: f32) -> Vector {
         let mut u = u;
         for i in 0..3 {
-            if self.locked[i] || !u[i].is_finite() {
+            if !u[i].is_finite() {
                 u[i] = 0.0;
-            }
-        }
-        if let Some(limit) = self.speed_limit {
-            let speed = u.length();
-            if speed > limit {
-                u *= limit / speed;
             }
         }
         if let Some((min, max)) = self.workspace {
@@ -61,6 +55,17 @@ impl CommandLimits {
                 } else if next < min[i] {
                     u[i] = ((min[i] - position[i]) / horizon).max(0.0_f32.min(u[i]));
                 }
+            }
+        }
+        for i in 0..3 {
+            if self.locked[i] {
+                u[i] = 0.0;
+            }
+        }
+        if let Some(limit) = self.speed_limit {
+            let speed = u.length();
+            if speed > limit {
+                u *= limit / speed;
             }
         }
         u
@@ -89,6 +94,17 @@ mod tests {
         // Outside already: never pushed further out.
         let u = limits.apply(Vector::new(1.2, 0.5, 0.5), Vector::new(0.3, 0.0, 0.0), 0.1);
         assert!(u.x <= 0.0);
+    }
+
+    #[test]
+    fn returning_into_the_workspace_respects_the_speed_limit() {
+        let limits = CommandLimits {
+            speed_limit: Some(0.1),
+            workspace: Some(([0.0; 3], [1.0; 3])),
+            locked: [false; 3],
+        };
+        let u = limits.apply(Vector::new(1.5, 0.5, 0.5), Vector::ZERO, 0.1);
+        assert!(u.x < 0.0 && u.length() <= 0.1 + 1e-6, "{u}");
     }
 
     #[test]

@@ -12,6 +12,7 @@
 //! [`rbfn`] is the network and its model files; [`train`] and [`kmeans`] fit it.
 #![warn(missing_docs)]
 
+pub mod control;
 pub mod dataset;
 pub mod dlo;
 pub mod eval;
@@ -21,9 +22,11 @@ pub mod kmeans;
 pub mod motion;
 pub mod plot;
 pub mod rbfn;
+pub mod report;
 pub mod rng;
 pub mod runner;
 pub mod scene;
+pub mod tasks;
 pub mod train;
 pub mod world;
 

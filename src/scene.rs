@@ -433,6 +433,105 @@ pub struct Scene {
     pub collect: CollectSpec,
     /// Offline training of the RBFN (see [`crate::rbfn`]).
     pub training: TrainSpec,
+    /// A manipulation task for the adaptive controller (see [`crate::tasks`]), if any.
+    pub task: Option<TaskSpec>,
+}
+
+/// What the controlled feature(s) must do. Feature numbers are 1-based, as in the paper.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+pub enum TaskKind {
+    /// Move `feature` to a fixed `position` (task 1).
+    FixedTarget {
+        /// The target feature, 1-based.
+        feature: usize,
+        /// The desired position.
+        position: Vec3,
+    },
+    /// Make `feature` follow a time-parameterised path (task 2): before the first waypoint's
+    /// time it is driven to the first waypoint; then along straight segments, with the
+    /// desired velocity the segment's; after the last, it holds the end.
+    Path {
+        /// The target feature, 1-based.
+        feature: usize,
+        /// `(time s, position)` pairs, times increasing.
+        waypoints: Vec<(f32, Vec3)>,
+    },
+    /// Move several features in turn to their points (task 3); each is nailed where it is once
+    /// it has stayed within tolerance for `hold_seconds`, then the next starts.
+    Sequence {
+        /// `(feature, position)` pairs, in order.
+        targets: Vec<(usize, Vec3)>,
+        /// Seconds within tolerance before nailing.
+        hold_seconds: NonNegative,
+    },
+}
+
+/// The adaptive controller's parameters (eqs. 11-12 and the paper's remarks).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSpec {
+    /// Position gain K_p.
+    pub kp: Positive,
+    /// Update gain L_i.
+    pub l_gain: Positive,
+    /// Model-error weight lambda.
+    pub lambda: Positive,
+    /// Relative singular-value truncation of the pseudo-inverse.
+    pub truncation: NonNegative,
+    /// Feature speed (m/s) at and above which the online update is skipped.
+    pub max_feature_speed: Positive,
+    /// Normalise the update by the activations' energy (see
+    /// [`crate::control::AdaptiveParams::normalised_update`]).
+    pub normalised_update: bool,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        ControllerSpec {
+            kp: Positive(0.2),
+            l_gain: Positive(20.0),
+            lambda: Positive(10.0),
+            truncation: NonNegative(0.01),
+            max_feature_speed: Positive(0.3),
+            normalised_update: true,
+        }
+    }
+}
+
+/// A manipulation task, run twice: with and without the online update.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// Name used in outputs.
+    pub name: String,
+    /// What to achieve.
+    pub kind: TaskKind,
+    /// The offline model (relative to the working directory). When the file is missing, it is
+    /// made: `model_minutes` of data collected with this scene's `collect` settings, trained
+    /// with its `training` settings, and cached there.
+    pub model: String,
+    /// Minutes of data for a missing model.
+    #[serde(default = "default_model_minutes")]
+    pub model_minutes: Positive,
+    /// Controller parameters.
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// Length of each run, s.
+    pub duration: Positive,
+    /// Distance within which a target counts as reached, m.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: Positive,
+    /// Times (s) at which to draw snapshots of the scene.
+    #[serde(default)]
+    pub snapshots: Vec<f32>,
+}
+
+fn default_model_minutes() -> Positive {
+    Positive(5.0)
+}
+
+fn default_tolerance() -> Positive {
+    Positive(0.005)
 }
 
 /// Open-loop data collection: every `period` seconds the gripper gets a random target in
@@ -538,6 +637,7 @@ impl Default for Scene {
             motion: None,
             collect: CollectSpec::default(),
             training: TrainSpec::default(),
+            task: None,
         }
     }
 }
@@ -656,7 +756,7 @@ impl Scene {
         }
         if let Some(g) = &self.gripper
             && let Some(ws) = &g.workspace
-            && (0..3).any(|i| ws.min[i] >= ws.max[i])
+            && (0..3).any(|i| ws.min[i] > ws.max[i])
         {
             return bad(
                 "gripper.workspace",
@@ -671,6 +771,32 @@ impl Scene {
                 "features.count",
                 "with include_ends at least 2 features are needed (one per end)".into(),
             );
+        }
+        if let Some(task) = &self.task {
+            let m = self.features.count.0;
+            let features: Vec<usize> = match &task.kind {
+                TaskKind::FixedTarget { feature, .. } | TaskKind::Path { feature, .. } => {
+                    vec![*feature]
+                }
+                TaskKind::Sequence { targets, .. } => targets.iter().map(|t| t.0).collect(),
+            };
+            if features.is_empty() {
+                return bad("task.kind", "a Sequence needs at least one target".into());
+            }
+            if let Some(f) = features.iter().find(|f| **f == 0 || **f > m) {
+                return bad(
+                    "task.kind",
+                    format!("feature {f} does not exist: features are numbered 1..={m}"),
+                );
+            }
+            if let TaskKind::Path { waypoints, .. } = &task.kind
+                && (waypoints.is_empty() || waypoints.windows(2).any(|w| w[1].0 <= w[0].0))
+            {
+                return bad("task.kind", "path waypoint times must be increasing".into());
+            }
+            if self.gripper.is_none() {
+                return bad("task", "a task needs the controlled gripper".into());
+            }
         }
         let ws = &self.collect.workspace;
         if (0..3).any(|i| ws.min[i] > ws.max[i]) {

@@ -1,0 +1,324 @@
+//! Controllers: what turns the observed shape and the goal into a gripper velocity.
+//!
+//! [`Controller`] is the interface every controller implements, so tasks, logs and the
+//! [`crate::plugin`] work with any of them. [`AdaptiveController`] is the paper's: the command
+//! `u = J_hat^+ (y_dot_d - K_p dy)` (eq. 11) from the RBFN's Jacobian of the target feature, and
+//! the online weight update `d/dt w_ij = r_dot_i L theta (dy_j + lambda e_wj)` (eq. 12),
+//! discretised per control step. It reads observations and a model; it never touches Rapier.
+
+use crate::rbfn::{ModelError, Rbfn};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// What a controller sees at a control step.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    /// Time, s.
+    pub time: f64,
+    /// Control period, s.
+    pub period: f64,
+    /// Feature positions, `3 m` values (x1, y1, z1, x2, ...).
+    pub features: &'a [f32],
+    /// Feature velocities over the last period, `3 m` values.
+    pub feature_velocities: &'a [f32],
+    /// Gripper velocity applied over the last period.
+    pub last_command: Vector3<f64>,
+}
+
+/// What the controller should achieve now.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Goal {
+    /// Target feature (0-based).
+    pub feature: usize,
+    /// Desired position y_d.
+    pub position: Vector3<f64>,
+    /// Desired velocity y_dot_d (zero for a fixed point).
+    pub velocity: Vector3<f64>,
+}
+
+/// An error of a controller.
+#[derive(Debug, thiserror::Error)]
+pub enum ControlError {
+    /// The goal names a feature the model does not have.
+    #[error("target feature {feature} does not exist (the model has {count} features)")]
+    NoSuchFeature {
+        /// Requested feature (0-based).
+        feature: usize,
+        /// Features available.
+        count: usize,
+    },
+    /// The observation does not have the model's dimensions.
+    #[error("observation has {got} feature values, the model expects {expected}")]
+    Dimension {
+        /// Values given.
+        got: usize,
+        /// Values expected.
+        expected: usize,
+    },
+    /// The model could not be used.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+/// Anything that computes a gripper velocity command each control step.
+pub trait Controller {
+    /// The command for this step. Must return a finite vector.
+    fn command(&mut self, obs: &Observation<'_>, goal: &Goal)
+    -> Result<Vector3<f64>, ControlError>;
+
+    /// The norm of the last model error `e_w = y_dot - J_hat r_dot` (eq. 8), if the controller
+    /// has a model.
+    fn model_error(&self) -> Option<f64> {
+        None
+    }
+
+    /// A short name for logs.
+    fn name(&self) -> String;
+}
+
+/// Parameters of the adaptive controller (the paper's K_p, L_i, lambda and its remarks).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct AdaptiveParams {
+    /// Position gain K_p (the same on every axis).
+    pub kp: f64,
+    /// Update gain L_i (a diagonal matrix with this value).
+    pub l_gain: f64,
+    /// Weight of the model error in the update, lambda.
+    pub lambda: f64,
+    /// Whether the online update (eq. 12) runs.
+    pub online_update: bool,
+    /// Singular values below this fraction of the largest are dropped from `J_hat^+`.
+    pub truncation: f64,
+    /// The update is skipped when a measured feature speed reaches this (m/s): such speeds
+    /// are simulator glitches, not information about the model.
+    pub max_feature_speed: f64,
+    /// Largest command norm, m/s.
+    pub speed_limit: f64,
+    /// Divide the update by `1 + theta^T theta` (a normalised adaptive law). With the raw law,
+    /// `L = 20` in SI units changes `J_hat` by ~20% per control step for this network (256
+    /// wide neurons, `theta^T theta` ~ 100) and the loop stalls with the estimate blown up.
+    pub normalised_update: bool,
+    /// Command axes that are forced to zero (e.g. z for a DLO on a table); the pseudo-inverse
+    /// then uses only the free columns of `J_hat`.
+    pub locked_axes: [bool; 3],
+}
+
+impl Default for AdaptiveParams {
+    fn default() -> Self {
+        AdaptiveParams {
+            kp: 0.2,
+            l_gain: 20.0,
+            lambda: 10.0,
+            online_update: true,
+            truncation: 0.01,
+            max_feature_speed: 0.3,
+            speed_limit: 0.1,
+            normalised_update: true,
+            locked_axes: [false; 3],
+        }
+    }
+}
+
+/// The paper's adaptive controller with online learning.
+#[derive(Clone, Debug)]
+pub struct AdaptiveController {
+    model: Rbfn,
+    params: AdaptiveParams,
+    /// Output weights in physical units (`vec J = weights theta`), updated online.
+    weights: Vec<f64>,
+    scratch: Vec<f32>,
+    theta: Vec<f32>,
+    last_model_error: Option<f64>,
+    updates: u64,
+}
+
+impl AdaptiveController {
+    /// A controller starting from an offline model. The model itself is not changed.
+    pub fn new(model: Rbfn, params: AdaptiveParams) -> Self {
+        let scale = model.jacobian_scale() as f64;
+        let weights = model.w.iter().map(|w| *w as f64 * scale).collect();
+        let (d, q) = (model.input_dim(), model.q);
+        AdaptiveController {
+            model,
+            params,
+            weights,
+            scratch: vec![0.0; d],
+            theta: vec![0.0; q],
+            last_model_error: None,
+            updates: 0,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &AdaptiveParams {
+        &self.params
+    }
+
+    /// How many online updates were applied.
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+
+    /// The current estimate of feature `i`'s Jacobian for the activations in `self.theta`.
+    fn jacobian(&self, i: usize) -> Matrix3<f64> {
+        let q = self.model.q;
+        let mut j = Matrix3::zeros();
+        for c in 0..3 {
+            for r in 0..3 {
+                let row = &self.weights[(i * 9 + c * 3 + r) * q..(i * 9 + c * 3 + r + 1) * q];
+                j[(r, c)] = row
+                    .iter()
+                    .zip(&self.theta)
+                    .map(|(w, t)| w * *t as f64)
+                    .sum();
+            }
+        }
+        j
+    }
+
+    /// Estimated Jacobian of feature `feature` at the shape `features` (3 m values).
+    pub fn estimate(&mut self, features: &[f32], feature: usize) -> Matrix3<f64> {
+        self.model
+            .activations(features, &mut self.scratch, &mut self.theta);
+        self.jacobian(feature)
+    }
+
+    /// Eq. 12, one step of length `dt`: `w_cj += dt r_dot_c L theta (dy_j + lambda e_wj)`.
+    fn update(
+        &mut self,
+        feature: usize,
+        r_dot: &Vector3<f64>,
+        dy: &Vector3<f64>,
+        e_w: &Vector3<f64>,
+        dt: f64,
+    ) {
+        let q = self.model.q;
+        let (mut l_gain, lambda) = (self.params.l_gain, self.params.lambda);
+        if self.params.normalised_update {
+            l_gain /= 1.0 + self.theta.iter().map(|t| (*t as f64).powi(2)).sum::<f64>();
+        }
+        for c in 0..3 {
+            for j in 0..3 {
+                let gain = dt * r_dot[c] * l_gain * (dy[j] + lambda * e_w[j]);
+                if gain == 0.0 {
+                    continue;
+                }
+                let row = &mut self.weights
+                    [(feature * 9 + c * 3 + j) * q..(feature * 9 + c * 3 + j + 1) * q];
+                for (w, t) in row.iter_mut().zip(&self.theta) {
+                    *w += gain * *t as f64;
+                }
+            }
+        }
+        self.updates += 1;
+    }
+}
+
+/// `J^+` of the free columns of `j`, singular values below `rel_tol` of the largest dropped;
+/// rows of locked axes are zero. Never NaN: an all-zero Jacobian gives a zero pseudo-inverse.
+pub fn masked_pinv(j: &Matrix3<f64>, locked: [bool; 3], rel_tol: f64) -> Matrix3<f64> {
+    let mut free = *j;
+    for (c, &lock) in locked.iter().enumerate() {
+        if lock {
+            free.column_mut(c).fill(0.0);
+        }
+    }
+    if !free.iter().all(|v| v.is_finite()) {
+        return Matrix3::zeros();
+    }
+    let mut inv = crate::eval::truncated_pinv(&free, rel_tol);
+    for (c, &lock) in locked.iter().enumerate() {
+        if lock {
+            inv.row_mut(c).fill(0.0);
+        }
+    }
+    inv
+}
+
+fn v3(s: &[f32]) -> Vector3<f64> {
+    Vector3::new(s[0] as f64, s[1] as f64, s[2] as f64)
+}
+
+impl Controller for AdaptiveController {
+    fn command(
+        &mut self,
+        obs: &Observation<'_>,
+        goal: &Goal,
+    ) -> Result<Vector3<f64>, ControlError> {
+        let m = self.model.m;
+        if goal.feature >= m {
+            return Err(ControlError::NoSuchFeature {
+                feature: goal.feature,
+                count: m,
+            });
+        }
+        if obs.features.len() != 3 * m || obs.feature_velocities.len() != 3 * m {
+            return Err(ControlError::Dimension {
+                got: obs.features.len(),
+                expected: 3 * m,
+            });
+        }
+        let i = goal.feature;
+        let y = v3(&obs.features[3 * i..3 * i + 3]);
+        let y_dot = v3(&obs.feature_velocities[3 * i..3 * i + 3]);
+        let dy = y - goal.position;
+        self.model
+            .activations(obs.features, &mut self.scratch, &mut self.theta);
+        let mut j = self.jacobian(i);
+        let e_w = y_dot - j * obs.last_command; // eq. 8
+        self.last_model_error = Some(e_w.norm());
+        let fastest = obs
+            .feature_velocities
+            .chunks_exact(3)
+            .map(|v| v3(v).norm())
+            .fold(0.0, f64::max);
+        let plausible = fastest.is_finite() && fastest < self.params.max_feature_speed;
+        if self.params.online_update && plausible && obs.last_command.norm() > 0.0 {
+            self.update(i, &obs.last_command, &dy, &e_w, obs.period);
+            j = self.jacobian(i);
+        }
+        let pinv = masked_pinv(&j, self.params.locked_axes, self.params.truncation);
+        let mut u = pinv * (goal.velocity - self.params.kp * dy); // eq. 11
+        if !u.iter().all(|v| v.is_finite()) {
+            u = Vector3::zeros();
+        }
+        let speed = u.norm();
+        if speed > self.params.speed_limit {
+            u *= self.params.speed_limit / speed;
+        }
+        Ok(u)
+    }
+
+    fn model_error(&self) -> Option<f64> {
+        self.last_model_error
+    }
+
+    fn name(&self) -> String {
+        if self.params.online_update {
+            "adaptive (online update)".into()
+        } else {
+            "adaptive (offline model only)".into()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn masked_pinv_of_singular_and_zero_jacobians_is_finite() {
+        let rank_one = Matrix3::new(1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let inv = masked_pinv(&rank_one, [false; 3], 0.01);
+        assert!(inv.iter().all(|v| v.is_finite()));
+        assert!((rank_one * inv * rank_one - rank_one).norm() < 1e-9);
+        assert_eq!(
+            masked_pinv(&Matrix3::zeros(), [false; 3], 0.01),
+            Matrix3::zeros()
+        );
+        let locked = masked_pinv(&Matrix3::identity(), [false, false, true], 0.01);
+        assert_eq!(locked.row(2).norm(), 0.0);
+        assert_eq!(locked[(0, 0)], 1.0);
+    }
+}

@@ -1,0 +1,315 @@
+//! Task outputs: per-run CSV logs, `summary.json`, error and path plots, and snapshots of the
+//! scene drawn as top (x-y) and side (x-z) projections.
+//!
+//! Reads finished [`TaskRun`]s and the scene; writes files; changes nothing else.
+
+use crate::plot::{Mark, Panel, PlotError, Series, colors, draw_grid};
+use crate::scene::{Obstacle, Scene, TaskKind};
+use crate::tasks::{RunSummary, Snapshot, TaskError, TaskRun, path_goal, task_of, write_log};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// An error while writing task outputs.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A file could not be written.
+    #[error("{file}: cannot write: {source}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// The scene has no task.
+    #[error(transparent)]
+    Task(#[from] TaskError),
+}
+
+/// `summary.json`: the task's name and one summary per run.
+#[derive(Clone, Debug, Serialize)]
+pub struct TaskSummary<'a> {
+    /// The task's name.
+    pub task: &'a str,
+    /// With the online update first, then without.
+    pub runs: Vec<&'a RunSummary>,
+}
+
+fn run_label(run: &TaskRun) -> &'static str {
+    if run.summary.online_update {
+        "with online update"
+    } else {
+        "offline model only"
+    }
+}
+
+fn run_slug(run: &TaskRun) -> &'static str {
+    if run.summary.online_update {
+        "online"
+    } else {
+        "offline"
+    }
+}
+
+/// Writes every output of a task's runs into `dir`; returns the files written.
+pub fn write_task_outputs(
+    dir: &Path,
+    scene: &Scene,
+    runs: &[TaskRun],
+) -> Result<Vec<PathBuf>, ReportError> {
+    let task = task_of(scene)?;
+    let io = |file: &Path| {
+        let file = file.to_path_buf();
+        move |source| ReportError::Io {
+            file: file.clone(),
+            source,
+        }
+    };
+    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    let mut written = Vec::new();
+    let m = scene.features.count.0;
+    for run in runs {
+        let path = dir.join(format!("log_{}.csv", run_slug(run)));
+        write_log(&path, run, m).map_err(io(&path))?;
+        written.push(path);
+    }
+    let summary = TaskSummary {
+        task: &task.name,
+        runs: runs.iter().map(|r| &r.summary).collect(),
+    };
+    let path = dir.join("summary.json");
+    std::fs::write(
+        &path,
+        serde_json::to_string_pretty(&summary).expect("summary serialises"),
+    )
+    .map_err(io(&path))?;
+    written.push(path);
+
+    let run_colors = [colors::FIRST, colors::SECOND];
+    let path = dir.join("error.png");
+    let error_panels: Vec<Panel> = match &task.kind {
+        TaskKind::Sequence { targets, .. } => (0..targets.len())
+            .map(|k| Panel {
+                title: format!("target {} (feature {})", k + 1, targets[k].0),
+                x_label: "t [s]".into(),
+                y_label: "||dy|| [m]".into(),
+                series: runs
+                    .iter()
+                    .zip(run_colors)
+                    .map(|(r, c)| {
+                        let pts = r
+                            .log
+                            .iter()
+                            .filter(|row| row.target == k)
+                            .map(|row| (row.t, row.dy.norm()))
+                            .collect();
+                        Series::line(run_label(r), c, pts)
+                    })
+                    .collect(),
+                equal_aspect: false,
+            })
+            .collect(),
+        _ => vec![Panel {
+            title: "distance of the target point to its desired position".into(),
+            x_label: "t [s]".into(),
+            y_label: "||dy|| [m]".into(),
+            series: runs
+                .iter()
+                .zip(run_colors)
+                .map(|(r, c)| {
+                    Series::line(
+                        run_label(r),
+                        c,
+                        r.log.iter().map(|row| (row.t, row.dy.norm())).collect(),
+                    )
+                })
+                .collect(),
+            equal_aspect: false,
+        }],
+    };
+    let columns = error_panels.len().min(3);
+    draw_grid(
+        &path,
+        &format!("{}: task error", task.name),
+        &error_panels,
+        columns,
+        (620, 380),
+    )?;
+    written.push(path);
+
+    if let TaskKind::Path { waypoints, .. } = &task.kind {
+        let path = dir.join("path.png");
+        let panels: Vec<Panel> = [
+            (0usize, 1usize, "top view (x-y)"),
+            (0, 2, "side view (x-z)"),
+        ]
+        .iter()
+        .map(|&(a, b, title)| {
+            let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
+            let desired: Vec<(f64, f64)> = (0..=200)
+                .map(|k| {
+                    let (p, _) = path_goal(waypoints, end * k as f64 / 200.0);
+                    (p[a], p[b])
+                })
+                .collect();
+            let mut series = vec![Series::line("desired path", colors::MEASURED, desired)];
+            for (r, c) in runs.iter().zip(run_colors) {
+                let pts = r
+                    .log
+                    .iter()
+                    .map(|row| (row.dy[a] + row.desired[a], row.dy[b] + row.desired[b]))
+                    .collect();
+                series.push(Series::line(&format!("actual, {}", run_label(r)), c, pts));
+            }
+            let span = horizontal_span(&series);
+            series.extend(obstacle_outlines(scene, a, b, span));
+            Panel {
+                title: title.into(),
+                x_label: ["x", "y", "z"][a].to_string() + " [m]",
+                y_label: ["x", "y", "z"][b].to_string() + " [m]",
+                series,
+                equal_aspect: true,
+            }
+        })
+        .collect();
+        draw_grid(
+            &path,
+            &format!("{}: desired and actual path", task.name),
+            &panels,
+            2,
+            (620, 560),
+        )?;
+        written.push(path);
+    }
+
+    for run in runs.iter().filter(|r| r.summary.online_update) {
+        for snap in &run.snapshots {
+            let path = dir.join(format!("snapshot_t{:05.1}s.png", snap.t));
+            draw_snapshot(&path, scene, snap, &task.name)?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
+/// Outlines of the obstacles in the projection onto axes (a, b). A table is drawn only in
+/// side views, as its top edge over `span` (the horizontal extent of what else is drawn).
+fn obstacle_outlines(scene: &Scene, a: usize, b: usize, span: (f64, f64)) -> Vec<Series> {
+    let mut out = Vec::new();
+    for o in &scene.obstacles {
+        let outline: Vec<[f64; 3]> = match *o {
+            Obstacle::Cylinder {
+                center,
+                base,
+                radius,
+                height,
+                ..
+            } => {
+                if (a, b) == (0, 1) {
+                    (0..=48)
+                        .map(|k| {
+                            let phi = std::f64::consts::TAU * k as f64 / 48.0;
+                            [
+                                center[0] as f64 + radius.0 as f64 * phi.cos(),
+                                center[1] as f64 + radius.0 as f64 * phi.sin(),
+                                0.0,
+                            ]
+                        })
+                        .collect()
+                } else {
+                    let (r, c) = (radius.0 as f64, [center[0] as f64, center[1] as f64]);
+                    let (z0, z1) = (base as f64, (base + height.0) as f64);
+                    vec![
+                        [c[0] - r, c[1] - r, z0],
+                        [c[0] + r, c[1] + r, z0],
+                        [c[0] + r, c[1] + r, z1],
+                        [c[0] - r, c[1] - r, z1],
+                        [c[0] - r, c[1] - r, z0],
+                    ]
+                }
+            }
+            Obstacle::Table { top, .. } if b == 2 => {
+                let pad = 0.1 * (span.1 - span.0);
+                vec![
+                    [span.0 - pad, span.0 - pad, top as f64],
+                    [span.1 + pad, span.1 + pad, top as f64],
+                ]
+            }
+            _ => continue,
+        };
+        out.push(Series::line(
+            "",
+            colors::GREY,
+            outline.iter().map(|p| (p[a], p[b])).collect(),
+        ));
+    }
+    out
+}
+
+fn horizontal_span(series: &[Series]) -> (f64, f64) {
+    series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.0))
+        .fold((f64::MAX, f64::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)))
+}
+
+fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Result<(), PlotError> {
+    let panels: Vec<Panel> = [
+        (0usize, 1usize, "top view (x-y)"),
+        (0, 2, "side view (x-z)"),
+    ]
+    .iter()
+    .map(|&(a, b, title)| {
+        let pick = |p: &[f32; 3]| (p[a] as f64, p[b] as f64);
+        let mut series = vec![
+            Series::line(
+                "DLO",
+                colors::GREY,
+                snap.centre_line.iter().map(pick).collect(),
+            ),
+            Series::line(
+                "features",
+                colors::FIRST,
+                snap.features.iter().map(pick).collect(),
+            )
+            .with_mark(Mark::Dots),
+            Series::line(
+                "target point",
+                colors::MEASURED,
+                vec![pick(&snap.features[snap.target.0])],
+            )
+            .with_mark(Mark::BigDots),
+            Series::line(
+                "desired position",
+                colors::SECOND,
+                vec![pick(&snap.target.1)],
+            )
+            .with_mark(Mark::BigDots),
+        ];
+        if !snap.nails.is_empty() {
+            series.push(
+                Series::line("nails", (0, 0, 0), snap.nails.iter().map(pick).collect())
+                    .with_mark(Mark::BigDots),
+            );
+        }
+        let span = horizontal_span(&series);
+        series.extend(obstacle_outlines(scene, a, b, span));
+        Panel {
+            title: title.into(),
+            x_label: ["x", "y", "z"][a].to_string() + " [m]",
+            y_label: ["x", "y", "z"][b].to_string() + " [m]",
+            series,
+            equal_aspect: true,
+        }
+    })
+    .collect();
+    draw_grid(
+        path,
+        &format!("{name}, t = {:.1} s", snap.t),
+        &panels,
+        2,
+        (560, 520),
+    )
+}
