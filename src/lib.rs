@@ -21,6 +21,7 @@ pub mod gripper;
 pub mod kmeans;
 pub mod motion;
 pub mod plot;
+pub mod plugin;
 pub mod rbfn;
 pub mod report;
 pub mod rng;

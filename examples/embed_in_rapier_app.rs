@@ -1,0 +1,134 @@
+//! A DLO and the adaptive controller inside an app's own Rapier world.
+//!
+//! The app builds its own pipeline and sets with bodies of its own (a floor and a few balls
+//! dropping on it), adds a DLO to them with `Dlo::build`, wraps it in a `DloPlugin` with the
+//! paper's controller, and runs task 1 (5th feature to a point) in its own stepping loop.
+//!
+//! ```text
+//! cargo run --release --example embed_in_rapier_app
+//! ```
+//! The model is task 1's (`scenes/task1_fixed_target.ron`): made and cached on first use.
+
+use nalgebra::Vector3;
+use rapier_dlo::control::{AdaptiveController, Goal};
+use rapier_dlo::gripper::CommandLimits;
+use rapier_dlo::plugin::DloPlugin;
+use rapier_dlo::scene::TaskKind;
+use rapier_dlo::{Dlo, RapierSets, Scene, tasks};
+use rapier3d::prelude::*;
+
+fn main() -> anyhow::Result<()> {
+    // What the DLO is and which model drives it come from task 1's scene; everything else
+    // below is the app's.
+    let scene = Scene::load("scenes/task1_fixed_target.ron")?;
+    let model = tasks::ensure_model(&scene, true)?;
+    let TaskKind::FixedTarget { feature, position } = tasks::task_of(&scene)?.kind.clone() else {
+        anyhow::bail!("task 1 is a fixed-target task");
+    };
+
+    // The app's own world.
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let mut impulse_joints = ImpulseJointSet::new();
+    let mut multibody_joints = MultibodyJointSet::new();
+    colliders
+        .insert(ColliderBuilder::cuboid(1.0, 1.0, 0.01).translation(Vector::new(0.2, 0.0, -0.01)));
+    let balls: Vec<RigidBodyHandle> = (0..3)
+        .map(|i| {
+            let body = bodies.insert(RigidBodyBuilder::dynamic().translation(Vector::new(
+                0.6 + 0.1 * i as f32,
+                0.3,
+                0.2 + 0.1 * i as f32,
+            )));
+            colliders.insert_with_parent(
+                ColliderBuilder::ball(0.03).restitution(0.5),
+                body,
+                &mut bodies,
+            );
+            body
+        })
+        .collect();
+
+    // Add the DLO to the app's sets and wrap it with the controller.
+    let dlo = Dlo::build(
+        &scene.dlo,
+        true,
+        RapierSets {
+            bodies: &mut bodies,
+            colliders: &mut colliders,
+            impulse_joints: &mut impulse_joints,
+            multibody_joints: &mut multibody_joints,
+        },
+    )?;
+    let limits = scene
+        .gripper
+        .as_ref()
+        .map(CommandLimits::from)
+        .unwrap_or_default();
+    let controller = AdaptiveController::new(model, tasks::controller_params(&scene, true)?);
+    let dt = scene.physics.dt.0;
+    let mut plugin = DloPlugin::new(
+        dlo,
+        &scene.features,
+        limits,
+        Box::new(controller),
+        dt,
+        scene.control_rate_hz.0,
+    );
+
+    let mut pipeline = PhysicsPipeline::new();
+    let mut islands = IslandManager::new();
+    let mut broad_phase = BroadPhaseBvh::new();
+    let mut narrow_phase = NarrowPhase::new();
+    let mut soft_bodies = SoftBodySet::new();
+    let mut ccd = CCDSolver::new();
+    let params = IntegrationParameters {
+        dt,
+        num_solver_iterations: scene.physics.substeps.0,
+        num_internal_pgs_iterations: scene.physics.joint_iterations.0,
+        ..IntegrationParameters::default()
+    };
+    let gravity = Vector::new(0.0, 0.0, -9.81);
+    let settle_steps = (scene.settle_seconds.0 / dt).round() as usize;
+    let run_steps = (40.0 / dt).round() as usize;
+    for step in 0..settle_steps + run_steps {
+        if step == settle_steps {
+            plugin.set_goal(Goal {
+                feature: feature - 1,
+                position: Vector3::new(position[0] as f64, position[1] as f64, position[2] as f64),
+                velocity: Vector3::zeros(),
+            });
+        }
+        plugin.pre_step(&mut bodies, &mut multibody_joints)?;
+        pipeline.step(
+            gravity,
+            &params,
+            &mut islands,
+            &mut broad_phase,
+            &mut narrow_phase,
+            &mut bodies,
+            &mut colliders,
+            &mut impulse_joints,
+            &mut multibody_joints,
+            &mut soft_bodies,
+            &mut ccd,
+            &(),
+            &(),
+        );
+        let t = (step as f32 - settle_steps as f32) * dt;
+        if step >= settle_steps && (step - settle_steps) % (5.0 / dt).round() as usize == 0 {
+            println!(
+                "t = {t:5.1} s  feature {feature} is {:.1} mm from its goal; the app's first ball is at z = {:.3} m",
+                plugin.error().unwrap_or(f64::NAN) * 1e3,
+                bodies[balls[0]].translation().z
+            );
+        }
+    }
+    let error = plugin.error().unwrap_or(f64::NAN);
+    println!("after 40 s: {:.2} mm from the goal", error * 1e3);
+    anyhow::ensure!(
+        error < 5e-3,
+        "the embedded controller did not reach the goal"
+    );
+    Ok(())
+}

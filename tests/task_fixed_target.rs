@@ -1,0 +1,37 @@
+//! Task 1: the 5th feature reaches a fixed point, with and without the online update, with
+//! bounded commands.
+
+mod common;
+
+use rapier_dlo::tasks::run_both;
+
+#[test]
+fn fifth_feature_reaches_its_point_both_ways() {
+    let (scene, model) = common::task_with_model("task1_fixed_target.ron", 3.0, 30.0);
+    let tolerance = scene.task.as_ref().unwrap().tolerance.0 as f64;
+    let limit = common::speed_limit(&scene);
+    let [online, offline] = run_both(&scene, &model).unwrap();
+    for run in [&online, &offline] {
+        let s = &run.summary;
+        println!("{}", serde_json::to_string(s).unwrap());
+        assert!(!s.nan_detected, "{:?}", s.blow_up);
+        let reached = s
+            .time_to_goal_s
+            .unwrap_or_else(|| panic!("{} never reached the goal", s.controller));
+        assert!(reached < 25.0, "{} took {reached} s", s.controller);
+        assert!(
+            s.final_error_m < tolerance,
+            "{} ends {} m away",
+            s.controller,
+            s.final_error_m
+        );
+        assert!(
+            s.max_command_m_s <= limit + 1e-6,
+            "command {} over the limit {limit}",
+            s.max_command_m_s
+        );
+        // The start is 10 cm away: the error must actually have come down from there.
+        assert!(run.log[0].dy.norm() > 0.05);
+    }
+    assert!(online.summary.online_update && !offline.summary.online_update);
+}
