@@ -116,7 +116,8 @@ fn main() -> anyhow::Result<()> {
             &(),
         );
         let t = (step as f32 - settle_steps as f32) * dt;
-        if step >= settle_steps && (step - settle_steps) % (5.0 / dt).round() as usize == 0 {
+        if step >= settle_steps && (step - settle_steps).is_multiple_of((5.0 / dt).round() as usize)
+        {
             println!(
                 "t = {t:5.1} s  feature {feature} is {:.1} mm from its goal; the app's first ball is at z = {:.3} m",
                 plugin.error().unwrap_or(f64::NAN) * 1e3,
