@@ -129,6 +129,13 @@ pub struct AdaptiveController {
     weights: Vec<f64>,
     scratch: Vec<f32>,
     theta: Vec<f32>,
+    /// Activations in f64, for the weight products.
+    theta64: Vec<f64>,
+    /// Centres transposed (`(m l) x q`) and their squared norms: the activation loop then runs
+    /// over neurons innermost, which vectorises.
+    mu_t: Vec<f32>,
+    mu_norm2: Vec<f32>,
+    inv_sigma2: Vec<f32>,
     last_model_error: Option<f64>,
     updates: u64,
 }
@@ -139,12 +146,28 @@ impl AdaptiveController {
         let scale = model.jacobian_scale() as f64;
         let weights = model.w.iter().map(|w| *w as f64 * scale).collect();
         let (d, q) = (model.input_dim(), model.q);
+        let mut mu_t = vec![0.0; d * q];
+        for k in 0..q {
+            for a in 0..d {
+                mu_t[a * q + k] = model.mu[k * d + a];
+            }
+        }
+        let mu_norm2 = model
+            .mu
+            .chunks_exact(d)
+            .map(|c| c.iter().map(|v| v * v).sum())
+            .collect();
+        let inv_sigma2 = model.sigma.iter().map(|s| 1.0 / (s * s)).collect();
         AdaptiveController {
             model,
             params,
             weights,
             scratch: vec![0.0; d],
             theta: vec![0.0; q],
+            theta64: vec![0.0; q],
+            mu_t,
+            mu_norm2,
+            inv_sigma2,
             last_model_error: None,
             updates: 0,
         }
@@ -167,20 +190,40 @@ impl AdaptiveController {
         for c in 0..3 {
             for r in 0..3 {
                 let row = &self.weights[(i * 9 + c * 3 + r) * q..(i * 9 + c * 3 + r + 1) * q];
-                j[(r, c)] = row
-                    .iter()
-                    .zip(&self.theta)
-                    .map(|(w, t)| w * *t as f64)
-                    .sum();
+                j[(r, c)] = dot4(row, &self.theta64);
             }
         }
         j
     }
 
+    /// Activations `theta(phi)` (eq. 4) into `self.theta`, as [`Rbfn::activations`] but with
+    /// the distances expanded as `|phi|^2 + |mu|^2 - 2 phi . mu` over transposed centres.
+    fn activate(&mut self, features: &[f32]) {
+        self.model.normalise_shape(features, &mut self.scratch);
+        let q = self.model.q;
+        let phi2: f32 = self.scratch.iter().map(|v| v * v).sum();
+        self.theta.fill(0.0);
+        for (a, &p) in self.scratch.iter().enumerate() {
+            for (acc, m) in self.theta.iter_mut().zip(&self.mu_t[a * q..(a + 1) * q]) {
+                *acc += p * m;
+            }
+        }
+        let terms = self
+            .theta
+            .iter_mut()
+            .zip(&mut self.theta64)
+            .zip(&self.mu_norm2)
+            .zip(&self.inv_sigma2);
+        for (((t, t64), m2), inv) in terms {
+            let dist = (phi2 + m2 - 2.0 * *t).max(0.0);
+            *t = crate::rbfn::neuron_exp(-dist * inv);
+            *t64 = *t as f64;
+        }
+    }
+
     /// Estimated Jacobian of feature `feature` at the shape `features` (3 m values).
     pub fn estimate(&mut self, features: &[f32], feature: usize) -> Matrix3<f64> {
-        self.model
-            .activations(features, &mut self.scratch, &mut self.theta);
+        self.activate(features);
         self.jacobian(feature)
     }
 
@@ -196,7 +239,7 @@ impl AdaptiveController {
         let q = self.model.q;
         let (mut l_gain, lambda) = (self.params.l_gain, self.params.lambda);
         if self.params.normalised_update {
-            l_gain /= 1.0 + self.theta.iter().map(|t| (*t as f64).powi(2)).sum::<f64>();
+            l_gain /= 1.0 + dot4(&self.theta64, &self.theta64);
         }
         for c in 0..3 {
             for j in 0..3 {
@@ -206,8 +249,8 @@ impl AdaptiveController {
                 }
                 let row = &mut self.weights
                     [(feature * 9 + c * 3 + j) * q..(feature * 9 + c * 3 + j + 1) * q];
-                for (w, t) in row.iter_mut().zip(&self.theta) {
-                    *w += gain * *t as f64;
+                for (w, t) in row.iter_mut().zip(&self.theta64) {
+                    *w += gain * t;
                 }
             }
         }
@@ -234,6 +277,24 @@ pub fn masked_pinv(j: &Matrix3<f64>, locked: [bool; 3], rel_tol: f64) -> Matrix3
         }
     }
     inv
+}
+
+/// Dot product with four independent partial sums, so the loop vectorises.
+fn dot4(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    acc[0] + acc[1] + acc[2] + acc[3] + tail
 }
 
 fn v3(s: &[f32]) -> Vector3<f64> {
@@ -263,8 +324,7 @@ impl Controller for AdaptiveController {
         let y = v3(&obs.features[3 * i..3 * i + 3]);
         let y_dot = v3(&obs.feature_velocities[3 * i..3 * i + 3]);
         let dy = y - goal.position;
-        self.model
-            .activations(obs.features, &mut self.scratch, &mut self.theta);
+        self.activate(obs.features);
         let mut j = self.jacobian(i);
         let e_w = y_dot - j * obs.last_command; // eq. 8
         self.last_model_error = Some(e_w.norm());
@@ -306,6 +366,29 @@ impl Controller for AdaptiveController {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_activations_match_the_model() {
+        let mut rng = crate::rng::Rng::new(4);
+        let (m, q) = (4, 37);
+        let nrm = crate::rbfn::Normalisation {
+            phi_mean: vec![0.1; 3 * m],
+            phi_scale: 0.5,
+            xdot_scale: 1.0,
+            rdot_scale: 1.0,
+        };
+        let mu = (0..q * 3 * m).map(|_| rng.normal() as f32).collect();
+        let sigma = (0..q).map(|_| 2.0 + rng.uniform() as f32).collect();
+        let model = Rbfn::new(m, 3, 3, nrm, mu, sigma);
+        let phi: Vec<f32> = (0..3 * m).map(|_| rng.normal() as f32).collect();
+        let (mut scratch, mut theta) = (vec![0.0; 3 * m], vec![0.0; q]);
+        model.activations(&phi, &mut scratch, &mut theta);
+        let mut c = AdaptiveController::new(model, AdaptiveParams::default());
+        c.activate(&phi);
+        for (a, b) in c.theta.iter().zip(&theta) {
+            assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        }
+    }
 
     #[test]
     fn masked_pinv_of_singular_and_zero_jacobians_is_finite() {
