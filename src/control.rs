@@ -95,9 +95,9 @@ pub struct AdaptiveParams {
     pub max_feature_speed: f64,
     /// Largest command norm, m/s.
     pub speed_limit: f64,
-    /// Divide the update by `1 + theta^T theta` (a normalised adaptive law). With the raw law,
-    /// `L = 20` in SI units changes `J_hat` by ~20% per control step for this network (256
-    /// wide neurons, `theta^T theta` ~ 100) and the loop stalls with the estimate blown up.
+    /// Divide the update by `1 + theta^T theta` (a normalised adaptive law). The raw law moves
+    /// `J_hat` by `theta^T theta` (15-79 for the default 256 wide neurons) times the weight
+    /// step; with `L = 20` in SI units it stalled task 1 short of a reachable target.
     pub normalised_update: bool,
     /// Command axes that are forced to zero (e.g. z for a DLO on a table); the pseudo-inverse
     /// then uses only the free columns of `J_hat`.

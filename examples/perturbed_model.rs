@@ -1,0 +1,38 @@
+//! How much the online update matters when the offline model is wrong: task 1 with the
+//! offline model's Jacobians scaled by a factor (0.4: underestimates, 2.5: overestimates),
+//! with and without the online update.
+//!
+//! ```text
+//! cargo run --release --example perturbed_model
+//! ```
+
+use rapier_dlo::{Scene, tasks};
+
+fn main() -> anyhow::Result<()> {
+    let scene = Scene::load("scenes/task1_fixed_target.ron")?;
+    let model = tasks::ensure_model(&scene, true)?;
+    println!(
+        "{:>6} {:>22} {:>16} {:>16} {:>18}",
+        "scale", "controller", "time to goal s", "final error mm", "rms ||e_w|| mm/s"
+    );
+    for scale in [0.4f32, 1.0, 2.5] {
+        let mut perturbed = model.clone();
+        perturbed.w.iter_mut().for_each(|w| *w *= scale);
+        for run in tasks::run_both(&scene, &perturbed)? {
+            let s = &run.summary;
+            println!(
+                "{scale:>6} {:>22} {:>16} {:>16.2} {:>18.2}",
+                if s.online_update {
+                    "online update"
+                } else {
+                    "offline model only"
+                },
+                s.time_to_goal_s
+                    .map_or("never".into(), |t| format!("{t:.1}")),
+                s.final_error_m * 1e3,
+                s.rms_model_error_m_s * 1e3
+            );
+        }
+    }
+    Ok(())
+}
