@@ -163,15 +163,7 @@ pub fn write_task_outputs(
                     .collect();
                 series.push(Series::line(&format!("actual, {}", run_label(r)), c, pts));
             }
-            let span = horizontal_span(&series);
-            series.extend(obstacle_outlines(scene, a, b, span));
-            Panel {
-                title: title.into(),
-                x_label: ["x", "y", "z"][a].to_string() + " [m]",
-                y_label: ["x", "y", "z"][b].to_string() + " [m]",
-                series,
-                equal_aspect: true,
-            }
+            projection_panel(scene, title, (a, b), series)
         })
         .collect();
         draw_grid(
@@ -248,6 +240,24 @@ fn obstacle_outlines(scene: &Scene, a: usize, b: usize, span: (f64, f64)) -> Vec
     out
 }
 
+/// A panel drawing space projected onto axes (a, b), with the scene's obstacles added.
+fn projection_panel(
+    scene: &Scene,
+    title: &str,
+    (a, b): (usize, usize),
+    mut series: Vec<Series>,
+) -> Panel {
+    let span = horizontal_span(&series);
+    series.extend(obstacle_outlines(scene, a, b, span));
+    Panel {
+        title: title.into(),
+        x_label: ["x", "y", "z"][a].to_string() + " [m]",
+        y_label: ["x", "y", "z"][b].to_string() + " [m]",
+        series,
+        equal_aspect: true,
+    }
+}
+
 fn horizontal_span(series: &[Series]) -> (f64, f64) {
     series
         .iter()
@@ -294,15 +304,7 @@ fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Res
                     .with_mark(Mark::BigDots),
             );
         }
-        let span = horizontal_span(&series);
-        series.extend(obstacle_outlines(scene, a, b, span));
-        Panel {
-            title: title.into(),
-            x_label: ["x", "y", "z"][a].to_string() + " [m]",
-            y_label: ["x", "y", "z"][b].to_string() + " [m]",
-            series,
-            equal_aspect: true,
-        }
+        projection_panel(scene, title, (a, b), series)
     })
     .collect();
     draw_grid(
