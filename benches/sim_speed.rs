@@ -2,7 +2,9 @@
 //! 50 links, with and without obstacles, against the first prototype's solver settings
 //! (dt 1/60 s, 4 substeps, 1 joint iteration) run in the same process.
 //!
-//! `cargo bench --bench sim_speed` (add `-- --quick` for a shorter run).
+//! `cargo bench --bench sim_speed` (add `-- --quick` for a shorter run). With
+//! `-- --mujoco PYTHON` (a Python with `mujoco<4`), it also runs the same 60 s free-motion scene
+//! in MuJoCo's cable model (`benches/reference/mujoco_cable.py`, dt 1/500) and prints the ratio.
 
 use rapier_dlo::Scene;
 use rapier_dlo::runner::run_scripted;
@@ -33,6 +35,35 @@ fn measure(scene: &Scene, repeats: usize) -> Measured {
         }
     }
     best.unwrap()
+}
+
+fn compare_with_mujoco(python: &str, dir: &Path) {
+    let script = dir.join("../benches/reference/mujoco_cable.py");
+    let out = std::process::Command::new(python)
+        .arg(&script)
+        .args(["--seconds", "60"])
+        .output();
+    let parsed = out
+        .ok()
+        .filter(|o| o.status.success())
+        .and_then(|o| serde_json::from_slice::<serde_json::Value>(&o.stdout).ok());
+    let Some(mj) = parsed else {
+        println!("MuJoCo reference did not run (needs `pip install \"mujoco<4\"` for {python})");
+        return;
+    };
+    let scene = Scene::load(dir.join("free_motion.ron")).expect("shipped scene");
+    let ours = measure(&scene, 1);
+    let mj_rtf = mj["real_time_factor"].as_f64().unwrap_or(f64::NAN);
+    println!(
+        "\n60 s free motion, 20 links: rapier-dlo {:.1}x real time (weld gap {:.3} mm); \
+         MuJoCo {} cable {:.1}x (weld gap {:.3} mm, dt 1/500, weld solref 2 dt); ratio {:.2}x",
+        ours.real_time_factor,
+        ours.max_gripper_gap_mm,
+        mj["mujoco"].as_str().unwrap_or("?"),
+        mj_rtf,
+        mj["max_weld_gap_m"].as_f64().unwrap_or(f64::NAN) * 1e3,
+        ours.real_time_factor / mj_rtf
+    );
 }
 
 fn main() {
@@ -69,5 +100,13 @@ fn main() {
                 ours.real_time_factor / base.real_time_factor
             );
         }
+    }
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(python) = args
+        .iter()
+        .position(|a| a == "--mujoco")
+        .and_then(|i| args.get(i + 1))
+    {
+        compare_with_mujoco(python, &dir);
     }
 }
