@@ -82,12 +82,7 @@ fn main() -> anyhow::Result<()> {
     let mut narrow_phase = NarrowPhase::new();
     let mut soft_bodies = SoftBodySet::new();
     let mut ccd = CCDSolver::new();
-    let params = IntegrationParameters {
-        dt,
-        num_solver_iterations: scene.physics.substeps.0,
-        num_internal_pgs_iterations: scene.physics.joint_iterations.0,
-        ..IntegrationParameters::default()
-    };
+    let params = rapier_dlo::world::physics_parameters(&scene.physics);
     let gravity = Vector::new(0.0, 0.0, -9.81);
     let settle_steps = (scene.settle_seconds.0 / dt).round() as usize;
     let run_steps = (40.0 / dt).round() as usize;

@@ -110,7 +110,8 @@ pub struct Dataset {
 }
 
 impl Dataset {
-    fn empty(meta: DatasetMeta) -> Self {
+    /// A data set with no samples yet.
+    pub fn empty(meta: DatasetMeta) -> Self {
         Dataset {
             meta,
             t: Vec::new(),

@@ -9,7 +9,7 @@
 use crate::dlo::{Dlo, DloError, NailId, RapierSets};
 use crate::features::{FeatureTracker, feature_arc_lengths};
 use crate::gripper::CommandLimits;
-use crate::scene::{Obstacle, Scene};
+use crate::scene::{Obstacle, PhysicsSpec, Scene};
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
@@ -92,6 +92,18 @@ pub fn add_obstacle(colliders: &mut ColliderSet, obstacle: &Obstacle) -> Collide
     colliders.insert(builder.build())
 }
 
+/// Rapier's integration parameters for a scene's physics settings: its dt, substeps and joint
+/// iterations, and a 10 cm length unit so contact tolerances suit a millimetre-thin DLO.
+pub fn physics_parameters(physics: &PhysicsSpec) -> IntegrationParameters {
+    IntegrationParameters {
+        dt: physics.dt.0,
+        num_solver_iterations: physics.substeps.0,
+        num_internal_pgs_iterations: physics.joint_iterations.0,
+        length_unit: 0.1,
+        ..IntegrationParameters::default()
+    }
+}
+
 /// A Rapier world with one DLO, stepped at the scene's control rate.
 pub struct DloWorld {
     gravity: Vector,
@@ -140,14 +152,7 @@ impl DloWorld {
         for obstacle in &scene.obstacles {
             add_obstacle(&mut colliders, obstacle);
         }
-        let mut params = IntegrationParameters {
-            dt: scene.physics.dt.0,
-            num_solver_iterations: scene.physics.substeps.0,
-            num_internal_pgs_iterations: scene.physics.joint_iterations.0,
-            ..IntegrationParameters::default()
-        };
-        // Millimetre-scale contacts: the default length unit is 1 m.
-        params.length_unit = 0.1;
+        let params = physics_parameters(&scene.physics);
         let arc = feature_arc_lengths(&scene.features, dlo.constants().length);
         let mut world = DloWorld {
             gravity: Vector::from(scene.physics.gravity),

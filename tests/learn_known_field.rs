@@ -36,25 +36,17 @@ fn true_jacobian(a: f32, b: f32, i: usize) -> [f32; 9] {
 
 fn synthetic(rows: usize, seed: u64) -> (Dataset, Vec<(f32, f32)>) {
     let mut rng = Rng::new(seed);
-    let mut data = Dataset {
-        meta: DatasetMeta {
-            format_version: DATASET_FORMAT_VERSION,
-            m: M,
-            l: 3,
-            n: 3,
-            sample_period: 0.1,
-            seed,
-            episodes: 1,
-            dlo: DloSpec::default(),
-            collect: CollectSpec::default(),
-        },
-        t: Vec::new(),
-        episode: Vec::new(),
-        r: Vec::new(),
-        rdot: Vec::new(),
-        x: Vec::new(),
-        xdot: Vec::new(),
-    };
+    let mut data = Dataset::empty(DatasetMeta {
+        format_version: DATASET_FORMAT_VERSION,
+        m: M,
+        l: 3,
+        n: 3,
+        sample_period: 0.1,
+        seed,
+        episodes: 1,
+        dlo: DloSpec::default(),
+        collect: CollectSpec::default(),
+    });
     let mut latents = Vec::new();
     for k in 0..rows {
         let (a, b) = (rng.range(-1.0, 1.0) as f32, rng.range(-1.0, 1.0) as f32);
