@@ -5,7 +5,7 @@
 
 use crate::plot::{Mark, Panel, PlotError, Series, colors, draw_grid};
 use crate::scene::{Obstacle, Scene, TaskKind};
-use crate::tasks::{RunSummary, Snapshot, TaskError, TaskRun, path_goal, task_of, write_log};
+use crate::tasks::{Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of, write_log};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -34,7 +34,7 @@ pub struct TaskSummary<'a> {
     /// The task's name.
     pub task: &'a str,
     /// With the online update first, then without.
-    pub runs: Vec<&'a RunSummary>,
+    pub runs: Vec<&'a TaskRunSummary>,
 }
 
 fn run_label(run: &TaskRun) -> &'static str {

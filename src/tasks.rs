@@ -156,7 +156,7 @@ pub struct Snapshot {
 
 /// What one run measured (one entry of `summary.json`'s `runs`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct RunSummary {
+pub struct TaskRunSummary {
     /// The controller.
     pub controller: String,
     /// Whether the online update was on.
@@ -198,7 +198,7 @@ pub struct TaskRun {
     /// Snapshots at the task's snapshot times.
     pub snapshots: Vec<Snapshot>,
     /// The summary.
-    pub summary: RunSummary,
+    pub summary: TaskRunSummary,
 }
 
 fn centre_line(world: &DloWorld) -> Vec<[f32; 3]> {
@@ -256,10 +256,10 @@ pub fn run_task(
     let mut snapshot_times: Vec<f64> = task.snapshots.iter().map(|t| *t as f64).collect();
     snapshot_times.sort_by(f64::total_cmp);
 
-    let mut summary = RunSummary {
+    let mut summary = TaskRunSummary {
         controller: controller.name(),
         online_update,
-        ..RunSummary::default()
+        ..TaskRunSummary::default()
     };
     let mut log = Vec::with_capacity(steps + 1);
     let mut snapshots = Vec::new();
