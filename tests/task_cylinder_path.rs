@@ -47,6 +47,10 @@ fn sixth_feature_tracks_the_path_and_the_dlo_wraps_the_cylinder() {
         .last()
         .expect("the end of the run is drawn");
     let turns = winding_angle(&end.centre_line, center);
+    println!(
+        "the DLO turns {:.0} degrees around the cylinder",
+        turns.to_degrees()
+    );
     assert!(
         turns.abs() > 1.2 * std::f64::consts::PI,
         "the DLO turns only {:.0} degrees around the cylinder",
