@@ -3,7 +3,7 @@
 //!
 //! Owns the Rapier pipeline and sets built from a [`Scene`]. Data flows one way through
 //! [`DloWorld::step_control`]: gripper command in, physics steps, feature positions and
-//! velocities out. Apps with their own Rapier world use [`crate::dlo::Dlo`] and
+//! velocities out. Apps with their own Rapier world use [`crate::dlo::Dlo`], [`crate::plugin`] and
 //! [`add_obstacle`] directly instead (see the `embed_in_rapier_app` example).
 
 use crate::dlo::{Dlo, DloError, NailId, RapierSets};
