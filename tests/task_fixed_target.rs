@@ -34,4 +34,41 @@ fn fifth_feature_reaches_its_point_both_ways() {
         assert!(run.log[0].dy.norm() > 0.05);
     }
     assert!(online.summary.online_update && !offline.summary.online_update);
+
+    // The outputs users read: summary.json shaped {"task": NAME, "runs": [R, R]}, logs, plots.
+    let dir = std::env::temp_dir().join(format!("rapier-dlo-task1-{}", std::process::id()));
+    let runs = [online, offline];
+    let files = rapier_dlo::report::write_task_outputs(&dir, &scene, &runs).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["task"], "task1_fixed_target");
+    let summaries = json["runs"].as_array().unwrap();
+    assert_eq!(summaries.len(), 2);
+    for (r, online) in summaries.iter().zip([true, false]) {
+        assert_eq!(r["online_update"], online);
+        for field in [
+            "time_to_goal_s",
+            "final_error_m",
+            "rms_tracking_error_m",
+            "per_target_error_m",
+            "max_command_m_s",
+        ] {
+            assert!(r.get(field).is_some(), "run summary lacks {field}");
+        }
+    }
+    for name in ["log_online.csv", "log_offline.csv", "error.png"] {
+        assert!(
+            files.contains(&dir.join(name)),
+            "{name} not written: {files:?}"
+        );
+        assert!(std::fs::metadata(dir.join(name)).unwrap().len() > 100);
+    }
+    let log = std::fs::read_to_string(dir.join("log_online.csv")).unwrap();
+    let header = log.lines().next().unwrap();
+    assert!(
+        header.starts_with("t,target,yd_x")
+            && header.contains("dy_norm")
+            && header.ends_with("ew_norm"),
+        "{header}"
+    );
 }

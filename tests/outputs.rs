@@ -1,0 +1,48 @@
+//! The files a run writes: `trajectory.csv` and `summary.json` of a scripted scene, with the
+//! columns and fields users read.
+
+mod common;
+
+use rapier_dlo::runner::run_to_dir;
+
+#[test]
+fn scripted_run_writes_trajectory_and_summary() {
+    let mut scene = common::shipped_scene("free_motion.ron");
+    scene.duration.0 = 3.0;
+    let dir = std::env::temp_dir().join(format!("rapier-dlo-outputs-{}", std::process::id()));
+    let summary = run_to_dir(&scene, &dir).unwrap();
+
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..4], ["t", "r_x", "r_y", "r_z"]);
+    assert_eq!(header.len(), 4 + 3 * 10);
+    assert_eq!(header.last(), Some(&"x10_z"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 31, "time 0 and 30 control steps");
+    assert!(
+        rows.iter()
+            .all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite()))
+    );
+    assert!((rows[30][0] - 3.0).abs() < 1e-3);
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for field in [
+        "sim_seconds",
+        "wall_seconds",
+        "steps",
+        "max_joint_gap_m",
+        "max_gripper_gap_m",
+        "nan_detected",
+    ] {
+        assert!(
+            json.get(field).is_some(),
+            "summary.json lacks {field}: {json}"
+        );
+    }
+    assert_eq!(json["steps"].as_u64(), Some(summary.steps));
+    assert_eq!(json["nan_detected"], serde_json::Value::Bool(false));
+}
