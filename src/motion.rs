@@ -61,14 +61,6 @@ impl Script {
             }
         }
     }
-
-    /// When the script ends, in seconds.
-    pub fn end_time(&self) -> f32 {
-        match &self.motion {
-            Motion::Waypoints(p) => p.last().map_or(0.0, |w| w.0),
-            Motion::Velocities(s) => s.iter().map(|s| s.0.0).sum(),
-        }
-    }
 }
 
 fn v(a: Vec3) -> Vector {

@@ -204,18 +204,6 @@ impl Rbfn {
         self.jacobians_from_activations(&theta, out);
     }
 
-    /// Predicted feature velocities `J^{x_i} rdot` for all features (eq. 1), physical units.
-    pub fn predict_velocities(&self, phi: &[f32], rdot: &[f32], out: &mut [f32]) {
-        let mut jac = vec![0.0; self.output_dim()];
-        self.jacobians(phi, &mut jac);
-        let (l, n) = (self.l, self.n);
-        for i in 0..self.m {
-            for j in 0..l {
-                out[i * l + j] = (0..n).map(|c| jac[i * l * n + c * l + j] * rdot[c]).sum();
-            }
-        }
-    }
-
     /// Checks the model's dimensions against what it is used with.
     pub fn check_dimensions(
         &self,

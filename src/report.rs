@@ -89,45 +89,39 @@ pub fn write_task_outputs(
 
     let run_colors = [colors::FIRST, colors::SECOND];
     let path = dir.join("error.png");
-    let error_panels: Vec<Panel> = match &task.kind {
-        TaskKind::Sequence { targets, .. } => (0..targets.len())
-            .map(|k| Panel {
-                title: format!("target {} (feature {})", k + 1, targets[k].0),
-                x_label: "t [s]".into(),
-                y_label: "||dy|| [m]".into(),
-                series: runs
+    // ||dy|| over time of both runs, for the log rows `keep` selects.
+    let error_panel = |title: String, keep: &dyn Fn(&crate::tasks::LogRow) -> bool| Panel {
+        title,
+        x_label: "t [s]".into(),
+        y_label: "||dy|| [m]".into(),
+        series: runs
+            .iter()
+            .zip(run_colors)
+            .map(|(r, c)| {
+                let pts = r
+                    .log
                     .iter()
-                    .zip(run_colors)
-                    .map(|(r, c)| {
-                        let pts = r
-                            .log
-                            .iter()
-                            .filter(|row| row.target == k)
-                            .map(|row| (row.t, row.dy.norm()))
-                            .collect();
-                        Series::line(run_label(r), c, pts)
-                    })
-                    .collect(),
-                equal_aspect: false,
+                    .filter(|row| keep(row))
+                    .map(|row| (row.t, row.dy.norm()))
+                    .collect();
+                Series::line(run_label(r), c, pts)
             })
             .collect(),
-        _ => vec![Panel {
-            title: "distance of the target point to its desired position".into(),
-            x_label: "t [s]".into(),
-            y_label: "||dy|| [m]".into(),
-            series: runs
-                .iter()
-                .zip(run_colors)
-                .map(|(r, c)| {
-                    Series::line(
-                        run_label(r),
-                        c,
-                        r.log.iter().map(|row| (row.t, row.dy.norm())).collect(),
-                    )
-                })
-                .collect(),
-            equal_aspect: false,
-        }],
+        equal_aspect: false,
+    };
+    let error_panels: Vec<Panel> = match &task.kind {
+        TaskKind::Sequence { targets, .. } => (0..targets.len())
+            .map(|k| {
+                error_panel(
+                    format!("target {} (feature {})", k + 1, targets[k].0),
+                    &|row| row.target == k,
+                )
+            })
+            .collect(),
+        _ => vec![error_panel(
+            "distance of the target point to its desired position".into(),
+            &|_| true,
+        )],
     };
     let columns = error_panels.len().min(3);
     draw_grid(
