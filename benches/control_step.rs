@@ -3,10 +3,11 @@
 //!
 //! `cargo bench --bench control_step`
 
-use nalgebra::Vector3;
+use glam::Vec3;
+use rapier_dlo::Feature;
+use rapier_dlo::common::rng::Rng;
 use rapier_dlo::control::{AdaptiveController, AdaptiveParams, Controller, Goal, Observation};
-use rapier_dlo::rbfn::{Normalisation, Rbfn};
-use rapier_dlo::rng::Rng;
+use rapier_dlo::learn::{Normalisation, Rbfn};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -28,11 +29,8 @@ fn main() {
         .for_each(|w| *w = 0.1 * rng.normal() as f32);
     let features: Vec<f32> = (0..d).map(|_| 0.05 * rng.normal() as f32).collect();
     let velocities: Vec<f32> = (0..d).map(|_| 0.01 * rng.normal() as f32).collect();
-    let goal = Goal {
-        feature: 4,
-        position: Vector3::new(0.1, 0.0, 0.2),
-        velocity: Vector3::zeros(),
-    };
+    let goal = Goal::point(Feature::new(5).unwrap(), Vec3::new(0.1, 0.0, 0.2));
+    let mut command = [0.0f32; 3];
     println!("{:<28} {:>12}", "adaptive controller", "us / step");
     for online_update in [false, true] {
         let params = AdaptiveParams {
@@ -50,9 +48,13 @@ fn main() {
                     period: 0.1,
                     features: black_box(&features),
                     feature_velocities: black_box(&velocities),
-                    last_command: Vector3::new(0.01, 0.0, -0.01),
+                    last_command: &[0.01, 0.0, -0.01],
+                    locked: &[false; 3],
                 };
-                black_box(controller.command(&obs, &goal).expect("command"));
+                controller
+                    .command(&obs, &goal, &mut command)
+                    .expect("command");
+                black_box(&command);
             }
             best = best.min(clock.elapsed().as_secs_f64() * 1e6 / steps as f64);
         }

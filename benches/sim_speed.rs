@@ -7,7 +7,8 @@
 //! in MuJoCo's cable model (`benches/reference/mujoco_cable.py`, dt 1/500) and prints the ratio.
 
 use rapier_dlo::Scene;
-use rapier_dlo::runner::run_scripted;
+use rapier_dlo::experiments::scripted::run_scripted;
+use rapier_dlo::scene::{Count, NonNegative};
 use std::path::Path;
 
 struct Measured {
@@ -20,7 +21,7 @@ fn measure(scene: &Scene, repeats: usize) -> Measured {
     // Best of several runs: the machine is shared, the minimum is the least disturbed.
     let mut best: Option<Measured> = None;
     for _ in 0..repeats {
-        let s = run_scripted(scene, |_| {}).expect("scene runs");
+        let s = run_scripted(scene, &Default::default(), |_| {}).expect("scene runs");
         assert!(!s.nan_detected, "scene blew up");
         let m = Measured {
             real_time_factor: s.real_time_factor,
@@ -77,12 +78,12 @@ fn main() {
     for name in ["free_motion", "obstacles"] {
         for links in [20, 50] {
             let mut scene = Scene::load(dir.join(format!("{name}.ron"))).expect("shipped scene");
-            scene.duration.0 = duration;
-            scene.dlo.links.0 = links;
+            scene.duration = NonNegative::new(duration).expect("a duration");
+            scene.dlo.links = Count::new(links).expect("links");
             let ours = measure(&scene, repeats);
             let mut prototype = scene.clone();
-            prototype.physics.substeps.0 = 4;
-            prototype.physics.joint_iterations.0 = 1;
+            prototype.physics.substeps = Count::new(4).expect("4");
+            prototype.physics.joint_iterations = Count::new(1).expect("1");
             let base = measure(&prototype, repeats);
             for (label, m) in [
                 ("dt 1/60, 1 substep, 16 it", &ours),

@@ -7,11 +7,14 @@
 //! ```
 //! Without a Python that imports torch, only the Rust side is measured.
 
-use rapier_dlo::dataset::{Dataset, collect};
-use rapier_dlo::rbfn::Rbfn;
-use rapier_dlo::rng::Rng;
-use rapier_dlo::train::{TrainData, TrainReport, fit, with_threads};
-use rapier_dlo::{Scene, kmeans};
+use rapier_dlo::Scene;
+use rapier_dlo::common::progress::NO_PROGRESS;
+use rapier_dlo::common::rng::Rng;
+use rapier_dlo::experiments::{RunOptions, collect::collect};
+use rapier_dlo::learn::kmeans;
+use rapier_dlo::learn::train::{TrainData, TrainReport, fit, kmeans_config, with_threads};
+use rapier_dlo::learn::{Dataset, Rbfn};
+use rapier_dlo::scene::Count;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -42,8 +45,8 @@ fn main() {
             "collecting {samples} samples for the bench (cached in {})",
             cache.display()
         );
-        let minutes = samples as f64 * scene.collect.sample_rate_hz.0.recip() as f64 / 60.0;
-        let d = collect(&scene, minutes, true).expect("collect");
+        let minutes = samples as f64 * scene.collect.sample_rate_hz.get().recip() as f64 / 60.0;
+        let d = collect(&scene, minutes, &RunOptions::default()).expect("collect");
         d.save(&cache).expect("cache bench data");
         d
     });
@@ -51,8 +54,12 @@ fn main() {
     let nrm = TrainData::fit_normalisation(&[&data]).expect("normalisation");
     let train_data = TrainData::new(&[&data], &nrm).expect("training data");
     let mut rng = Rng::new(spec.seed);
-    let (mu, sigma) =
-        kmeans::init_neurons(&train_data.phi, train_data.m * train_data.l, spec, &mut rng);
+    let (mu, sigma) = kmeans::init_neurons(
+        &train_data.phi,
+        train_data.m * train_data.l,
+        &kmeans_config(spec),
+        &mut rng,
+    );
     let init = Rbfn::new(train_data.m, train_data.l, train_data.n, nrm, mu, sigma);
 
     let dir = root.join("target/bench-data/torch");
@@ -66,8 +73,8 @@ fn main() {
     write_f32(&dir.join("sigma.f32"), &init.sigma);
     write_f32(&dir.join("w.f32"), &init.w);
     let header = serde_json::json!({
-        "m": init.m, "l": init.l, "n": init.n, "epochs": epochs, "batch": spec.batch.0,
-        "learning_rate": spec.learning_rate.0, "beta": spec.beta.0,
+        "m": init.m, "l": init.l, "n": init.n, "epochs": epochs, "batch": spec.batch.get(),
+        "learning_rate": spec.learning_rate.get(), "beta": spec.beta.get(),
         "shapes": {
             "phi": [rows, d], "xdot": [rows, init.m * init.l], "rdot": [rows, init.n],
             "mu": [init.q, d], "sigma": [init.q], "w": [init.output_dim(), init.q],
@@ -79,7 +86,7 @@ fn main() {
         "{rows} samples, q = {}, {d} inputs, {} outputs, batch {}, {epochs} epochs",
         init.q,
         init.output_dim(),
-        spec.batch.0
+        spec.batch.get()
     );
     println!(
         "{:>7} {:>14} {:>14} {:>9} {:>12} {:>12}",
@@ -89,14 +96,14 @@ fn main() {
         let mut model = init.clone();
         let mut report = TrainReport::default();
         let mut spec = spec.clone();
-        spec.epochs.0 = epochs;
+        spec.epochs = Count::new(epochs).expect("epochs >= 1");
         with_threads(Some(threads), || {
             fit(
                 &mut model,
                 &train_data,
                 &spec,
                 &mut Rng::new(seed),
-                false,
+                NO_PROGRESS,
                 &mut report,
             )
             .expect("fit");

@@ -6,7 +6,10 @@
 //! writes the CSV and its `.meta.ron` sidecar.
 
 use clap::Parser;
-use rapier_dlo::{Scene, dataset};
+mod support;
+
+use rapier_dlo::Scene;
+use rapier_dlo::experiments::{RunOptions, collect::collect};
 use std::path::PathBuf;
 
 /// Collect random open-loop gripper motion data.
@@ -31,9 +34,14 @@ fn main() -> anyhow::Result<()> {
     if let Some(seed) = args.seed {
         scene.collect.seed = seed;
     }
-    let minutes = args.minutes.unwrap_or(scene.collect.minutes.0 as f64);
+    let minutes = args.minutes.unwrap_or(scene.collect.minutes.get() as f64);
+    let reporter = support::Reporter::new();
+    let options = RunOptions {
+        progress: &|p| reporter.report(p),
+        ..RunOptions::default()
+    };
     let clock = std::time::Instant::now();
-    let data = dataset::collect(&scene, minutes, true)?;
+    let data = collect(&scene, minutes, &options)?;
     data.save(&args.out)?;
     println!(
         "wrote {} samples ({:.1} simulated min, {} episodes) to {} in {:.1} s",

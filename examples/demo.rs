@@ -7,16 +7,25 @@
 //! ```
 //! Everything goes to `out/demo/`.
 
-use rapier_dlo::{Scene, dataset, report, tasks, train};
+mod support;
+
+use rapier_dlo::Scene;
+use rapier_dlo::experiments::{RunOptions, collect::collect, report, tasks};
+use rapier_dlo::learn::train;
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {
+    let reporter = support::Reporter::new();
+    let options = RunOptions {
+        progress: &|p| reporter.report(p),
+        ..RunOptions::default()
+    };
     let out = Path::new("out/demo");
     let mut scene = Scene::load("scenes/task1_fixed_target.ron")?;
     let minutes = 3.0;
     println!("1/3 collecting {minutes} simulated minutes of random open-loop gripper motion");
     let clock = std::time::Instant::now();
-    let data = dataset::collect(&scene, minutes, true)?;
+    let data = collect(&scene, minutes, &options)?;
     data.save(&out.join("data.csv"))?;
     println!(
         "    {} samples in {:.1} s -> {}",
@@ -27,9 +36,9 @@ fn main() -> anyhow::Result<()> {
 
     println!(
         "2/3 training the RBFN ({} neurons, {} epochs)",
-        scene.training.neurons.0, scene.training.epochs.0
+        scene.training.neurons, scene.training.epochs
     );
-    let (model, report) = train::train(&[&data], &scene.training, true)?;
+    let (model, report) = train(&[&data], &scene.training, options.progress)?;
     let model_path = out.join("model.ron");
     model.save(&model_path)?;
     println!(
@@ -43,7 +52,7 @@ fn main() -> anyhow::Result<()> {
     if let Some(task) = scene.task.as_mut() {
         task.model = model_path.display().to_string();
     }
-    let runs = tasks::run_both(&scene, &model)?;
+    let runs = tasks::run_both(&scene, &model, &options)?;
     let files = report::write_task_outputs(out, &scene, &runs)?;
     println!();
     println!(

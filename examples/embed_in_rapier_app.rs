@@ -1,7 +1,7 @@
 //! A DLO and the adaptive controller inside an app's own Rapier world.
 //!
 //! The app builds its own pipeline and sets with bodies of its own (a floor and a few balls
-//! dropping on it), adds a DLO to them with `Dlo::build`, wraps it in a `DloPlugin` with the
+//! dropping on it), adds a DLO to them with `Dlo::builder`, wraps it in a `DloPlugin` with the
 //! paper's controller, and runs task 1 (5th feature to a point) in its own stepping loop.
 //!
 //! ```text
@@ -9,19 +9,26 @@
 //! ```
 //! The model is task 1's (`scenes/task1_fixed_target.ron`): made and cached on first use.
 
-use nalgebra::Vector3;
+mod support;
+
+use rapier_dlo::Scene;
 use rapier_dlo::control::{AdaptiveController, Goal};
-use rapier_dlo::gripper::CommandLimits;
+use rapier_dlo::experiments::{RunOptions, model_cache, tasks};
 use rapier_dlo::plugin::DloPlugin;
 use rapier_dlo::scene::TaskKind;
-use rapier_dlo::{Dlo, RapierSets, Scene, tasks};
+use rapier_dlo::sim::{Dlo, RapierSets, integration_parameters};
 use rapier3d::prelude::*;
 
 fn main() -> anyhow::Result<()> {
     // What the DLO is and which model drives it come from task 1's scene; everything else
     // below is the app's.
+    let reporter = support::Reporter::new();
+    let options = RunOptions {
+        progress: &|p| reporter.report(p),
+        ..RunOptions::default()
+    };
     let scene = Scene::load("scenes/task1_fixed_target.ron")?;
-    let model = tasks::ensure_model(&scene, true)?;
+    let model = model_cache::ensure_model(&scene, &options)?;
     let TaskKind::FixedTarget { feature, position } = tasks::task_of(&scene)?.kind.clone() else {
         anyhow::bail!("task 1 is a fixed-target task");
     };
@@ -49,32 +56,19 @@ fn main() -> anyhow::Result<()> {
         })
         .collect();
 
-    // Add the DLO to the app's sets and wrap it with the controller.
-    let dlo = Dlo::build(
-        &scene.dlo,
-        true,
-        RapierSets {
-            bodies: &mut bodies,
-            colliders: &mut colliders,
-            impulse_joints: &mut impulse_joints,
-            multibody_joints: &mut multibody_joints,
-        },
-    )?;
-    let limits = scene
-        .gripper
-        .as_ref()
-        .map(CommandLimits::from)
-        .unwrap_or_default();
-    let controller = AdaptiveController::new(model, tasks::controller_params(&scene, true)?);
-    let dt = scene.physics.dt.0;
-    let mut plugin = DloPlugin::new(
-        dlo,
-        &scene.features,
-        limits,
-        Box::new(controller),
-        dt,
-        scene.control_rate_hz.0,
-    );
+    // Add the DLO to the app's sets and wrap it with the controller. The plugin reads dt from
+    // the app's integration parameters.
+    let dlo = Dlo::builder(&scene.dlo).build(RapierSets {
+        bodies: &mut bodies,
+        colliders: &mut colliders,
+        impulse_joints: &mut impulse_joints,
+        multibody_joints: &mut multibody_joints,
+    })?;
+    let params = integration_parameters(&scene.physics);
+    let controller = AdaptiveController::new(model, tasks::adaptive_params(&scene, true)?);
+    let mut plugin = DloPlugin::builder(dlo, controller)
+        .scene(&scene)
+        .build(&params)?;
 
     let mut pipeline = PhysicsPipeline::new();
     let mut islands = IslandManager::new();
@@ -82,17 +76,13 @@ fn main() -> anyhow::Result<()> {
     let mut narrow_phase = NarrowPhase::new();
     let mut soft_bodies = SoftBodySet::new();
     let mut ccd = CCDSolver::new();
-    let params = rapier_dlo::world::physics_parameters(&scene.physics);
     let gravity = Vector::new(0.0, 0.0, -9.81);
-    let settle_steps = (scene.settle_seconds.0 / dt).round() as usize;
+    let dt = params.dt;
+    let settle_steps = (scene.settle_seconds.get() / dt).round() as usize;
     let run_steps = (40.0 / dt).round() as usize;
     for step in 0..settle_steps + run_steps {
         if step == settle_steps {
-            plugin.set_goal(Goal {
-                feature: feature - 1,
-                position: Vector3::new(position[0] as f64, position[1] as f64, position[2] as f64),
-                velocity: Vector3::zeros(),
-            });
+            plugin.set_goal(Goal::point(feature, Vector::from(position)));
         }
         plugin.pre_step(&mut bodies, &mut multibody_joints)?;
         pipeline.step(
@@ -114,14 +104,18 @@ fn main() -> anyhow::Result<()> {
         if step >= settle_steps && (step - settle_steps).is_multiple_of((5.0 / dt).round() as usize)
         {
             println!(
-                "t = {t:5.1} s  feature {feature} is {:.1} mm from its goal; the app's first ball is at z = {:.3} m",
-                plugin.error().unwrap_or(f64::NAN) * 1e3,
+                "t = {t:5.1} s  {feature} is {:.1} mm from its goal; the app's first ball is at z = {:.3} m",
+                plugin.error().unwrap_or(f32::NAN) * 1e3,
                 bodies[balls[0]].translation().z
             );
         }
     }
-    let error = plugin.error().unwrap_or(f64::NAN);
-    println!("after 40 s: {:.2} mm from the goal", error * 1e3);
+    let error = plugin.error().unwrap_or(f32::NAN);
+    println!(
+        "after 40 s: {:.2} mm from the goal, {} online updates",
+        error * 1e3,
+        plugin.controller().updates()
+    );
     anyhow::ensure!(
         error < 5e-3,
         "the embedded controller did not reach the goal"

@@ -6,8 +6,9 @@
 //! ```
 
 use clap::Parser;
-use rapier_dlo::eval::{ConstantJacobian, evaluate};
-use rapier_dlo::{dataset::Dataset, rbfn::Rbfn};
+use rapier_dlo::Feature;
+use rapier_dlo::learn::eval::{ConstantJacobian, evaluate};
+use rapier_dlo::learn::{Dataset, Rbfn};
 use std::path::PathBuf;
 
 /// Evaluate an RBFN model on held-out data.
@@ -37,8 +38,9 @@ fn main() -> anyhow::Result<()> {
         "--target must be in 1..={}",
         data.meta.m
     );
-    let (metrics, _) = evaluate(&model, &data, args.target - 1);
-    let (oracle, _) = evaluate(&ConstantJacobian::fit(&[&data]), &data, args.target - 1);
+    let target = Feature::new(args.target).expect("checked above");
+    let (metrics, _) = evaluate(&model, &data, target);
+    let (oracle, _) = evaluate(&ConstantJacobian::fit(&[&data]), &data, target);
     println!(
         "model:                               {}",
         serde_json::to_string(&metrics)?

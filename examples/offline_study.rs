@@ -9,10 +9,13 @@
 
 use anyhow::Context;
 use clap::Parser;
-use rapier_dlo::dataset::{self, Dataset};
-use rapier_dlo::eval::{ConstantJacobian, Metrics, Predictions, evaluate};
-use rapier_dlo::plot::{Panel, Series, colors, draw_grid};
-use rapier_dlo::{Scene, train};
+mod support;
+
+use rapier_dlo::experiments::plot::{Panel, Series, colors, draw_grid};
+use rapier_dlo::experiments::{RunOptions, collect::collect as collect_data};
+use rapier_dlo::learn::eval::{ConstantJacobian, Metrics, Predictions, evaluate};
+use rapier_dlo::learn::{Dataset, train};
+use rapier_dlo::{Feature, Scene};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -54,11 +57,17 @@ struct Study {
     models: BTreeMap<String, ModelMetrics>,
 }
 
-fn collect(scene: &Scene, minutes: f64, seed: u64, path: &Path) -> anyhow::Result<(Dataset, f64)> {
+fn collect(
+    scene: &Scene,
+    minutes: f64,
+    seed: u64,
+    path: &Path,
+    options: &RunOptions<'_>,
+) -> anyhow::Result<(Dataset, f64)> {
     let mut scene = scene.clone();
     scene.collect.seed = seed;
     let clock = std::time::Instant::now();
-    let data = dataset::collect(&scene, minutes, true)?;
+    let data = collect_data(&scene, minutes, options)?;
     let seconds = clock.elapsed().as_secs_f64();
     data.save(path)?;
     println!(
@@ -70,18 +79,24 @@ fn collect(scene: &Scene, minutes: f64, seed: u64, path: &Path) -> anyhow::Resul
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
+    let reporter = support::Reporter::new();
+    let options = RunOptions {
+        progress: &|p| reporter.report(p),
+        ..RunOptions::default()
+    };
     let scene = Scene::load(&args.scene)?;
     anyhow::ensure!(
-        (1..=scene.features.count.0).contains(&args.target),
+        (1..=scene.features.count.get()).contains(&args.target),
         "--target out of range"
     );
-    let target = args.target - 1;
+    let target = Feature::new(args.target).expect("checked above");
     let base_seed = scene.collect.seed;
     let (test, _) = collect(
         &scene,
         args.test_minutes,
         base_seed + 1000,
         &args.out.join("data/test.csv"),
+        &options,
     )?;
 
     let mut study = Study {
@@ -99,8 +114,9 @@ fn main() -> anyhow::Result<()> {
             minutes,
             base_seed + 1 + k as u64,
             &args.out.join(format!("data/train_{name}.csv")),
+            &options,
         )?;
-        let (model, report) = train::train(&[&data], &scene.training, true)?;
+        let (model, report) = train(&[&data], &scene.training, options.progress)?;
         model.save(&args.out.join(format!("models/{name}.ron")))?;
         let (metrics, pred) = evaluate(&model, &test, target);
         println!(
@@ -146,7 +162,7 @@ fn main() -> anyhow::Result<()> {
         serde_json::to_string_pretty(&study)?,
     )?;
 
-    plot(&args.out, &test, target, &predictions)?;
+    plot(&args.out, &test, target.index(), &predictions)?;
     println!(
         "wrote {}/metrics.json, offline_ydot.png, offline_rdot.png",
         args.out.display()

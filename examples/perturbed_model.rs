@@ -6,11 +6,19 @@
 //! cargo run --release --example perturbed_model
 //! ```
 
-use rapier_dlo::{Scene, tasks};
+mod support;
+
+use rapier_dlo::Scene;
+use rapier_dlo::experiments::{RunOptions, model_cache, tasks};
 
 fn main() -> anyhow::Result<()> {
     let scene = Scene::load("scenes/task1_fixed_target.ron")?;
-    let model = tasks::ensure_model(&scene, true)?;
+    let reporter = support::Reporter::new();
+    let options = RunOptions {
+        progress: &|p| reporter.report(p),
+        ..RunOptions::default()
+    };
+    let model = model_cache::ensure_model(&scene, &options)?;
     println!(
         "{:>6} {:>22} {:>16} {:>16} {:>18}",
         "scale", "controller", "time to goal s", "final error mm", "rms ||e_w|| mm/s"
@@ -18,7 +26,7 @@ fn main() -> anyhow::Result<()> {
     for scale in [0.4f32, 1.0, 2.5] {
         let mut perturbed = model.clone();
         perturbed.w.iter_mut().for_each(|w| *w *= scale);
-        for run in tasks::run_both(&scene, &perturbed)? {
+        for run in tasks::run_both(&scene, &perturbed, &options)? {
             let s = &run.summary;
             println!(
                 "{scale:>6} {:>22} {:>16} {:>16.2} {:>18.2}",

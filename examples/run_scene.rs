@@ -11,7 +11,10 @@
 
 use anyhow::Context;
 use clap::Parser;
-use rapier_dlo::{Scene, report, runner, tasks};
+mod support;
+
+use rapier_dlo::Scene;
+use rapier_dlo::experiments::{RunOptions, model_cache, report, scripted, tasks};
 use std::path::PathBuf;
 
 /// Run a rapier-dlo scene headless.
@@ -26,10 +29,15 @@ struct Args {
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
+    let reporter = support::Reporter::new();
+    let options = RunOptions {
+        progress: &|p| reporter.report(p),
+        ..RunOptions::default()
+    };
     let scene = Scene::load(&args.scene)?;
     let context = || format!("running {}", args.scene.display());
     if scene.task.is_none() {
-        let summary = runner::run_to_dir(&scene, &args.out).with_context(context)?;
+        let summary = scripted::run_to_dir(&scene, &args.out, &options).with_context(context)?;
         println!("{}", serde_json::to_string_pretty(&summary)?);
         println!(
             "wrote {}/trajectory.csv and summary.json",
@@ -42,8 +50,8 @@ fn main() -> anyhow::Result<()> {
         );
         return Ok(());
     }
-    let model = tasks::ensure_model(&scene, true).with_context(context)?;
-    let runs = tasks::run_both(&scene, &model).with_context(context)?;
+    let model = model_cache::ensure_model(&scene, &options).with_context(context)?;
+    let runs = tasks::run_both(&scene, &model, &options).with_context(context)?;
     let files = report::write_task_outputs(&args.out, &scene, &runs)?;
     for run in &runs {
         println!("{}", serde_json::to_string_pretty(&run.summary)?);
@@ -52,5 +60,16 @@ fn main() -> anyhow::Result<()> {
     for f in files {
         println!("  {}", f.display());
     }
+    let failed: Vec<&str> = runs
+        .iter()
+        .filter_map(|r| r.summary.blow_up.as_deref())
+        .collect();
+    anyhow::ensure!(
+        failed.is_empty(),
+        "{} of {} runs blew up: {}",
+        failed.len(),
+        runs.len(),
+        failed.join("; ")
+    );
     Ok(())
 }

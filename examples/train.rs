@@ -5,7 +5,11 @@
 //! ```
 
 use clap::Parser;
-use rapier_dlo::{Scene, dataset::Dataset, train};
+mod support;
+
+use rapier_dlo::Scene;
+use rapier_dlo::learn::{Dataset, train};
+use rapier_dlo::scene::Count;
 use std::path::PathBuf;
 
 /// Train the RBFN Jacobian model.
@@ -26,9 +30,10 @@ struct Args {
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
+    let reporter = support::Reporter::new();
     let mut scene = Scene::load(&args.scene)?;
     if let Some(e) = args.epochs {
-        scene.training.epochs.0 = e.max(1);
+        scene.training.epochs = Count::new(e.max(1))?;
     }
     let sets = args
         .data
@@ -36,8 +41,8 @@ fn main() -> anyhow::Result<()> {
         .map(|p| Dataset::load(p))
         .collect::<Result<Vec<_>, _>>()?;
     let refs: Vec<&Dataset> = sets.iter().collect();
-    let (model, report) = train::train(&refs, &scene.training, true)?;
-    model.check_dimensions(scene.features.count.0, 3, 3, "the scene")?;
+    let (model, report) = train(&refs, &scene.training, &|p| reporter.report(p))?;
+    model.check_dimensions(scene.features.count.get(), 3, 3, "the scene")?;
     model.save(&args.out)?;
     println!(
         "trained on {} samples: k-means {:.1} s, {} epochs {:.1} s, final loss {:.5}; wrote {}",

@@ -1,76 +1,158 @@
 //! A DLO and its controller as a plugin of someone else's Rapier world.
 //!
-//! The app owns the pipeline and the sets; [`Dlo::build`] adds the rod to them and
-//! [`DloPlugin::pre_step`], called before every `PhysicsPipeline::step`, does the rest:
-//! re-centres the rod's springs and, once per control period, reads the features, asks the
-//! [`Controller`] for a command and sets the gripper's velocity. The plugin touches only the
-//! bodies and joints of its DLO.
+//! The app owns the pipeline and the sets; [`crate::sim::Dlo::builder`] adds the rod to them and
+//! [`DloPlugin::pre_step`], called before every `PhysicsPipeline::step`, does the rest through
+//! the same [`DloStepper`] core as the headless [`crate::sim::DloWorld`]: it re-centres the
+//! rod's springs and, once per control period, reads the features, asks the [`Controller`] for
+//! a command and sets the gripper's velocity. The plugin touches only the bodies and joints of
+//! its DLO.
 //!
-//! ```no_run
-//! # use rapier_dlo::{plugin::DloPlugin, control::Goal};
-//! # fn app(mut plugin: DloPlugin, mut pipeline: rapier3d::prelude::PhysicsPipeline) {
-//! // let mut plugin = DloPlugin::new(dlo, &scene.features, limits, controller, dt, 10.0);
-//! // plugin.set_goal(Goal { feature: 4, position, velocity: Default::default() });
-//! loop {
-//!     // plugin.pre_step(&mut bodies, &mut multibody_joints)?;
-//!     // pipeline.step(gravity, &params, &mut islands, ..., &mut bodies, ...);
-//! #   break;
-//! }
+//! This module sits above the simulation and control layers and joins them; the experiments
+//! layer may use it, nothing below imports it.
+//!
+//! ```
+//! use rapier3d::prelude::*;
+//! use rapier_dlo::control::{Controller, ControlError, Goal, Observation};
+//! use rapier_dlo::plugin::DloPlugin;
+//! use rapier_dlo::sim::{Dlo, RapierSets, integration_parameters};
+//! use rapier_dlo::{Feature, Scene};
+//!
+//! # struct Still;
+//! # impl Controller for Still {
+//! #     fn command(&mut self, _: &Observation<'_>, _: &Goal, u: &mut [f32]) -> Result<(), ControlError> {
+//! #         u.fill(0.0);
+//! #         Ok(())
+//! #     }
+//! #     fn name(&self) -> String { "still".into() }
 //! # }
+//! let scene = Scene::default();
+//! let (mut bodies, mut colliders) = (RigidBodySet::new(), ColliderSet::new());
+//! let (mut impulse_joints, mut multibody_joints) = (ImpulseJointSet::new(), MultibodyJointSet::new());
+//! let dlo = Dlo::builder(&scene.dlo).build(RapierSets {
+//!     bodies: &mut bodies,
+//!     colliders: &mut colliders,
+//!     impulse_joints: &mut impulse_joints,
+//!     multibody_joints: &mut multibody_joints,
+//! })?;
+//! let params = integration_parameters(&scene.physics);
+//! let mut plugin = DloPlugin::builder(dlo, Still).scene(&scene).build(&params)?;
+//! plugin.set_goal(Goal::point(Feature::new(5).unwrap(), Vector::new(0.2, 0.0, 0.25)));
+//!
+//! let (mut pipeline, mut islands) = (PhysicsPipeline::new(), IslandManager::new());
+//! let (mut broad_phase, mut narrow_phase) = (BroadPhaseBvh::new(), NarrowPhase::new());
+//! let (mut soft_bodies, mut ccd) = (SoftBodySet::new(), CCDSolver::new());
+//! for _ in 0..12 {
+//!     plugin.pre_step(&mut bodies, &mut multibody_joints)?;
+//!     pipeline.step(
+//!         Vector::new(0.0, 0.0, -9.81), &params, &mut islands, &mut broad_phase,
+//!         &mut narrow_phase, &mut bodies, &mut colliders, &mut impulse_joints,
+//!         &mut multibody_joints, &mut soft_bodies, &mut ccd, &(), &(),
+//!     );
+//! }
+//! assert!(plugin.error().is_some());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+use crate::common::Feature;
 use crate::control::{ControlError, Controller, Goal, Observation};
-use crate::dlo::Dlo;
-use crate::features::{FeatureTracker, feature_arc_lengths};
-use crate::gripper::CommandLimits;
-use crate::scene::FeatureSpec;
-use nalgebra::Vector3;
+use crate::scene::{FeatureSpec, Scene};
+use crate::sim::{CommandLimits, Dlo, DloStepper, SimError};
 use rapier3d::math::Vector;
-use rapier3d::prelude::{MultibodyJointSet, RigidBodySet};
+use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
 
-/// A DLO, its feature tracker, command limits and controller, stepped inside an app's world.
-pub struct DloPlugin {
-    dlo: Dlo,
-    tracker: FeatureTracker,
-    limits: CommandLimits,
-    controller: Box<dyn Controller + Send>,
-    goal: Option<Goal>,
-    steps_per_control: u64,
-    dt: f32,
-    period: f32,
-    step: u64,
-    last_command: Vector,
-    features: Vec<f32>,
-    velocities: Vec<f32>,
+/// Command components of the plugin's gripper (a translating gripper: its linear velocity).
+const COMMAND_DIM: usize = 3;
+
+/// An error of a plugin step.
+#[derive(Debug, thiserror::Error)]
+pub enum PluginError {
+    /// The simulation of the DLO failed (e.g. it blew up and Rapier quarantined a link).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The controller failed.
+    #[error(transparent)]
+    Control(#[from] ControlError),
 }
 
-impl DloPlugin {
-    /// A plugin for `dlo` with features laid out by `features`, commands bounded by `limits`,
-    /// physics step `dt` and `control_rate_hz` control steps per second.
-    pub fn new(
-        dlo: Dlo,
-        features: &FeatureSpec,
-        limits: CommandLimits,
-        controller: Box<dyn Controller + Send>,
-        dt: f32,
-        control_rate_hz: f32,
-    ) -> Self {
-        let arc = feature_arc_lengths(features, dlo.constants().length);
-        let m = arc.len();
-        let steps_per_control = ((1.0 / (control_rate_hz * dt)).round() as u64).max(1);
-        DloPlugin {
-            dlo,
-            tracker: FeatureTracker::new(arc, features.smoothing.0),
-            limits,
-            controller,
+/// How a [`DloPlugin`] is set up: made by [`DloPlugin::builder`], finished by
+/// [`DloPluginBuilder::build`].
+#[must_use = "a builder does nothing until `build` is called"]
+pub struct DloPluginBuilder<C> {
+    dlo: Dlo,
+    controller: C,
+    features: FeatureSpec,
+    limits: CommandLimits,
+    control_rate_hz: f32,
+}
+
+impl<C: Controller> DloPluginBuilder<C> {
+    /// The feature layout (default: [`FeatureSpec::default`], the paper's 10 features).
+    pub fn features(mut self, features: &FeatureSpec) -> Self {
+        self.features = features.clone();
+        self
+    }
+
+    /// The limits on the gripper command (default: none).
+    pub fn limits(mut self, limits: CommandLimits) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// Control steps per second (default 10 Hz, the paper's); one period must be a whole
+    /// number of physics steps.
+    pub fn control_rate_hz(mut self, rate: f32) -> Self {
+        self.control_rate_hz = rate;
+        self
+    }
+
+    /// Features, command limits and control rate as a scene file gives them.
+    pub fn scene(self, scene: &Scene) -> Self {
+        let limits = scene
+            .gripper
+            .as_ref()
+            .map(CommandLimits::from)
+            .unwrap_or_default();
+        self.features(&scene.features)
+            .limits(limits)
+            .control_rate_hz(scene.control_rate_hz.get())
+    }
+
+    /// The plugin for a world stepped with `params` (its `dt` sets the control clock).
+    ///
+    /// # Errors
+    /// [`SimError::ControlRate`] unless a control period is a whole number of `params.dt`.
+    pub fn build(self, params: &IntegrationParameters) -> Result<DloPlugin<C>, SimError> {
+        let stepper = DloStepper::new(
+            self.dlo,
+            &self.features,
+            self.limits,
+            params,
+            self.control_rate_hz,
+        )?;
+        Ok(DloPlugin {
+            stepper,
+            controller: self.controller,
             goal: None,
-            steps_per_control,
-            dt,
-            period: steps_per_control as f32 * dt,
-            step: 0,
-            last_command: Vector::ZERO,
-            features: vec![0.0; 3 * m],
-            velocities: vec![0.0; 3 * m],
+        })
+    }
+}
+
+/// A DLO, its features, command limits and controller, stepped inside an app's world.
+pub struct DloPlugin<C> {
+    stepper: DloStepper,
+    controller: C,
+    goal: Option<Goal>,
+}
+
+impl<C: Controller> DloPlugin<C> {
+    /// A builder for the plugin of `dlo` driven by `controller`.
+    pub fn builder(dlo: Dlo, controller: C) -> DloPluginBuilder<C> {
+        DloPluginBuilder {
+            dlo,
+            controller,
+            features: FeatureSpec::default(),
+            limits: CommandLimits::default(),
+            control_rate_hz: 10.0,
         }
     }
 
@@ -79,76 +161,92 @@ impl DloPlugin {
         self.goal = Some(goal);
     }
 
+    /// Drops the goal: the gripper stops at the next control step.
+    pub fn clear_goal(&mut self) {
+        self.goal = None;
+    }
+
+    /// The current goal.
+    pub fn goal(&self) -> Option<&Goal> {
+        self.goal.as_ref()
+    }
+
     /// Call before every physics step. On control steps returns the command it applied.
+    ///
+    /// # Errors
+    /// [`PluginError::Sim`] when the DLO blew up (a body quarantined by Rapier or a
+    /// non-finite feature), [`PluginError::Control`] when the controller refuses the step.
     pub fn pre_step(
         &mut self,
         bodies: &mut RigidBodySet,
         multibody_joints: &mut MultibodyJointSet,
-    ) -> Result<Option<Vector>, ControlError> {
-        self.dlo.prepare_step(multibody_joints);
-        let tick = self.step.is_multiple_of(self.steps_per_control);
-        self.step += 1;
-        if !tick {
+    ) -> Result<Option<Vector>, PluginError> {
+        let Some(time) = self.stepper.prepare_step(multibody_joints) else {
             return Ok(None);
-        }
-        let dlo = &self.dlo;
-        self.tracker
-            .update(self.period, |s, out| dlo.points_at(bodies, s, out));
-        for (dst, p) in self
-            .features
-            .chunks_exact_mut(3)
-            .zip(self.tracker.positions())
-        {
-            dst.copy_from_slice(&[p.x, p.y, p.z]);
-        }
-        for (dst, v) in self
-            .velocities
-            .chunks_exact_mut(3)
-            .zip(self.tracker.velocities())
-        {
-            dst.copy_from_slice(&[v.x, v.y, v.z]);
-        }
-        let u = match &self.goal {
-            Some(goal) => {
-                let l = self.last_command;
-                let obs = Observation {
-                    time: (self.step - 1) as f64 * self.dt as f64,
-                    period: self.period as f64,
-                    features: &self.features,
-                    feature_velocities: &self.velocities,
-                    last_command: Vector3::new(l.x as f64, l.y as f64, l.z as f64),
-                };
-                let u = self.controller.command(&obs, goal)?;
-                Vector::new(u.x as f32, u.y as f32, u.z as f32)
-            }
-            None => Vector::ZERO,
         };
-        let r = self.dlo.gripper_position(bodies).unwrap_or(Vector::ZERO);
-        let applied = self.limits.apply(r, u, self.period);
-        self.dlo.set_gripper_velocity(bodies, applied);
-        self.last_command = applied;
-        Ok(Some(applied))
+        self.stepper.read_features(bodies)?;
+        let mut u = [0.0f32; COMMAND_DIM];
+        if let Some(goal) = &self.goal {
+            let tracker = self.stepper.features();
+            let obs = Observation {
+                time,
+                period: self.stepper.control_period() as f64,
+                features: tracker.flat_positions(),
+                feature_velocities: tracker.flat_velocities(),
+                last_command: &self.stepper.command().to_array(),
+                locked: &self.stepper.limits().locked,
+            };
+            self.controller.command(&obs, goal, &mut u)?;
+        }
+        Ok(Some(
+            self.stepper.apply_command(bodies, Vector::from_array(u)),
+        ))
     }
 
-    /// Distance of the goal's feature from the goal position at the last control step.
-    pub fn error(&self) -> Option<f64> {
+    /// Distance of the goal's feature from the goal position at the last control step, m.
+    pub fn error(&self) -> Option<f32> {
         let goal = self.goal.as_ref()?;
-        let p = self.tracker.positions().get(goal.feature)?;
-        Some((Vector3::new(p.x as f64, p.y as f64, p.z as f64) - goal.position).norm())
+        let p = self.feature(goal.feature)?;
+        Some((p - goal.position).length())
+    }
+
+    /// The position of `feature` at the last control step.
+    pub fn feature(&self, feature: Feature) -> Option<Vector> {
+        self.features().get(feature.index()).copied()
+    }
+
+    /// Feature positions at the last control step, from the fixed end.
+    pub fn features(&self) -> &[Vector] {
+        self.stepper.features().positions()
+    }
+
+    /// The controller (e.g. to read its update count or model error).
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// The controller, mutably.
+    pub fn controller_mut(&mut self) -> &mut C {
+        &mut self.controller
     }
 
     /// The DLO (handles to its bodies, gripper and nails).
     pub fn dlo(&self) -> &Dlo {
-        &self.dlo
+        self.stepper.dlo()
     }
 
     /// The DLO, mutably (e.g. to nail it).
     pub fn dlo_mut(&mut self) -> &mut Dlo {
-        &mut self.dlo
+        self.stepper.dlo_mut()
     }
 
-    /// Feature positions at the last control step.
-    pub fn features(&self) -> &[Vector] {
-        self.tracker.positions()
+    /// The stepping core (clock, limits, features).
+    pub fn stepper(&self) -> &DloStepper {
+        &self.stepper
+    }
+
+    /// The DLO and the controller, given back (e.g. to [`Dlo::remove`] the DLO).
+    pub fn into_parts(self) -> (Dlo, C) {
+        (self.stepper.into_dlo(), self.controller)
     }
 }

@@ -2,7 +2,7 @@
 
 mod common;
 
-use rapier_dlo::DloWorld;
+use rapier_dlo::sim::DloWorld;
 
 /// Tip deflection of a clamped, initially horizontal elastica of length `l` under a uniform
 /// load `w` (N/m) with bending rigidity `ei`: solves `theta'' = -(w/EI)(L - s) cos(theta)`,

@@ -2,16 +2,16 @@
 
 mod common;
 
-use rapier_dlo::DloWorld;
 use rapier_dlo::scene::Obstacle;
+use rapier_dlo::sim::DloWorld;
 
 #[test]
 fn rope_rests_on_table_and_wraps_but_never_enters_cylinder() {
     let scene = common::shipped_scene("obstacles.ron");
-    let radius = scene.dlo.radius.0;
+    let radius = scene.dlo.radius.get();
     let (table_top, cyl_center, cyl_radius) = match (&scene.obstacles[0], &scene.obstacles[1]) {
         (Obstacle::Table { top, .. }, Obstacle::Cylinder { center, radius, .. }) => {
-            (*top, *center, radius.0)
+            (*top, *center, radius.get())
         }
         other => panic!("unexpected obstacles {other:?}"),
     };
@@ -22,7 +22,7 @@ fn rope_rests_on_table_and_wraps_but_never_enters_cylinder() {
     let mut lowest = f32::MAX;
     let mut closest_to_axis = f32::MAX;
     let mut in_contact_steps = 0;
-    rapier_dlo::runner::run_scripted(&scene, |w| {
+    rapier_dlo::experiments::scripted::run_scripted(&scene, &Default::default(), |w| {
         // Link centres and feature points both: nothing may sink into either obstacle.
         let points = links
             .iter()

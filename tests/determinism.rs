@@ -2,13 +2,14 @@
 
 mod common;
 
-use rapier_dlo::runner::run_scripted;
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::scripted::run_scripted;
 
 fn trajectory_bits(duration: f32) -> Vec<u32> {
     let mut scene = common::shipped_scene("free_motion.ron");
-    scene.duration.0 = duration;
+    scene.duration = rapier_dlo::scene::NonNegative::new(duration).unwrap();
     let mut bits = Vec::new();
-    run_scripted(&scene, |w| {
+    run_scripted(&scene, &RunOptions::default(), |w| {
         let r = w.gripper_position().unwrap();
         bits.extend([r.x, r.y, r.z].map(f32::to_bits));
         for p in w.features().iter().chain(w.feature_velocities()) {

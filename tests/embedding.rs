@@ -1,16 +1,73 @@
 //! The DLO and the adaptive controller work inside an app's own Rapier world, next to the app's
-//! own bodies, driven by the app's own stepping loop.
+//! own bodies, driven by the app's own stepping loop; the DLO can be taken out again.
 
 mod common;
 
-use nalgebra::Vector3;
+use rapier_dlo::Feature;
 use rapier_dlo::control::{AdaptiveController, Goal};
-use rapier_dlo::gripper::CommandLimits;
-use rapier_dlo::plugin::DloPlugin;
+use rapier_dlo::experiments::tasks;
+use rapier_dlo::plugin::{DloPlugin, PluginError};
 use rapier_dlo::scene::TaskKind;
-use rapier_dlo::world::physics_parameters;
-use rapier_dlo::{Dlo, RapierSets, tasks};
+use rapier_dlo::sim::{Dlo, RapierSets, SimError, integration_parameters};
 use rapier3d::prelude::*;
+
+/// The app's own world: the sets, the pipeline and its workspaces.
+struct App {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+}
+
+impl App {
+    fn new() -> App {
+        App {
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints: MultibodyJointSet::new(),
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+        }
+    }
+
+    fn sets(&mut self) -> RapierSets<'_> {
+        RapierSets {
+            bodies: &mut self.bodies,
+            colliders: &mut self.colliders,
+            impulse_joints: &mut self.impulse_joints,
+            multibody_joints: &mut self.multibody_joints,
+        }
+    }
+
+    fn step(&mut self, params: &IntegrationParameters) {
+        self.pipeline.step(
+            Vector::new(0.0, 0.0, -9.81),
+            params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+}
 
 #[test]
 fn plugin_reaches_the_goal_in_a_foreign_world() {
@@ -19,83 +76,49 @@ fn plugin_reaches_the_goal_in_a_foreign_world() {
     else {
         panic!("task 1 is a fixed-target task");
     };
-    let mut bodies = RigidBodySet::new();
-    let mut colliders = ColliderSet::new();
-    let mut impulse_joints = ImpulseJointSet::new();
-    let mut multibody_joints = MultibodyJointSet::new();
+    let mut app = App::new();
     // The app's own floor and ball, away from the DLO.
-    colliders
+    app.colliders
         .insert(ColliderBuilder::cuboid(1.0, 1.0, 0.01).translation(Vector::new(0.0, 0.0, -0.01)));
-    let ball = bodies.insert(RigidBodyBuilder::dynamic().translation(Vector::new(0.7, 0.5, 0.5)));
-    colliders.insert_with_parent(ColliderBuilder::ball(0.03), ball, &mut bodies);
+    let ball = app
+        .bodies
+        .insert(RigidBodyBuilder::dynamic().translation(Vector::new(0.7, 0.5, 0.5)));
+    app.colliders
+        .insert_with_parent(ColliderBuilder::ball(0.03), ball, &mut app.bodies);
 
-    let dlo = Dlo::build(
-        &scene.dlo,
-        true,
-        RapierSets {
-            bodies: &mut bodies,
-            colliders: &mut colliders,
-            impulse_joints: &mut impulse_joints,
-            multibody_joints: &mut multibody_joints,
-        },
-    )
-    .unwrap();
+    let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
     let links = dlo.links().to_vec();
-    let limits = CommandLimits::from(scene.gripper.as_ref().unwrap());
-    let controller =
-        AdaptiveController::new(model, tasks::controller_params(&scene, true).unwrap());
-    let dt = scene.physics.dt.0;
-    let mut plugin = DloPlugin::new(
-        dlo,
-        &scene.features,
-        limits,
-        Box::new(controller),
-        dt,
-        scene.control_rate_hz.0,
-    );
+    let controller = AdaptiveController::new(model, tasks::adaptive_params(&scene, true).unwrap());
+    let params = integration_parameters(&scene.physics);
+    let mut plugin = DloPlugin::builder(dlo, controller)
+        .scene(&scene)
+        .build(&params)
+        .unwrap();
 
-    let params = physics_parameters(&scene.physics);
-    let (mut pipeline, mut islands, mut broad_phase, mut narrow_phase) = (
-        PhysicsPipeline::new(),
-        IslandManager::new(),
-        BroadPhaseBvh::new(),
-        NarrowPhase::new(),
-    );
-    let (mut soft_bodies, mut ccd) = (SoftBodySet::new(), CCDSolver::new());
-    let settle = (scene.settle_seconds.0 / dt).round() as usize;
+    let dt = params.dt;
+    let settle = (scene.settle_seconds.get() / dt).round() as usize;
     let mut commands = Vec::new();
     let total = settle + (30.0 / dt).round() as usize;
     for step in 0..total {
         if step == settle {
-            plugin.set_goal(Goal {
-                feature: feature - 1,
-                position: Vector3::new(position[0] as f64, position[1] as f64, position[2] as f64),
-                velocity: Vector3::zeros(),
-            });
+            plugin.set_goal(Goal::point(feature, Vector::from(position)));
         }
-        if let Some(u) = plugin.pre_step(&mut bodies, &mut multibody_joints).unwrap() {
+        if let Some(u) = plugin
+            .pre_step(&mut app.bodies, &mut app.multibody_joints)
+            .unwrap()
+        {
             commands.push(u);
         }
-        pipeline.step(
-            Vector::new(0.0, 0.0, -9.81),
-            &params,
-            &mut islands,
-            &mut broad_phase,
-            &mut narrow_phase,
-            &mut bodies,
-            &mut colliders,
-            &mut impulse_joints,
-            &mut multibody_joints,
-            &mut soft_bodies,
-            &mut ccd,
-            &(),
-            &(),
-        );
+        app.step(&params);
     }
     let error = plugin.error().unwrap();
     assert!(
         error < 5e-3,
         "the embedded controller ends {error} m from the goal"
+    );
+    assert!(
+        plugin.controller().updates() > 10,
+        "the controller's online updates are readable through the plugin"
     );
     let limit = common::speed_limit(&scene) as f32;
     assert!(
@@ -106,14 +129,97 @@ fn plugin_reaches_the_goal_in_a_foreign_world() {
     // One command per control period, from the first step on.
     assert_eq!(commands.len(), total.div_ceil(scene.steps_per_control()));
     // The app's ball fell and rests on its floor; the DLO's links are where the plugin says.
-    let z = bodies[ball].translation().z;
+    let z = app.bodies[ball].translation().z;
     assert!(
         (z - 0.03).abs() < 2e-3,
         "the app's ball should rest on its floor, z = {z}"
     );
     let tip = plugin
         .dlo()
-        .point_at(&bodies, plugin.dlo().constants().length);
-    assert!((tip - plugin.features()[9]).length() < 0.02);
+        .point_at(&app.bodies, plugin.dlo().constants().length);
+    assert!((tip - plugin.feature(Feature::new(10).unwrap()).unwrap()).length() < 0.02);
     assert_eq!(plugin.dlo().links(), links.as_slice());
+
+    // Taking the DLO out leaves exactly the app's own objects.
+    let (dlo, _) = plugin.into_parts();
+    let sets = RapierSets {
+        bodies: &mut app.bodies,
+        colliders: &mut app.colliders,
+        impulse_joints: &mut app.impulse_joints,
+        multibody_joints: &mut app.multibody_joints,
+    };
+    dlo.remove(sets, &mut app.islands, &mut app.soft_bodies);
+    assert_eq!(app.bodies.len(), 1, "only the app's ball is left");
+    assert_eq!(
+        app.colliders.len(),
+        2,
+        "only the app's floor and ball are left"
+    );
+    assert_eq!(app.impulse_joints.len(), 0);
+    assert_eq!(app.multibody_joints.iter().count(), 0);
+    app.step(&params);
+}
+
+#[test]
+fn plugin_refuses_a_control_rate_that_is_not_a_whole_number_of_steps() {
+    let scene = common::shipped_scene("task1_fixed_target.ron");
+    let mut app = App::new();
+    let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
+    let params = integration_parameters(&scene.physics); // dt = 1/60 s
+    let controller = common::still_controller();
+    let err = DloPlugin::builder(dlo, controller)
+        .control_rate_hz(7.0)
+        .build(&params)
+        .err()
+        .expect("7 Hz is not a whole number of 1/60 s steps");
+    assert!(matches!(err, SimError::ControlRate(_)), "{err}");
+    assert!(err.to_string().contains("whole number"), "{err}");
+}
+
+#[test]
+fn the_collision_group_is_the_apps_choice() {
+    let scene = common::shipped_scene("task1_fixed_target.ron");
+    let mut app = App::new();
+    let dlo = Dlo::builder(&scene.dlo)
+        .collision_group(Group::GROUP_3)
+        .build(app.sets())
+        .unwrap();
+    for &link in dlo.links() {
+        for &c in app.bodies[link].colliders() {
+            let groups = app.colliders[c].collision_groups();
+            assert_eq!(groups.memberships, Group::GROUP_3);
+            assert_eq!(groups.filter, !Group::GROUP_3);
+        }
+    }
+}
+
+#[test]
+fn a_blow_up_in_the_apps_world_is_an_error_naming_the_step() {
+    let scene = common::shipped_scene("task1_fixed_target.ron");
+    let mut app = App::new();
+    let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
+    let link = dlo.links()[7];
+    let params = integration_parameters(&scene.physics);
+    let mut plugin = DloPlugin::builder(dlo, common::still_controller())
+        .scene(&scene)
+        .build(&params)
+        .unwrap();
+    let mut outcome = Ok(None);
+    for step in 0..60 {
+        if step == 20 {
+            // Poison one link, as a broken force or joint would.
+            app.bodies[link].set_linvel(Vector::new(f32::NAN, 0.0, 0.0), true);
+        }
+        outcome = plugin.pre_step(&mut app.bodies, &mut app.multibody_joints);
+        if outcome.is_err() {
+            break;
+        }
+        app.step(&params);
+    }
+    match outcome {
+        Err(PluginError::Sim(e @ SimError::NonFinite { .. })) => {
+            assert!(e.to_string().contains("physics step"), "{e}")
+        }
+        other => panic!("the blow-up went unnoticed: {other:?}"),
+    }
 }

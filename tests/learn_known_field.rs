@@ -1,9 +1,9 @@
 //! Trained on data from a known smooth Jacobian field, the RBFN recovers the field.
 
-use rapier_dlo::dataset::{DATASET_FORMAT_VERSION, Dataset, DatasetMeta};
-use rapier_dlo::rbfn::Rbfn;
-use rapier_dlo::rng::Rng;
-use rapier_dlo::scene::{CollectSpec, DloSpec, TrainSpec};
+use rapier_dlo::common::progress::NO_PROGRESS;
+use rapier_dlo::common::rng::Rng;
+use rapier_dlo::learn::{DATASET_FORMAT_VERSION, Dataset, DatasetMeta, Rbfn};
+use rapier_dlo::scene::{CollectSpec, Count, DloSpec, TrainSpec};
 
 const M: usize = 3;
 
@@ -73,12 +73,13 @@ fn rbfn_recovers_a_known_jacobian_field() {
     let (train, _) = synthetic(6000, 1);
     let (_, held_out) = synthetic(400, 2);
     let spec = TrainSpec {
-        neurons: rapier_dlo::scene::Count(64),
-        epochs: rapier_dlo::scene::Count(150),
-        threads: Some(rapier_dlo::scene::Count(2)),
+        neurons: Count::new(64).unwrap(),
+        epochs: Count::new(150).unwrap(),
+        threads: Some(Count::new(2).unwrap()),
         ..TrainSpec::default()
     };
-    let (model, report): (Rbfn, _) = rapier_dlo::train::train(&[&train], &spec, false).unwrap();
+    let (model, report): (Rbfn, _) =
+        rapier_dlo::learn::train(&[&train], &spec, NO_PROGRESS).unwrap();
     assert!(
         report.epoch_loss.last().unwrap() < &(report.epoch_loss[0] * 0.2),
         "{:?}",

@@ -3,14 +3,15 @@
 
 mod common;
 
-use rapier_dlo::DloWorld;
+use rapier_dlo::Feature;
+use rapier_dlo::sim::DloWorld;
 use rapier3d::math::Vector;
 
 #[test]
 fn nailed_feature_holds_while_gripper_moves() {
     let scene = common::shipped_scene("free_motion.ron");
     let mut world = DloWorld::new(&scene).unwrap();
-    let nail = world.nail_feature(4).unwrap();
+    let nail = world.nail_feature(Feature::new(5).unwrap()).unwrap();
     let nailed_at = world.features()[4];
     let mut worst: f32 = 0.0;
     let mut free_feature_moved: f32 = 0.0;
@@ -59,9 +60,12 @@ fn nailed_feature_holds_while_gripper_moves() {
 fn nailing_outside_the_rope_is_refused() {
     let scene = common::shipped_scene("free_motion.ron");
     let mut world = DloWorld::new(&scene).unwrap();
-    let err = world.nail_feature(10).unwrap_err().to_string();
+    let err = world
+        .nail_feature(Feature::new(11).unwrap())
+        .unwrap_err()
+        .to_string();
     assert!(
-        err.contains("feature 10") && err.contains("10 features"),
+        err.contains("feature 11") && err.contains("10 features"),
         "{err}"
     );
     let err = world.nail_at(0.7).unwrap_err().to_string();

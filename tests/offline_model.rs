@@ -3,10 +3,11 @@
 
 mod common;
 
-use rapier_dlo::dataset::{Dataset, DatasetError, collect};
-use rapier_dlo::eval::{ConstantJacobian, evaluate};
-use rapier_dlo::rbfn::{ModelError, Rbfn};
-use rapier_dlo::train::train;
+use rapier_dlo::Feature;
+use rapier_dlo::common::progress::NO_PROGRESS;
+use rapier_dlo::experiments::{RunOptions, collect::collect};
+use rapier_dlo::learn::eval::{ConstantJacobian, evaluate};
+use rapier_dlo::learn::{Dataset, DatasetError, ModelError, Rbfn, train};
 use std::sync::OnceLock;
 
 /// Two simulated minutes of training data, half a minute of test data, and a model: shared by
@@ -15,11 +16,11 @@ fn fixture() -> &'static (Dataset, Dataset, Rbfn) {
     static FIXTURE: OnceLock<(Dataset, Dataset, Rbfn)> = OnceLock::new();
     FIXTURE.get_or_init(|| {
         let mut scene = common::learning_scene();
-        scene.collect.episode_seconds.0 = 30.0;
-        let train_set = collect(&scene, 2.0, false).unwrap();
+        scene.collect.episode_seconds = rapier_dlo::scene::Positive::new(30.0).unwrap();
+        let train_set = collect(&scene, 2.0, &RunOptions::default()).unwrap();
         scene.collect.seed = 77;
-        let test_set = collect(&scene, 0.5, false).unwrap();
-        let (model, _) = train(&[&train_set], &scene.training, false).unwrap();
+        let test_set = collect(&scene, 0.5, &RunOptions::default()).unwrap();
+        let (model, _) = train(&[&train_set], &scene.training, NO_PROGRESS).unwrap();
         (train_set, test_set, model)
     })
 }
@@ -27,7 +28,7 @@ fn fixture() -> &'static (Dataset, Dataset, Rbfn) {
 #[test]
 fn model_beats_constant_jacobian_on_held_out_data() {
     let (train_set, test_set, model) = fixture();
-    let target = 4;
+    let target = Feature::new(5).unwrap();
     let (learned, _) = evaluate(model, test_set, target);
     let (floor, _) = evaluate(&ConstantJacobian::fit(&[train_set]), test_set, target);
     println!("learned {learned:?}\nconstant {floor:?}");

@@ -5,30 +5,28 @@
 mod common;
 
 use nalgebra::Vector3;
+use rapier_dlo::Feature;
 use rapier_dlo::control::AdaptiveController;
-use rapier_dlo::tasks::{TaskRun, controller_params, run_task};
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::tasks::{TaskRun, adaptive_params, run_task};
 
 /// Relative RMS error of `y_dot = J(phi) u` over a run's log, with `J` from `jacobian`.
 fn relative_error(
     run: &TaskRun,
-    target: usize,
+    target: Feature,
     mut jacobian: impl FnMut(&[f32]) -> nalgebra::Matrix3<f64>,
 ) -> f64 {
     let (mut err, mut norm) = (0.0, 0.0);
     for pair in run.log.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
-        let y = |f: &[f32]| {
-            Vector3::new(
-                f[3 * target] as f64,
-                f[3 * target + 1] as f64,
-                f[3 * target + 2] as f64,
-            )
-        };
+        let i = target.index();
+        let y = |f: &[f32]| Vector3::new(f[3 * i] as f64, f[3 * i + 1] as f64, f[3 * i + 2] as f64);
         let measured = (y(&b.features) - y(&a.features)) / (b.t - a.t);
         if measured.norm() < 1e-3 {
             continue; // at rest: nothing to learn from
         }
-        let predicted = jacobian(&b.features) * a.command;
+        let u = a.command.as_dvec3();
+        let predicted = jacobian(&b.features) * Vector3::new(u.x, u.y, u.z);
         err += (predicted - measured).norm_squared();
         norm += measured.norm_squared();
     }
@@ -40,10 +38,10 @@ fn online_update_repairs_a_perturbed_model() {
     let (scene, mut model) = common::task_with_model("task1_fixed_target.ron", 3.0, 30.0);
     // Every Jacobian the model gives is 40% of what it learned.
     model.w.iter_mut().for_each(|w| *w *= 0.4);
-    let target = 4;
+    let target = Feature::new(5).unwrap();
     let mut updated =
-        AdaptiveController::new(model.clone(), controller_params(&scene, true).unwrap());
-    let run = run_task(&scene, &mut updated, true).unwrap();
+        AdaptiveController::new(model.clone(), adaptive_params(&scene, true).unwrap());
+    let run = run_task(&scene, &mut updated, true, &RunOptions::default()).unwrap();
     assert!(!run.summary.nan_detected);
     assert!(
         updated.updates() > 10,
@@ -52,7 +50,7 @@ fn online_update_repairs_a_perturbed_model() {
     );
 
     let mut initial =
-        AdaptiveController::new(model.clone(), controller_params(&scene, false).unwrap());
+        AdaptiveController::new(model.clone(), adaptive_params(&scene, false).unwrap());
     let before = relative_error(&run, target, |phi| initial.estimate(phi, target));
     let after = relative_error(&run, target, |phi| updated.estimate(phi, target));
     println!(
@@ -68,7 +66,7 @@ fn online_update_repairs_a_perturbed_model() {
         .log
         .iter()
         .filter(|r| r.t > 0.0 && r.t <= 6.0)
-        .map(|r| r.model_error / (r.command.norm() + 1e-9))
+        .map(|r| r.model_error / (r.command.length() as f64 + 1e-9))
         .collect();
     let third = moving.len() / 3;
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;

@@ -3,14 +3,15 @@
 
 mod common;
 
-use rapier_dlo::runner::run_to_dir;
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::scripted::run_to_dir;
 
 #[test]
 fn scripted_run_writes_trajectory_and_summary() {
     let mut scene = common::shipped_scene("free_motion.ron");
-    scene.duration.0 = 3.0;
+    scene.duration = rapier_dlo::scene::NonNegative::new(3.0).unwrap();
     let dir = std::env::temp_dir().join(format!("rapier-dlo-outputs-{}", std::process::id()));
-    let summary = run_to_dir(&scene, &dir).unwrap();
+    let summary = run_to_dir(&scene, &dir, &RunOptions::default()).unwrap();
 
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     let mut lines = csv.lines();

@@ -2,21 +2,25 @@
 
 mod common;
 
-use rapier_dlo::dataset::collect;
-use rapier_dlo::train::{train, with_threads};
+use rapier_dlo::common::progress::NO_PROGRESS;
+use rapier_dlo::experiments::{RunOptions, collect::collect};
+use rapier_dlo::learn::train::{train, with_threads};
+use rapier_dlo::scene::Count;
 
 #[test]
 fn dataset_and_model_do_not_depend_on_thread_count() {
     let mut scene = common::learning_scene();
-    scene.collect.episode_seconds.0 = 20.0;
-    scene.training.epochs.0 = 5;
+    scene.collect.episode_seconds = rapier_dlo::scene::Positive::new(20.0).unwrap();
+    scene.training.epochs = Count::new(5).unwrap();
     let run = |threads: usize| {
         let mut scene = scene.clone();
-        scene.training.threads = Some(rapier_dlo::scene::Count(threads));
-        let data = with_threads(Some(threads), || collect(&scene, 1.0, false))
-            .unwrap()
-            .unwrap();
-        let (model, _) = train(&[&data], &scene.training, false).unwrap();
+        scene.training.threads = Some(Count::new(threads).unwrap());
+        let data = with_threads(Some(threads), || {
+            collect(&scene, 1.0, &RunOptions::default())
+        })
+        .unwrap()
+        .unwrap();
+        let (model, _) = train(&[&data], &scene.training, NO_PROGRESS).unwrap();
         (data, model)
     };
     let (data1, model1) = run(1);
@@ -41,7 +45,7 @@ fn dataset_and_model_do_not_depend_on_thread_count() {
 
     let mut other = scene.clone();
     other.collect.seed += 1;
-    let data3 = collect(&other, 1.0, false).unwrap();
+    let data3 = collect(&other, 1.0, &RunOptions::default()).unwrap();
     assert_ne!(
         data1.rdot, data3.rdot,
         "a different seed gives different data"

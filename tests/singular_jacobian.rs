@@ -1,12 +1,14 @@
 //! The controller survives singular Jacobians: zero, rank one, and a straight, taut DLO.
-//! Every command is finite and within the speed limit, and the simulation stays finite.
+//! Every command is finite, every applied command within the speed limit, and the simulation
+//! stays finite.
 
 mod common;
 
-use nalgebra::Vector3;
+use rapier_dlo::Feature;
 use rapier_dlo::control::{AdaptiveController, AdaptiveParams, Controller, Goal, Observation};
-use rapier_dlo::rbfn::{Normalisation, Rbfn};
-use rapier_dlo::{DloWorld, tasks};
+use rapier_dlo::experiments::tasks;
+use rapier_dlo::learn::{Normalisation, Rbfn};
+use rapier_dlo::sim::{CommandLimits, DloWorld};
 use rapier3d::math::Vector;
 
 fn tiny_model(w: impl Fn(usize) -> f32) -> Rbfn {
@@ -28,9 +30,13 @@ fn tiny_model(w: impl Fn(usize) -> f32) -> Rbfn {
 fn zero_and_rank_one_jacobians_give_finite_bounded_commands() {
     let q = 4;
     let goal = Goal {
-        feature: 4,
-        position: Vector3::new(0.1, 0.2, 0.3),
-        velocity: Vector3::new(0.01, 0.0, 0.0),
+        feature: Feature::new(5).unwrap(),
+        position: Vector::new(0.1, 0.2, 0.3),
+        velocity: Vector::new(0.01, 0.0, 0.0),
+    };
+    let limits = CommandLimits {
+        speed_limit: Some(0.1),
+        ..CommandLimits::default()
     };
     let features = vec![0.05f32; 30];
     let velocities = vec![0.01f32; 30];
@@ -42,7 +48,6 @@ fn zero_and_rank_one_jacobians_give_finite_bounded_commands() {
         for online_update in [false, true] {
             let params = AdaptiveParams {
                 online_update,
-                speed_limit: 0.1,
                 ..AdaptiveParams::default()
             };
             let mut controller = AdaptiveController::new(model.clone(), params);
@@ -52,11 +57,14 @@ fn zero_and_rank_one_jacobians_give_finite_bounded_commands() {
                     period: 0.1,
                     features: &features,
                     feature_velocities: &velocities,
-                    last_command: Vector3::new(0.02, -0.01, 0.0),
+                    last_command: &[0.02, -0.01, 0.0],
+                    locked: &[false; 3],
                 };
-                let u = controller.command(&obs, &goal).unwrap();
+                let mut u = [0.0f32; 3];
+                controller.command(&obs, &goal, &mut u).unwrap();
                 assert!(u.iter().all(|v| v.is_finite()), "{u:?}");
-                assert!(u.norm() <= 0.1 + 1e-12, "{u:?}");
+                let applied = limits.apply(Vector::ZERO, Vector::from_array(u), 0.1);
+                assert!(applied.length() <= 0.1 + 1e-6, "{applied:?}");
             }
         }
     }
@@ -79,41 +87,28 @@ fn straight_taut_rope_keeps_commands_bounded_and_simulation_finite() {
         "the DLO should be nearly straight: {straight}"
     );
     let mut controller =
-        AdaptiveController::new(model, tasks::controller_params(&scene, true).unwrap());
+        AdaptiveController::new(model, tasks::adaptive_params(&scene, true).unwrap());
     // A goal beyond reach along the taut direction: the Jacobian is singular there.
-    let goal = Goal {
-        feature: 4,
-        position: Vector3::new(0.35, 0.0, 0.3),
-        velocity: Vector3::zeros(),
-    };
-    let mut last = Vector3::zeros();
+    let goal = Goal::point(Feature::new(5).unwrap(), Vector::new(0.35, 0.0, 0.3));
+    let mut last = Vector::ZERO;
     for k in 0..100 {
-        let flat: Vec<f32> = world
-            .features()
-            .iter()
-            .flat_map(|p| [p.x, p.y, p.z])
-            .collect();
-        let vel: Vec<f32> = world
-            .feature_velocities()
-            .iter()
-            .flat_map(|p| [p.x, p.y, p.z])
-            .collect();
         let obs = Observation {
             time: k as f64 * 0.1,
             period: 0.1,
-            features: &flat,
-            feature_velocities: &vel,
-            last_command: last,
+            features: world.flat_features(),
+            feature_velocities: world.flat_feature_velocities(),
+            last_command: &last.to_array(),
+            locked: &[false; 3],
         };
-        let u = controller.command(&obs, &goal).unwrap();
+        let mut u = [0.0f32; 3];
+        controller.command(&obs, &goal, &mut u).unwrap();
+        assert!(u.iter().all(|v| v.is_finite()), "step {k}: {u:?}");
+        let applied = world.step_control(Vector::from_array(u)).unwrap();
         assert!(
-            u.iter().all(|v| v.is_finite()) && u.norm() <= limit + 1e-9,
-            "step {k}: {u:?}"
+            applied.length() as f64 <= limit + 1e-6,
+            "step {k}: {applied:?}"
         );
-        let applied = world
-            .step_control(Vector::new(u.x as f32, u.y as f32, u.z as f32))
-            .unwrap();
-        last = Vector3::new(applied.x as f64, applied.y as f64, applied.z as f64);
+        last = applied;
         assert!(world.features().iter().all(|p| p.is_finite()));
     }
 }

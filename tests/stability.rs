@@ -2,14 +2,15 @@
 
 mod common;
 
-use rapier_dlo::runner::run_scripted;
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::scripted::run_scripted;
 
 #[test]
 fn free_motion_stays_connected_and_finite() {
     let scene = common::shipped_scene("free_motion.ron");
-    assert_eq!(scene.duration.0, 60.0);
+    assert_eq!(scene.duration.get(), 60.0);
     let mut fastest_gripper: f32 = 0.0;
-    let summary = run_scripted(&scene, |w| {
+    let summary = run_scripted(&scene, &RunOptions::default(), |w| {
         fastest_gripper = fastest_gripper.max(w.gripper_velocity().length());
     })
     .unwrap();

@@ -3,12 +3,13 @@
 
 mod common;
 
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::tasks::run_both;
 use rapier_dlo::scene::Obstacle;
-use rapier_dlo::tasks::run_both;
 
 /// Total angle (rad) the centre line turns around the vertical axis through `c`.
-fn winding_angle(points: &[[f32; 3]], c: [f32; 2]) -> f64 {
-    let angle = |p: &[f32; 3]| ((p[1] - c[1]) as f64).atan2((p[0] - c[0]) as f64);
+fn winding_angle(points: &[rapier3d::math::Vector], c: [f32; 2]) -> f64 {
+    let angle = |p: &rapier3d::math::Vector| ((p.y - c[1]) as f64).atan2((p.x - c[0]) as f64);
     points
         .windows(2)
         .map(|w| {
@@ -31,7 +32,7 @@ fn sixth_feature_tracks_the_path_and_the_dlo_wraps_the_cylinder() {
         panic!("task 2 has a cylinder");
     };
     let limit = common::speed_limit(&scene);
-    let [online, offline] = run_both(&scene, &model).unwrap();
+    let [online, offline] = run_both(&scene, &model, &RunOptions::default()).unwrap();
     for run in [&online, &offline] {
         let s = &run.summary;
         println!("{}", serde_json::to_string(s).unwrap());

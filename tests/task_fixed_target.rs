@@ -3,14 +3,15 @@
 
 mod common;
 
-use rapier_dlo::tasks::run_both;
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::tasks::run_both;
 
 #[test]
 fn fifth_feature_reaches_its_point_both_ways() {
     let (scene, model) = common::task_with_model("task1_fixed_target.ron", 3.0, 30.0);
-    let tolerance = scene.task.as_ref().unwrap().tolerance.0 as f64;
+    let tolerance = scene.task.as_ref().unwrap().tolerance.get() as f64;
     let limit = common::speed_limit(&scene);
-    let [online, offline] = run_both(&scene, &model).unwrap();
+    let [online, offline] = run_both(&scene, &model, &RunOptions::default()).unwrap();
     for run in [&online, &offline] {
         let s = &run.summary;
         println!("{}", serde_json::to_string(s).unwrap());
@@ -31,14 +32,14 @@ fn fifth_feature_reaches_its_point_both_ways() {
             s.max_command_m_s
         );
         // The start is 10 cm away: the error must actually have come down from there.
-        assert!(run.log[0].dy.norm() > 0.05);
+        assert!(run.log[0].dy.length() > 0.05);
     }
     assert!(online.summary.online_update && !offline.summary.online_update);
 
     // The outputs users read: summary.json shaped {"task": NAME, "runs": [R, R]}, logs, plots.
     let dir = std::env::temp_dir().join(format!("rapier-dlo-task1-{}", std::process::id()));
     let runs = [online, offline];
-    let files = rapier_dlo::report::write_task_outputs(&dir, &scene, &runs).unwrap();
+    let files = rapier_dlo::experiments::report::write_task_outputs(&dir, &scene, &runs).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["task"], "task1_fixed_target");

@@ -3,14 +3,15 @@
 
 mod common;
 
-use rapier_dlo::tasks::run_both;
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::tasks::run_both;
 
 #[test]
 fn three_targets_are_reached_and_nailed_in_turn() {
     let (scene, model) = common::task_with_model("task3_u_shape.ron", 8.0, 60.0);
-    let tolerance = scene.task.as_ref().unwrap().tolerance.0 as f64;
+    let tolerance = scene.task.as_ref().unwrap().tolerance.get() as f64;
     let limit = common::speed_limit(&scene);
-    for run in run_both(&scene, &model).unwrap() {
+    for run in run_both(&scene, &model, &RunOptions::default()).unwrap() {
         let s = &run.summary;
         println!("{}", serde_json::to_string(s).unwrap());
         assert!(!s.nan_detected, "{:?}", s.blow_up);

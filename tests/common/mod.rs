@@ -2,6 +2,11 @@
 #![allow(dead_code)]
 
 use rapier_dlo::Scene;
+use rapier_dlo::common::progress::NO_PROGRESS;
+use rapier_dlo::control::{ControlError, Controller, Goal, Observation};
+use rapier_dlo::experiments::{RunOptions, collect::collect};
+use rapier_dlo::learn::{Rbfn, train};
+use rapier_dlo::scene::{Count, Positive};
 use std::path::PathBuf;
 
 /// Path of a file in the crate's `scenes/` directory.
@@ -24,21 +29,20 @@ pub fn inline_scene(text: &str) -> Scene {
 /// A scene for learning tests: the shipped free-motion rope with a small, fast network.
 pub fn learning_scene() -> Scene {
     let mut scene = shipped_scene("free_motion.ron");
-    scene.training.neurons.0 = 64;
-    scene.training.epochs.0 = 60;
+    scene.training.neurons = Count::new(64).unwrap();
+    scene.training.epochs = Count::new(60).unwrap();
     scene
 }
 
 /// A task scene with a model trained in the test from `minutes` of its own collection
 /// settings (never the on-disk cache), and the task shortened to `duration` seconds.
-pub fn task_with_model(name: &str, minutes: f64, duration: f32) -> (Scene, rapier_dlo::rbfn::Rbfn) {
+pub fn task_with_model(name: &str, minutes: f64, duration: f32) -> (Scene, Rbfn) {
     let mut scene = shipped_scene(name);
-    let data =
-        rapier_dlo::dataset::collect(&scene, minutes, false).unwrap_or_else(|e| panic!("{e}"));
-    let (model, _) = rapier_dlo::train::train(&[&data], &scene.training, false)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let data = collect(&scene, minutes, &RunOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let (model, _) =
+        train(&[&data], &scene.training, NO_PROGRESS).unwrap_or_else(|e| panic!("{e}"));
     let task = scene.task.as_mut().expect("a task scene");
-    task.duration.0 = duration;
+    task.duration = Positive::new(duration).unwrap();
     task.model = "<trained in the test>".into();
     (scene, model)
 }
@@ -49,6 +53,26 @@ pub fn speed_limit(scene: &Scene) -> f64 {
         .gripper
         .as_ref()
         .and_then(|g| g.speed_limit)
-        .map(|s| s.0 as f64)
+        .map(|s| s.get() as f64)
         .expect("a speed limit")
+}
+
+/// A controller that never moves the gripper.
+pub fn still_controller() -> impl Controller {
+    struct Still;
+    impl Controller for Still {
+        fn command(
+            &mut self,
+            _: &Observation<'_>,
+            _: &Goal,
+            command: &mut [f32],
+        ) -> Result<(), ControlError> {
+            command.fill(0.0);
+            Ok(())
+        }
+        fn name(&self) -> String {
+            "still".into()
+        }
+    }
+    Still
 }

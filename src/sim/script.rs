@@ -52,7 +52,7 @@ impl Script {
             Motion::Velocities(segments) => {
                 let mut end = 0.0;
                 for &(duration, vel) in segments {
-                    end += duration.0;
+                    end += duration.get();
                     if t < end - 1e-6 {
                         return v(vel);
                     }

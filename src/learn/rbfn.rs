@@ -7,8 +7,9 @@
 //! stacks columns (eq. 3). The network works on normalised data; the normalisation is part of
 //! the model, and [`Rbfn::jacobians`] takes and returns physical units.
 //!
-//! This module owns inference and the file format; training lives in [`crate::train`].
+//! This module owns inference and the file format; training lives in [`mod@super::train`].
 
+use crate::common::fs::{WriteError, write_atomically};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -205,6 +206,9 @@ impl Rbfn {
     }
 
     /// Checks the model's dimensions against what it is used with.
+    ///
+    /// # Errors
+    /// [`ModelError::Dimension`] naming the first dimension that differs.
     pub fn check_dimensions(
         &self,
         m: usize,
@@ -226,18 +230,19 @@ impl Rbfn {
     }
 
     /// Writes the model atomically (temporary file, then rename).
+    ///
+    /// # Errors
+    /// [`ModelError::Io`] naming the file.
     pub fn save(&self, path: &Path) -> Result<(), ModelError> {
         let text = ron::ser::to_string(self).expect("model serialises");
-        crate::dataset::write_atomically(path, text.as_bytes()).map_err(|e| match e {
-            crate::dataset::DatasetError::Io { file, source } => ModelError::Io { file, source },
-            other => ModelError::Format {
-                file: path.to_path_buf(),
-                message: other.to_string(),
-            },
-        })
+        write_atomically(path, text.as_bytes())
+            .map_err(|WriteError { file, source }| ModelError::Io { file, source })
     }
 
     /// Reads a model and checks that it is complete and consistent.
+    ///
+    /// # Errors
+    /// [`ModelError::Io`], or [`ModelError::Format`] naming the array or value that is wrong.
     pub fn load(path: &Path) -> Result<Rbfn, ModelError> {
         let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
             file: path.to_path_buf(),

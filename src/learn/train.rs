@@ -12,9 +12,12 @@
 //! `dL/dtheta = W^T dL/dout`; with `t_k = dL/dtheta_k theta_k` and `d_k = ||phi - mu_k||^2`:
 //! `dL/dmu_k = 2 t_k (phi - mu_k) / sigma_k^2` and `dL/dsigma_k = 2 t_k d_k / sigma_k^3`.
 
-use crate::dataset::{Dataset, DatasetError};
-use crate::rbfn::{Normalisation, Rbfn, neuron_exp};
-use crate::rng::Rng;
+use super::dataset::{Dataset, DatasetError};
+use super::kmeans::{self, KMeansConfig};
+use super::linalg::gemm;
+use super::rbfn::{Normalisation, Rbfn, neuron_exp};
+use crate::common::progress::{Progress, ProgressFn, Stage};
+use crate::common::rng::Rng;
 use crate::scene::TrainSpec;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -220,48 +223,6 @@ impl Workspace {
             sigma_acc: vec![0.0; q],
             grad: Gradients::zeros(model),
         }
-    }
-}
-
-/// `C = alpha A B + beta C` for row-major matrices (`A`: m x k, `B`: k x n), with explicit
-/// row and column strides so transposes cost nothing.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn gemm(
-    m: usize,
-    k: usize,
-    n: usize,
-    a: &[f32],
-    (rsa, csa): (usize, usize),
-    b: &[f32],
-    (rsb, csb): (usize, usize),
-    beta: f32,
-    c: &mut [f32],
-    ldc: usize,
-) {
-    if m == 0 || n == 0 {
-        return;
-    }
-    assert!(a.len() > (m - 1) * rsa + k.saturating_sub(1) * csa || k == 0);
-    assert!(b.len() > k.saturating_sub(1) * rsb + (n - 1) * csb || k == 0);
-    assert!(c.len() >= (m - 1) * ldc + n);
-    // SAFETY: the asserts above keep every index sgemm forms inside the slices.
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.as_ptr(),
-            rsa as isize,
-            csa as isize,
-            b.as_ptr(),
-            rsb as isize,
-            csb as isize,
-            beta,
-            c.as_mut_ptr(),
-            ldc as isize,
-            1,
-        );
     }
 }
 
@@ -511,6 +472,17 @@ pub struct TrainReport {
     pub train_seconds: f64,
 }
 
+/// The k-means settings of a training spec.
+pub fn kmeans_config(spec: &TrainSpec) -> KMeansConfig {
+    KMeansConfig {
+        clusters: spec.neurons.get(),
+        samples: spec.kmeans_samples.get(),
+        restarts: spec.kmeans_restarts.get(),
+        iterations: spec.kmeans_iterations.get(),
+        width_scale: spec.width_scale.get(),
+    }
+}
+
 /// Runs `f` on a pool of `threads` threads (all cores when `None`).
 pub fn with_threads<T: Send>(
     threads: Option<usize>,
@@ -528,13 +500,17 @@ pub fn with_threads<T: Send>(
 }
 
 /// Trains a network on the data sets: normalisation, k-means initialisation, then
-/// `spec.epochs` of Adam. `progress` shows a bar with the epoch and the loss.
+/// `spec.epochs` of Adam. `progress` hears of every epoch and its loss.
+///
+/// # Errors
+/// [`TrainError::Data`] for data sets that do not fit together, [`TrainError::TooFewSamples`],
+/// [`TrainError::Diverged`] naming the epoch, [`TrainError::Threads`].
 pub fn train(
     sets: &[&Dataset],
     spec: &TrainSpec,
-    progress: bool,
+    progress: ProgressFn<'_>,
 ) -> Result<(Rbfn, TrainReport), TrainError> {
-    with_threads(spec.threads.map(|t| t.0), || {
+    with_threads(spec.threads.map(|t| t.get()), || {
         train_in_pool(sets, spec, progress)
     })?
 }
@@ -542,11 +518,11 @@ pub fn train(
 fn train_in_pool(
     sets: &[&Dataset],
     spec: &TrainSpec,
-    progress: bool,
+    progress: ProgressFn<'_>,
 ) -> Result<(Rbfn, TrainReport), TrainError> {
     let nrm = TrainData::fit_normalisation(sets)?;
     let data = TrainData::new(sets, &nrm)?;
-    let q = spec.neurons.0;
+    let q = spec.neurons.get();
     if data.len() < q.max(2) {
         return Err(TrainError::TooFewSamples {
             samples: data.len(),
@@ -555,7 +531,8 @@ fn train_in_pool(
     }
     let clock = Instant::now();
     let mut rng = Rng::new(spec.seed);
-    let (mu, sigma) = crate::kmeans::init_neurons(&data.phi, data.m * data.l, spec, &mut rng);
+    let (mu, sigma) =
+        kmeans::init_neurons(&data.phi, data.m * data.l, &kmeans_config(spec), &mut rng);
     let kmeans_seconds = clock.elapsed().as_secs_f64();
     let mut model = Rbfn::new(data.m, data.l, data.n, nrm, mu, sigma);
     let mut report = TrainReport {
@@ -575,10 +552,10 @@ pub fn fit(
     data: &TrainData,
     spec: &TrainSpec,
     rng: &mut Rng,
-    progress: bool,
+    progress: ProgressFn<'_>,
     report: &mut TrainReport,
 ) -> Result<(), TrainError> {
-    let batch = spec.batch.0;
+    let batch = spec.batch.get();
     let chunks_per_batch = batch.div_ceil(CHUNK);
     let mut workspaces: Vec<Workspace> = (0..chunks_per_batch)
         .map(|_| Workspace::new(model, CHUNK))
@@ -590,22 +567,10 @@ pub fn fit(
         Adam::new(model.sigma.len()),
     );
     let mut order: Vec<usize> = (0..data.len()).collect();
-    let bar = if progress {
-        let bar = indicatif::ProgressBar::new(spec.epochs.0 as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "training {bar:40} epoch {pos}/{len} loss {msg} eta {eta}",
-            )
-            .expect("valid template"),
-        );
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    let lr = spec.learning_rate.0;
-    let beta = spec.beta.0;
+    let lr = spec.learning_rate.get();
+    let beta = spec.beta.get();
     let mut t = 0;
-    for epoch in 1..=spec.epochs.0 {
+    for epoch in 1..=spec.epochs.get() {
         let clock = Instant::now();
         rng.shuffle(&mut order);
         let mut epoch_loss = 0.0;
@@ -636,17 +601,21 @@ pub fn fit(
         }
         report.epoch_loss.push(mean);
         report.epoch_seconds.push(clock.elapsed().as_secs_f64());
-        bar.set_message(format!("{mean:.4}"));
-        bar.inc(1);
+        progress(Progress {
+            stage: Stage::Training,
+            done: epoch as u64,
+            total: spec.epochs.get() as u64,
+            seconds_per_unit: 0.0,
+            loss: Some(mean),
+        });
     }
-    bar.finish_and_clear();
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rbfn::Normalisation;
+    use crate::learn::rbfn::Normalisation;
 
     fn random_problem(rows: usize) -> (Rbfn, TrainData) {
         let (m, l, n, q) = (2, 3, 3, 5);

@@ -1,19 +1,13 @@
-//! Open-loop data collection and dataset files.
+//! Data set files: what offline learning reads.
 //!
 //! Owns the dataset format: a CSV file readable as-is by pandas or NumPy
 //! (`t, r_x, r_y, r_z, rdot_x, rdot_y, rdot_z, x1_x, ..., xm_z, x1dot_x, ..., xmdot_z, episode`)
-//! plus a RON sidecar `<file>.meta.ron` with what a trainer needs (m, l, n, sample period, DLO,
-//! seed). Collection drives [`DloWorld`]s through their public API; it never reaches into Rapier.
-//!
-//! Long collections run as independent episodes on all cores. Each episode has its own seed,
-//! derived from the scene's, and episodes are concatenated in order, so the data set is the same
-//! bit for bit whatever the thread count.
+//! plus a RON sidecar `<file>.meta.ron` with what a trainer needs (m, l, n, sample period) and
+//! where the data came from (the DLO and the collection settings). Collecting data in simulation
+//! is the experiments layer's job ([`crate::experiments::collect`]).
 
-use crate::rng::{Rng, derive_seed};
-use crate::scene::{CollectSpec, DloSpec, Positive, Scene};
-use crate::world::{DloWorld, SimError};
-use rapier3d::math::Vector;
-use rayon::prelude::*;
+use crate::common::fs::{WriteError, write_atomically};
+use crate::scene::{CollectSpec, DloSpec};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -24,17 +18,6 @@ pub const DATASET_FORMAT_VERSION: u32 = 1;
 /// An error while collecting, reading or writing a data set.
 #[derive(Debug, thiserror::Error)]
 pub enum DatasetError {
-    /// The simulation failed during collection.
-    #[error("collection episode {episode}: {source}")]
-    Sim {
-        /// The episode index.
-        episode: usize,
-        /// What failed.
-        source: SimError,
-    },
-    /// The scene has no gripper to move.
-    #[error("data collection needs a gripper; the scene has `gripper: None`")]
-    NoGripper,
     /// A file could not be read or written.
     #[error("{file}: {source}")]
     Io {
@@ -64,6 +47,15 @@ pub enum DatasetError {
     /// Data sets that cannot be used together (different m, l, n or sample period).
     #[error("data sets do not match: {0}")]
     Mismatch(String),
+}
+
+impl From<WriteError> for DatasetError {
+    fn from(e: WriteError) -> Self {
+        DatasetError::Io {
+            file: e.file,
+            source: e.source,
+        }
+    }
 }
 
 /// What a trainer needs to know about a data set.
@@ -157,6 +149,9 @@ impl Dataset {
     }
 
     /// Checks that data sets can be trained on together; returns the shared (m, l, n).
+    ///
+    /// # Errors
+    /// [`DatasetError::Mismatch`] saying which dimension or period differs.
     pub fn check_compatible(sets: &[&Dataset]) -> Result<(usize, usize, usize), DatasetError> {
         let first = sets
             .first()
@@ -201,6 +196,9 @@ impl Dataset {
     }
 
     /// Writes `path` and its sidecar, each atomically (temporary file, then rename).
+    ///
+    /// # Errors
+    /// [`DatasetError::Io`] naming the file that could not be written.
     pub fn save(&self, path: &Path) -> Result<(), DatasetError> {
         let d = self.meta.m * self.meta.l;
         let n = self.meta.n;
@@ -223,11 +221,18 @@ impl Dataset {
         let meta = ron::ser::to_string_pretty(&self.meta, ron::ser::PrettyConfig::default())
             .expect("metadata serialises");
         write_atomically(path, text.as_bytes())?;
-        write_atomically(&Dataset::meta_path(path), meta.as_bytes())
+        Ok(write_atomically(
+            &Dataset::meta_path(path),
+            meta.as_bytes(),
+        )?)
     }
 
     /// Reads a data set and its sidecar, checking the header against the metadata, the column
     /// count of every row and that every value is finite.
+    ///
+    /// # Errors
+    /// [`DatasetError::Io`], [`DatasetError::Meta`] for a malformed sidecar, and
+    /// [`DatasetError::Row`] naming the line and column of a bad row.
     pub fn load(path: &Path) -> Result<Dataset, DatasetError> {
         let meta_path = Dataset::meta_path(path);
         let meta_text = std::fs::read_to_string(&meta_path).map_err(|source| DatasetError::Io {
@@ -329,155 +334,4 @@ impl Dataset {
 
 fn column_name(header: &str, c: usize) -> &str {
     header.split(',').nth(c).unwrap_or("?")
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so a
-/// reader never sees a half-written file.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), DatasetError> {
-    let io = |source| DatasetError::Io {
-        file: path.to_path_buf(),
-        source,
-    };
-    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(format!(".tmp{}", std::process::id()));
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
-}
-
-/// Collects `minutes` of open-loop data from `scene` with its `collect` settings, in parallel
-/// episodes on the current rayon pool. `progress` shows a bar of simulated minutes.
-pub fn collect(scene: &Scene, minutes: f64, progress: bool) -> Result<Dataset, DatasetError> {
-    if scene.gripper.is_none() {
-        return Err(DatasetError::NoGripper);
-    }
-    let spec = &scene.collect;
-    let mut scene = scene.clone();
-    scene.control_rate_hz = spec.sample_rate_hz;
-    let period = scene.control_period();
-    let total_samples = (minutes * 60.0 / period as f64).round() as usize;
-    let per_episode = ((spec.episode_seconds.0 / period).round() as usize).max(1);
-    let episodes = total_samples.div_ceil(per_episode);
-    let meta = DatasetMeta {
-        format_version: DATASET_FORMAT_VERSION,
-        m: scene.features.count.0,
-        l: 3,
-        n: 3,
-        sample_period: period,
-        seed: spec.seed,
-        episodes,
-        dlo: scene.dlo.clone(),
-        collect: spec.clone(),
-    };
-    let bar = progress_bar(progress, total_samples as u64, period);
-    let parts: Vec<Result<Dataset, DatasetError>> = (0..episodes)
-        .into_par_iter()
-        .map(|e| {
-            let samples = per_episode.min(total_samples - e * per_episode);
-            collect_episode(&scene, &meta, e, samples, &bar)
-        })
-        .collect();
-    bar.finish_and_clear();
-    let mut all = Dataset::empty(meta);
-    for part in parts {
-        let part = part?;
-        all.t.extend(part.t);
-        all.episode.extend(part.episode);
-        all.r.extend(part.r);
-        all.rdot.extend(part.rdot);
-        all.x.extend(part.x);
-        all.xdot.extend(part.xdot);
-    }
-    Ok(all)
-}
-
-fn progress_bar(show: bool, samples: u64, period: f32) -> indicatif::ProgressBar {
-    if !show {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(samples);
-    let minutes = samples as f64 * period as f64 / 60.0;
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "collecting {{bar:40}} {{msg}} of {minutes:.1} simulated min, eta {{eta}}"
-        ))
-        .expect("valid template"),
-    );
-    bar
-}
-
-fn collect_episode(
-    scene: &Scene,
-    meta: &DatasetMeta,
-    episode: usize,
-    samples: usize,
-    bar: &indicatif::ProgressBar,
-) -> Result<Dataset, DatasetError> {
-    let sim_error = |source| DatasetError::Sim { episode, source };
-    let spec = &scene.collect;
-    let mut world = DloWorld::new(scene).map_err(sim_error)?;
-    let mut rng = Rng::new(derive_seed(spec.seed, episode as u64));
-    let period = world.control_period();
-    let steps_per_target = ((spec.period.0 / period).round() as usize).max(1);
-    let m = meta.m;
-    let mut data = Dataset::empty(meta.clone());
-    data.t.reserve(samples);
-    data.x.reserve(samples * m * 3);
-    data.xdot.reserve(samples * m * 3);
-    let mut velocity = Vector::ZERO;
-    for k in 0..samples {
-        if k % steps_per_target == 0 {
-            velocity =
-                random_target_velocity(&mut rng, spec, &world, steps_per_target as f32 * period);
-        }
-        let applied = world.step_control(velocity).map_err(sim_error)?;
-        let r = world
-            .gripper_position()
-            .expect("collection requires a gripper");
-        data.t.push(world.time() as f32);
-        data.episode.push(episode as u32);
-        data.r.extend([r.x, r.y, r.z]);
-        data.rdot.extend([applied.x, applied.y, applied.z]);
-        for p in world.features() {
-            data.x.extend([p.x, p.y, p.z]);
-        }
-        for v in world.feature_velocities() {
-            data.xdot.extend([v.x, v.y, v.z]);
-        }
-        if k % 60 == 59 {
-            bar.inc(60);
-            bar.set_message(format!(
-                "{:.1}",
-                bar.position() as f64 * period as f64 / 60.0
-            ));
-        }
-    }
-    Ok(data)
-}
-
-/// The constant velocity that takes the gripper to a random target in the workspace at the end
-/// of `horizon`, pulled in to the speed limit.
-fn random_target_velocity(
-    rng: &mut Rng,
-    spec: &CollectSpec,
-    world: &DloWorld,
-    horizon: f32,
-) -> Vector {
-    let ws = &spec.workspace;
-    let target = Vector::new(
-        rng.range(ws.min[0] as f64, ws.max[0] as f64) as f32,
-        rng.range(ws.min[1] as f64, ws.max[1] as f64) as f32,
-        rng.range(ws.min[2] as f64, ws.max[2] as f64) as f32,
-    );
-    let r = world.gripper_position().unwrap_or(Vector::ZERO);
-    let v = (target - r) / horizon;
-    let Positive(limit) = spec.speed_limit;
-    if v.length() > limit {
-        v * (limit / v.length())
-    } else {
-        v
-    }
 }

@@ -20,7 +20,7 @@ pub struct CommandLimits {
 impl From<&GripperSpec> for CommandLimits {
     fn from(g: &GripperSpec) -> Self {
         CommandLimits {
-            speed_limit: g.speed_limit.map(|s| s.0),
+            speed_limit: g.speed_limit.map(|s| s.get()),
             workspace: g.workspace.map(|w| (w.min, w.max)),
             locked: [g.locked_axes.x, g.locked_axes.y, g.locked_axes.z],
         }
@@ -29,12 +29,17 @@ impl From<&GripperSpec> for CommandLimits {
 
 impl CommandLimits {
     /// The command actually applied for `u` when the gripper is at `position` and the command
-    /// is held for `horizon` seconds: locked axes zeroed, non-finite components zeroed, each
-    /// axis clipped so the gripper stays in (or heads back into) the workspace, then the speed
-    /// scaled down to the limit, direction kept. The result never exceeds the speed limit.
+    /// is held for `horizon` seconds: non-finite components and locked axes zeroed, the speed
+    /// scaled down to the limit (direction kept), each axis clipped so the gripper stays in (or
+    /// heads back into) the workspace, locked axes zeroed again, and the speed limited once
+    /// more (heading back into the workspace may ask for more). The result never exceeds the
+    /// speed limit.
+    ///
+    /// This is the one place where the speed limit and locked axes act: controllers see the
+    /// locked axes through their observation and need not limit anything themselves.
     ///
     /// ```
-    /// use rapier_dlo::gripper::CommandLimits;
+    /// use rapier_dlo::sim::CommandLimits;
     /// use rapier3d::math::Vector;
     /// let limits = CommandLimits { speed_limit: Some(0.1), workspace: None, locked: [false, false, true] };
     /// let u = limits.apply(Vector::ZERO, Vector::new(0.3, 0.0, 1.0), 0.1);
@@ -47,6 +52,12 @@ impl CommandLimits {
                 u[i] = 0.0;
             }
         }
+        for i in 0..3 {
+            if self.locked[i] {
+                u[i] = 0.0;
+            }
+        }
+        u = self.limit_speed(u);
         if let Some((min, max)) = self.workspace {
             for i in 0..3 {
                 let next = position[i] + u[i] * horizon;
@@ -62,13 +73,14 @@ impl CommandLimits {
                 u[i] = 0.0;
             }
         }
-        if let Some(limit) = self.speed_limit {
-            let speed = u.length();
-            if speed > limit {
-                u *= limit / speed;
-            }
+        self.limit_speed(u)
+    }
+
+    fn limit_speed(&self, u: Vector) -> Vector {
+        match self.speed_limit {
+            Some(limit) if u.length() > limit => u * (limit / u.length()),
+            _ => u,
         }
-        u
     }
 }
 

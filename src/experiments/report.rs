@@ -3,9 +3,11 @@
 //!
 //! Reads finished [`TaskRun`]s and the scene; writes files; changes nothing else.
 
-use crate::plot::{Mark, Panel, PlotError, Series, colors, draw_grid};
+use super::plot::{Mark, Panel, PlotError, Series, colors, draw_grid};
+use super::task_log::write_log;
+use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of};
 use crate::scene::{Obstacle, Scene, TaskKind};
-use crate::tasks::{Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of, write_log};
+use glam::Vec3;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -54,6 +56,9 @@ fn run_slug(run: &TaskRun) -> &'static str {
 }
 
 /// Writes every output of a task's runs into `dir`; returns the files written.
+///
+/// # Errors
+/// [`ReportError`] naming the file that could not be written or the figure that failed.
 pub fn write_task_outputs(
     dir: &Path,
     scene: &Scene,
@@ -69,10 +74,13 @@ pub fn write_task_outputs(
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let mut written = Vec::new();
-    let m = scene.features.count.0;
+    let m = scene.features.count.get();
     for run in runs {
         let path = dir.join(format!("log_{}.csv", run_slug(run)));
-        write_log(&path, run, m).map_err(io(&path))?;
+        write_log(&path, run, m).map_err(|e| ReportError::Io {
+            file: e.file,
+            source: e.source,
+        })?;
         written.push(path);
     }
     let summary = TaskSummary {
@@ -90,7 +98,7 @@ pub fn write_task_outputs(
     let run_colors = [colors::FIRST, colors::SECOND];
     let path = dir.join("error.png");
     // ||dy|| over time of both runs, for the log rows `keep` selects.
-    let error_panel = |title: String, keep: &dyn Fn(&crate::tasks::LogRow) -> bool| Panel {
+    let error_panel = |title: String, keep: &dyn Fn(&LogRow) -> bool| Panel {
         title,
         x_label: "t [s]".into(),
         y_label: "||dy|| [m]".into(),
@@ -102,7 +110,7 @@ pub fn write_task_outputs(
                     .log
                     .iter()
                     .filter(|row| keep(row))
-                    .map(|row| (row.t, row.dy.norm()))
+                    .map(|row| (row.t, row.dy.as_dvec3().length()))
                     .collect();
                 Series::line(run_label(r), c, pts)
             })
@@ -145,7 +153,7 @@ pub fn write_task_outputs(
             let desired: Vec<(f64, f64)> = (0..=200)
                 .map(|k| {
                     let (p, _) = path_goal(waypoints, end * k as f64 / 200.0);
-                    (p[a], p[b])
+                    (p[a] as f64, p[b] as f64)
                 })
                 .collect();
             let mut series = vec![Series::line("desired path", colors::MEASURED, desired)];
@@ -153,7 +161,10 @@ pub fn write_task_outputs(
                 let pts = r
                     .log
                     .iter()
-                    .map(|row| (row.dy[a] + row.desired[a], row.dy[b] + row.desired[b]))
+                    .map(|row| {
+                        let y = row.dy + row.desired;
+                        (y[a] as f64, y[b] as f64)
+                    })
                     .collect();
                 series.push(Series::line(&format!("actual, {}", run_label(r)), c, pts));
             }
@@ -198,15 +209,15 @@ fn obstacle_outlines(scene: &Scene, a: usize, b: usize, span: (f64, f64)) -> Vec
                         .map(|k| {
                             let phi = std::f64::consts::TAU * k as f64 / 48.0;
                             [
-                                center[0] as f64 + radius.0 as f64 * phi.cos(),
-                                center[1] as f64 + radius.0 as f64 * phi.sin(),
+                                center[0] as f64 + radius.get() as f64 * phi.cos(),
+                                center[1] as f64 + radius.get() as f64 * phi.sin(),
                                 0.0,
                             ]
                         })
                         .collect()
                 } else {
-                    let (r, c) = (radius.0 as f64, [center[0] as f64, center[1] as f64]);
-                    let (z0, z1) = (base as f64, (base + height.0) as f64);
+                    let (r, c) = (radius.get() as f64, [center[0] as f64, center[1] as f64]);
+                    let (z0, z1) = (base as f64, (base + height.get()) as f64);
                     vec![
                         [c[0] - r, c[1] - r, z0],
                         [c[0] + r, c[1] + r, z0],
@@ -266,7 +277,7 @@ fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Res
     ]
     .iter()
     .map(|&(a, b, title)| {
-        let pick = |p: &[f32; 3]| (p[a] as f64, p[b] as f64);
+        let pick = |p: &Vec3| (p[a] as f64, p[b] as f64);
         let mut series = vec![
             Series::line(
                 "DLO",
@@ -282,7 +293,7 @@ fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Res
             Series::line(
                 "target point",
                 colors::MEASURED,
-                vec![pick(&snap.features[snap.target.0])],
+                vec![pick(&snap.features[snap.target.0.index()])],
             )
             .with_mark(Mark::BigDots),
             Series::line(

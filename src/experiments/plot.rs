@@ -91,7 +91,7 @@ pub mod colors {
 fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
-        let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");
+        let bytes: &'static [u8] = include_bytes!("../../assets/DejaVuSans.ttf");
         // The font is compiled in and known to parse; a failure would only lose the text.
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
     });

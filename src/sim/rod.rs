@@ -4,7 +4,7 @@
 //! This module owns the Rapier objects of one DLO (its links, the fixed anchor, the kinematic
 //! gripper and its weld, the nails) and nothing else: it is given the caller's body, collider and
 //! joint sets and only touches the handles it created there. That is what lets a DLO live inside
-//! someone else's Rapier app (see [`Dlo::build`]).
+//! someone else's Rapier app (see [`Dlo::builder`]).
 //!
 //! # Discretisation
 //! A rod of length `L`, bending rigidity `EI` and twisting rigidity `GJ` is cut into `N` links
@@ -20,12 +20,13 @@
 //! [`Dlo::prepare_step`] re-centres each spring's rest value every step so the restoring torque
 //! is always `-k log(R)` of the actual relative rotation `R`.
 
-use crate::scene::{DloSpec, InitialShape, Mass, Stiffness, Vec3};
+use crate::scene::{DloSpec, InitialShape, Mass, SceneError, Stiffness, Vec3};
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
-/// Collision group of every DLO link: links never collide with each other.
-pub const DLO_GROUP: Group = Group::GROUP_32;
+/// The default collision group of a DLO's links ([`DloBuilder::collision_group`]): links never
+/// collide with each other, and touch everything outside this group.
+pub const DEFAULT_DLO_GROUP: Group = Group::GROUP_32;
 
 /// An error while building or changing a DLO.
 #[derive(Debug, thiserror::Error)]
@@ -47,6 +48,9 @@ pub enum DloError {
     /// A nail handle that is not (or no longer) nailed.
     #[error("nail {0} is not active")]
     UnknownNail(usize),
+    /// The rod's description is invalid (it was built in code and never validated).
+    #[error("invalid DLO description: {0}")]
+    Spec(#[source] Box<SceneError>),
 }
 
 /// Physical constants of the discretised rod, derived from a [`DloSpec`].
@@ -73,18 +77,18 @@ pub struct RodConstants {
 impl RodConstants {
     /// Derives the constants of the discretised rod.
     pub fn from_spec(spec: &DloSpec) -> Self {
-        let links = spec.links.0;
-        let length = spec.length.0;
-        let radius = spec.radius.0;
+        let links = spec.links.get();
+        let length = spec.length.get();
+        let radius = spec.radius.get();
         let total_mass = match spec.mass {
-            Mass::LinearDensity(rho) => rho.0 * length,
-            Mass::Total(m) => m.0,
+            Mass::LinearDensity(rho) => rho.get() * length,
+            Mass::Total(m) => m.get(),
         };
         let (bending_rigidity, twisting_rigidity) = match spec.stiffness {
-            Stiffness::Rigidities { bending, twisting } => (bending.0, twisting.0),
+            Stiffness::Rigidities { bending, twisting } => (bending.get(), twisting.get()),
             Stiffness::Moduli { young, shear } => {
                 let i = std::f32::consts::PI * radius.powi(4) / 4.0;
-                (young.0 * i, shear.0 * 2.0 * i)
+                (young.get() * i, shear.get() * 2.0 * i)
             }
         };
         RodConstants {
@@ -95,7 +99,7 @@ impl RodConstants {
             link_mass: total_mass / links as f32,
             bending_rigidity,
             twisting_rigidity,
-            damping_time: spec.damping_time.0,
+            damping_time: spec.damping_time.get(),
         }
     }
 
@@ -119,6 +123,18 @@ pub struct RapierSets<'a> {
     pub multibody_joints: &'a mut MultibodyJointSet,
 }
 
+impl RapierSets<'_> {
+    /// The same sets, borrowed again for a shorter time (to pass them on and keep them).
+    pub fn reborrow(&mut self) -> RapierSets<'_> {
+        RapierSets {
+            bodies: self.bodies,
+            colliders: self.colliders,
+            impulse_joints: self.impulse_joints,
+            multibody_joints: self.multibody_joints,
+        }
+    }
+}
+
 /// Identifies a nail made by [`Dlo::nail`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct NailId(pub usize);
@@ -131,27 +147,96 @@ struct Nail {
     world: Vector,
 }
 
+/// How a DLO is added to a Rapier world: made by [`Dlo::builder`], finished by
+/// [`DloBuilder::build`].
+#[derive(Clone, Debug)]
+#[must_use = "a builder does nothing until `build` is called"]
+pub struct DloBuilder {
+    spec: DloSpec,
+    gripper: bool,
+    group: Group,
+}
+
+impl DloBuilder {
+    /// Whether the far end is welded to a velocity-based kinematic body, the controlled
+    /// gripper (default), or left free (`false`, e.g. a cantilever).
+    pub fn gripper(mut self, held: bool) -> Self {
+        self.gripper = held;
+        self
+    }
+
+    /// The collision group the links belong to (default [`DEFAULT_DLO_GROUP`]). Links never
+    /// collide with each other and touch every collider outside this group; pick a group your
+    /// app does not use.
+    pub fn collision_group(mut self, group: Group) -> Self {
+        self.group = group;
+        self
+    }
+
+    /// Adds the DLO to the given sets and returns the handles of what it created there.
+    ///
+    /// The DLO starts in the shape of its spec's `shape` with its joints at the corresponding
+    /// angles (springs rest at a straight rod), so let it settle before measuring.
+    ///
+    /// # Errors
+    /// [`DloError::Spec`] when the description is invalid (checked as on scene load: a radius
+    /// that does not fit in a link, a zero direction, a straight rod held at both ends);
+    /// [`DloError::JointRefused`] if Rapier refuses a joint.
+    pub fn build(self, sets: RapierSets<'_>) -> Result<Dlo, DloError> {
+        self.spec
+            .validate(self.gripper)
+            .map_err(|e| DloError::Spec(Box::new(e)))?;
+        Dlo::build(&self.spec, self.gripper, self.group, sets)
+    }
+}
+
 /// One DLO inside a Rapier world: handles to what it created there.
+///
+/// ```
+/// use rapier3d::prelude::*;
+/// use rapier_dlo::scene::DloSpec;
+/// use rapier_dlo::sim::{Dlo, RapierSets};
+///
+/// let (mut bodies, mut colliders) = (RigidBodySet::new(), ColliderSet::new());
+/// let (mut impulse_joints, mut multibody_joints) = (ImpulseJointSet::new(), MultibodyJointSet::new());
+/// let dlo = Dlo::builder(&DloSpec::default())
+///     .collision_group(Group::GROUP_8)
+///     .build(RapierSets {
+///         bodies: &mut bodies,
+///         colliders: &mut colliders,
+///         impulse_joints: &mut impulse_joints,
+///         multibody_joints: &mut multibody_joints,
+///     })?;
+/// assert_eq!(dlo.links().len(), 20);
+/// assert!(dlo.gripper().is_some());
+/// # Ok::<(), rapier_dlo::sim::DloError>(())
+/// ```
 #[derive(Clone, Debug)]
 pub struct Dlo {
     constants: RodConstants,
     anchor: RigidBodyHandle,
     links: Vec<RigidBodyHandle>,
     gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
-    nail_base: RigidBodyHandle,
+    /// The fixed body nails attach to, made on the first nail.
+    nail_base: Option<RigidBodyHandle>,
     nails: Vec<Option<Nail>>,
 }
 
 impl Dlo {
-    /// Adds a DLO described by `spec` to the given sets. With `with_gripper` the far end is
-    /// welded to a new velocity-based kinematic body (the controlled gripper); otherwise it is
-    /// free.
-    ///
-    /// The DLO starts in the shape of `spec.shape` with its joints at the corresponding angles
-    /// (springs rest at a straight rod), so the caller should let it settle before measuring.
-    pub fn build(
+    /// A builder for the DLO of `spec`, held by a gripper at the far end, in
+    /// [`DEFAULT_DLO_GROUP`].
+    pub fn builder(spec: &DloSpec) -> DloBuilder {
+        DloBuilder {
+            spec: spec.clone(),
+            gripper: true,
+            group: DEFAULT_DLO_GROUP,
+        }
+    }
+
+    fn build(
         spec: &DloSpec,
         with_gripper: bool,
+        group: Group,
         sets: RapierSets<'_>,
     ) -> Result<Dlo, DloError> {
         let c = RodConstants::from_spec(spec);
@@ -162,7 +247,6 @@ impl Dlo {
                 .pose(Pose::from_parts(v(spec.fixed_end), root_rotation))
                 .build(),
         );
-        let nail_base = sets.bodies.insert(RigidBodyBuilder::fixed().build());
 
         let inertia_axis = 0.5 * c.link_mass * c.radius * c.radius;
         let inertia_perp =
@@ -172,7 +256,7 @@ impl Dlo {
             c.link_mass,
             Vector::new(inertia_axis, inertia_perp, inertia_perp),
         );
-        let groups = InteractionGroups::new(DLO_GROUP, !DLO_GROUP, InteractionTestMode::And);
+        let groups = InteractionGroups::new(group, !group, InteractionTestMode::And);
 
         let mut links = Vec::with_capacity(c.links);
         let mut parent = anchor;
@@ -187,7 +271,7 @@ impl Dlo {
             sets.colliders.insert_with_parent(
                 ColliderBuilder::capsule_x(h, c.radius)
                     .density(0.0)
-                    .friction(spec.friction.0)
+                    .friction(spec.friction.get())
                     .collision_groups(groups)
                     .build(),
                 body,
@@ -214,7 +298,7 @@ impl Dlo {
             anchor,
             links,
             gripper: None,
-            nail_base,
+            nail_base: None,
             nails: Vec::new(),
         };
         dlo.configure_multibody(sets.multibody_joints, sets.bodies, per_joint_turn);
@@ -390,7 +474,10 @@ impl Dlo {
             .local_anchor1(world)
             .local_anchor2(local)
             .contacts_enabled(false);
-        let joint = impulse_joints.insert(self.nail_base, self.links[link], joint, true);
+        let base = *self
+            .nail_base
+            .get_or_insert_with(|| bodies.insert(RigidBodyBuilder::fixed()));
+        let joint = impulse_joints.insert(base, self.links[link], joint, true);
         self.nails.push(Some(Nail {
             joint,
             link,
@@ -427,6 +514,49 @@ impl Dlo {
         Ok((now - n.world).length())
     }
 
+    /// Takes the DLO out of the world: its links, anchor, gripper, nail base, their colliders
+    /// and joints. Nothing else in the sets is touched.
+    pub fn remove(
+        self,
+        sets: RapierSets<'_>,
+        islands: &mut IslandManager,
+        soft_bodies: &mut SoftBodySet,
+    ) {
+        let bodies = self
+            .links
+            .iter()
+            .rev()
+            .copied()
+            .chain(self.gripper.map(|g| g.0))
+            .chain(self.nail_base)
+            .chain([self.anchor]);
+        for body in bodies {
+            sets.bodies.remove(
+                body,
+                islands,
+                sets.colliders,
+                sets.impulse_joints,
+                sets.multibody_joints,
+                soft_bodies,
+                true,
+            );
+        }
+    }
+
+    /// Whether every body of the DLO is still enabled and finite. Rapier disables a body whose
+    /// state went non-finite (and rolls its pose back), so a blow-up shows here even though
+    /// every position stays finite.
+    pub fn is_healthy(&self, bodies: &RigidBodySet) -> bool {
+        self.links
+            .iter()
+            .chain(self.gripper.as_ref().map(|g| &g.0))
+            .all(|h| {
+                bodies
+                    .get(*h)
+                    .is_some_and(|b| b.is_enabled() && b.position().is_finite())
+            })
+    }
+
     /// Ids of the nails currently in place.
     pub fn active_nails(&self) -> impl Iterator<Item = NailId> + '_ {
         self.nails
@@ -447,7 +577,7 @@ fn initial_frame(spec: &DloSpec) -> (Rotation, f32) {
     let (tangent, turn_towards, bend) = match spec.shape {
         InitialShape::Straight => (chord, chord.any_orthonormal_vector(), 0.0),
         InitialShape::Arc { bend_deg, bulge } => {
-            let bend = bend_deg.0.to_radians();
+            let bend = bend_deg.get().to_radians();
             let side = v(bulge) - chord * v(bulge).dot(chord);
             let side = side.normalize();
             // Leave towards the bulge by half the bend, then turn back across the chord.
@@ -460,5 +590,5 @@ fn initial_frame(spec: &DloSpec) -> (Rotation, f32) {
     let y = (turn_towards - x * turn_towards.dot(x)).normalize();
     let z = x.cross(y);
     let rotation = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(x, y, z));
-    (rotation, bend / spec.links.0 as f32)
+    (rotation, bend / spec.links.get() as f32)
 }

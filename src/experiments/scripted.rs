@@ -4,9 +4,9 @@
 //! Owns the trajectory log format (CSV) and the run summary (JSON). Reads the world through its
 //! public API only.
 
-use crate::motion::Script;
+use super::RunOptions;
 use crate::scene::Scene;
-use crate::world::{DloWorld, SimError};
+use crate::sim::{DloWorld, Script, SimError};
 use rapier3d::math::Vector;
 use serde::Serialize;
 use std::io::Write;
@@ -66,15 +66,19 @@ pub struct Sample {
 /// Runs the scene's script for `scene.duration` seconds, calling `on_sample` at every control
 /// step (time 0 included). A blow-up ends the run with `nan_detected` set rather than an error,
 /// so the summary still reports what happened.
+///
+/// # Errors
+/// [`SimError`] when the world cannot be built (an invalid scene, a blow-up while settling).
 pub fn run_scripted(
     scene: &Scene,
+    options: &RunOptions<'_>,
     mut on_sample: impl FnMut(&DloWorld),
 ) -> Result<RunSummary, SimError> {
-    let mut world = DloWorld::new(scene)?;
+    let mut world = DloWorld::with_setup(scene, options.setup)?;
     let start = world.gripper_position().unwrap_or(Vector::ZERO);
     let script = scene.motion.clone().map(|m| Script::new(m, start));
     let period = world.control_period();
-    let controls = (scene.duration.0 / period).round() as u64;
+    let controls = (scene.duration.get() / period).round() as u64;
     let mut summary = RunSummary::default();
     let clock = Instant::now();
     on_sample(&world);
@@ -120,7 +124,15 @@ pub fn trajectory_header(m: usize) -> String {
 }
 
 /// Runs a scripted scene and writes `dir/trajectory.csv` and `dir/summary.json`.
-pub fn run_to_dir(scene: &Scene, dir: &Path) -> Result<RunSummary, RunError> {
+///
+/// # Errors
+/// [`RunError::Sim`] as [`run_scripted`], [`RunError::Io`] naming a file that could not be
+/// written.
+pub fn run_to_dir(
+    scene: &Scene,
+    dir: &Path,
+    options: &RunOptions<'_>,
+) -> Result<RunSummary, RunError> {
     let io = |file: &Path| {
         let file = file.to_path_buf();
         move |source| RunError::Io {
@@ -132,10 +144,10 @@ pub fn run_to_dir(scene: &Scene, dir: &Path) -> Result<RunSummary, RunError> {
     let csv_path = dir.join("trajectory.csv");
     let file = std::fs::File::create(&csv_path).map_err(io(&csv_path))?;
     let mut csv = std::io::BufWriter::new(file);
-    writeln!(csv, "{}", trajectory_header(scene.features.count.0)).map_err(io(&csv_path))?;
+    writeln!(csv, "{}", trajectory_header(scene.features.count.get())).map_err(io(&csv_path))?;
     let mut write_error = None;
     let mut line = String::new();
-    let summary = run_scripted(scene, |w| {
+    let summary = run_scripted(scene, options, |w| {
         use std::fmt::Write as _;
         line.clear();
         let r = w.gripper_position().unwrap_or(Vector::ZERO);

@@ -1,80 +1,16 @@
-//! Controllers: what turns the observed shape and the goal into a gripper velocity.
+//! The paper's adaptive controller with online learning (eqs. 11-12).
 //!
-//! [`Controller`] is the interface every controller implements, so tasks, logs and the
-//! [`crate::plugin`] work with any of them. [`AdaptiveController`] is the paper's: the command
-//! `u = J_hat^+ (y_dot_d - K_p dy)` (eq. 11) from the RBFN's Jacobian of the target feature, and
-//! the online weight update `d/dt w_ij = r_dot_i L theta (dy_j + lambda e_wj)` (eq. 12),
-//! discretised per control step. It reads observations and a model; it never touches Rapier.
+//! The command `u = J_hat^+ (y_dot_d - K_p dy)` (eq. 11) from the RBFN's Jacobian of the target
+//! feature, and the online weight update `d/dt w_ij = r_dot_i L theta (dy_j + lambda e_wj)`
+//! (eq. 12), discretised per control step. It reads observations and a model; it never touches
+//! Rapier.
 
-use crate::rbfn::{ModelError, Rbfn};
+use super::{ControlError, Controller, Goal, Observation};
+use crate::common::Feature;
+use crate::learn::linalg::{dot4, truncated_pinv};
+use crate::learn::rbfn::{Rbfn, neuron_exp};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
-
-/// What a controller sees at a control step.
-#[derive(Clone, Copy, Debug)]
-pub struct Observation<'a> {
-    /// Time, s.
-    pub time: f64,
-    /// Control period, s.
-    pub period: f64,
-    /// Feature positions, `3 m` values (x1, y1, z1, x2, ...).
-    pub features: &'a [f32],
-    /// Feature velocities over the last period, `3 m` values.
-    pub feature_velocities: &'a [f32],
-    /// Gripper velocity applied over the last period.
-    pub last_command: Vector3<f64>,
-}
-
-/// What the controller should achieve now.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Goal {
-    /// Target feature (0-based).
-    pub feature: usize,
-    /// Desired position y_d.
-    pub position: Vector3<f64>,
-    /// Desired velocity y_dot_d (zero for a fixed point).
-    pub velocity: Vector3<f64>,
-}
-
-/// An error of a controller.
-#[derive(Debug, thiserror::Error)]
-pub enum ControlError {
-    /// The goal names a feature the model does not have.
-    #[error("target feature {feature} does not exist (the model has {count} features)")]
-    NoSuchFeature {
-        /// Requested feature (0-based).
-        feature: usize,
-        /// Features available.
-        count: usize,
-    },
-    /// The observation does not have the model's dimensions.
-    #[error("observation has {got} feature values, the model expects {expected}")]
-    Dimension {
-        /// Values given.
-        got: usize,
-        /// Values expected.
-        expected: usize,
-    },
-    /// The model could not be used.
-    #[error(transparent)]
-    Model(#[from] ModelError),
-}
-
-/// Anything that computes a gripper velocity command each control step.
-pub trait Controller {
-    /// The command for this step. Must return a finite vector.
-    fn command(&mut self, obs: &Observation<'_>, goal: &Goal)
-    -> Result<Vector3<f64>, ControlError>;
-
-    /// The norm of the last model error `e_w = y_dot - J_hat r_dot` (eq. 8), if the controller
-    /// has a model.
-    fn model_error(&self) -> Option<f64> {
-        None
-    }
-
-    /// A short name for logs.
-    fn name(&self) -> String;
-}
 
 /// Parameters of the adaptive controller (the paper's K_p, L_i, lambda and its remarks).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -93,15 +29,10 @@ pub struct AdaptiveParams {
     /// The update is skipped when a measured feature speed reaches this (m/s): such speeds
     /// are simulator glitches, not information about the model.
     pub max_feature_speed: f64,
-    /// Largest command norm, m/s.
-    pub speed_limit: f64,
     /// Divide the update by `1 + theta^T theta` (a normalised adaptive law). The raw law moves
     /// `J_hat` by `theta^T theta` (15-79 for the default 256 wide neurons) times the weight
     /// step; with `L = 20` in SI units it stalled task 1 short of a reachable target.
     pub normalised_update: bool,
-    /// Command axes that are forced to zero (e.g. z for a DLO on a table); the pseudo-inverse
-    /// then uses only the free columns of `J_hat`.
-    pub locked_axes: [bool; 3],
 }
 
 impl Default for AdaptiveParams {
@@ -113,9 +44,7 @@ impl Default for AdaptiveParams {
             online_update: true,
             truncation: 0.01,
             max_feature_speed: 0.3,
-            speed_limit: 0.1,
             normalised_update: true,
-            locked_axes: [false; 3],
         }
     }
 }
@@ -216,15 +145,15 @@ impl AdaptiveController {
             .zip(&self.inv_sigma2);
         for (((t, t64), m2), inv) in terms {
             let dist = (phi2 + m2 - 2.0 * *t).max(0.0);
-            *t = crate::rbfn::neuron_exp(-dist * inv);
+            *t = neuron_exp(-dist * inv);
             *t64 = *t as f64;
         }
     }
 
-    /// Estimated Jacobian of feature `feature` at the shape `features` (3 m values).
-    pub fn estimate(&mut self, features: &[f32], feature: usize) -> Matrix3<f64> {
+    /// Estimated Jacobian of `feature` at the shape `features` (3 m values).
+    pub fn estimate(&mut self, features: &[f32], feature: Feature) -> Matrix3<f64> {
         self.activate(features);
-        self.jacobian(feature)
+        self.jacobian(feature.index())
     }
 
     /// Eq. 12, one step of length `dt`: `w_cj += dt r_dot_c L theta (dy_j + lambda e_wj)`.
@@ -270,31 +199,13 @@ pub fn masked_pinv(j: &Matrix3<f64>, locked: [bool; 3], rel_tol: f64) -> Matrix3
     if !free.iter().all(|v| v.is_finite()) {
         return Matrix3::zeros();
     }
-    let mut inv = crate::eval::truncated_pinv(&free, rel_tol);
+    let mut inv = truncated_pinv(&free, rel_tol);
     for (c, &lock) in locked.iter().enumerate() {
         if lock {
             inv.row_mut(c).fill(0.0);
         }
     }
     inv
-}
-
-/// Dot product with four independent partial sums, so the loop vectorises.
-fn dot4(a: &[f64], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let tail: f64 = ca
-        .remainder()
-        .iter()
-        .zip(cb.remainder())
-        .map(|(x, y)| x * y)
-        .sum();
-    for (x, y) in ca.zip(cb) {
-        for k in 0..4 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    acc[0] + acc[1] + acc[2] + acc[3] + tail
 }
 
 fn v3(s: &[f32]) -> Vector3<f64> {
@@ -306,27 +217,24 @@ impl Controller for AdaptiveController {
         &mut self,
         obs: &Observation<'_>,
         goal: &Goal,
-    ) -> Result<Vector3<f64>, ControlError> {
+        command: &mut [f32],
+    ) -> Result<(), ControlError> {
         let m = self.model.m;
-        if goal.feature >= m {
+        obs.check(m, self.model.n, command)?;
+        let i = goal.feature.index();
+        if i >= m {
             return Err(ControlError::NoSuchFeature {
                 feature: goal.feature,
                 count: m,
             });
         }
-        if obs.features.len() != 3 * m || obs.feature_velocities.len() != 3 * m {
-            return Err(ControlError::Dimension {
-                got: obs.features.len(),
-                expected: 3 * m,
-            });
-        }
-        let i = goal.feature;
         let y = v3(&obs.features[3 * i..3 * i + 3]);
         let y_dot = v3(&obs.feature_velocities[3 * i..3 * i + 3]);
-        let dy = y - goal.position;
+        let r_dot = v3(obs.last_command);
+        let dy = y - v3(&goal.position.to_array());
         self.activate(obs.features);
         let mut j = self.jacobian(i);
-        let e_w = y_dot - j * obs.last_command; // eq. 8
+        let e_w = y_dot - j * r_dot; // eq. 8
         self.last_model_error = Some(e_w.norm());
         let fastest = obs
             .feature_velocities
@@ -334,20 +242,18 @@ impl Controller for AdaptiveController {
             .map(|v| v3(v).norm())
             .fold(0.0, f64::max);
         let plausible = fastest.is_finite() && fastest < self.params.max_feature_speed;
-        if self.params.online_update && plausible && obs.last_command.norm() > 0.0 {
-            self.update(i, &obs.last_command, &dy, &e_w, obs.period);
+        if self.params.online_update && plausible && r_dot.norm() > 0.0 {
+            self.update(i, &r_dot, &dy, &e_w, obs.period);
             j = self.jacobian(i);
         }
-        let pinv = masked_pinv(&j, self.params.locked_axes, self.params.truncation);
-        let mut u = pinv * (goal.velocity - self.params.kp * dy); // eq. 11
-        if !u.iter().all(|v| v.is_finite()) {
-            u = Vector3::zeros();
+        let locked = [obs.locked[0], obs.locked[1], obs.locked[2]];
+        let pinv = masked_pinv(&j, locked, self.params.truncation);
+        let u = pinv * (v3(&goal.velocity.to_array()) - self.params.kp * dy); // eq. 11
+        let finite = u.iter().all(|v| v.is_finite());
+        for (out, v) in command.iter_mut().zip(u.iter()) {
+            *out = if finite { *v as f32 } else { 0.0 };
         }
-        let speed = u.norm();
-        if speed > self.params.speed_limit {
-            u *= self.params.speed_limit / speed;
-        }
-        Ok(u)
+        Ok(())
     }
 
     fn model_error(&self) -> Option<f64> {
@@ -369,9 +275,9 @@ mod tests {
 
     #[test]
     fn fast_activations_match_the_model() {
-        let mut rng = crate::rng::Rng::new(4);
+        let mut rng = crate::common::rng::Rng::new(4);
         let (m, q) = (4, 37);
-        let nrm = crate::rbfn::Normalisation {
+        let nrm = crate::learn::rbfn::Normalisation {
             phi_mean: vec![0.1; 3 * m],
             phi_scale: 0.5,
             xdot_scale: 1.0,

@@ -1,7 +1,7 @@
 //! Feature points along the DLO and their velocities.
 //!
 //! Owns the arc-length layout of the m features and the finite-difference velocity estimate;
-//! it reads positions from a [`crate::dlo::Dlo`] and touches nothing in the Rapier world.
+//! it reads positions from a [`super::Dlo`] and touches nothing in the Rapier world.
 
 use crate::scene::FeatureSpec;
 use rapier3d::math::Vector;
@@ -9,13 +9,13 @@ use rapier3d::math::Vector;
 /// Arc lengths of `spec.count` features evenly spaced along a DLO of `length`.
 ///
 /// ```
-/// use rapier_dlo::{features::feature_arc_lengths, scene::FeatureSpec};
+/// use rapier_dlo::{scene::FeatureSpec, sim::feature_arc_lengths};
 /// let ends = feature_arc_lengths(&FeatureSpec::default(), 0.5);
 /// assert_eq!(ends.len(), 10);
 /// assert_eq!((ends[0], ends[9]), (0.0, 0.5));
 /// ```
 pub fn feature_arc_lengths(spec: &FeatureSpec, length: f32) -> Vec<f32> {
-    let m = spec.count.0;
+    let m = spec.count.get();
     if spec.include_ends {
         (0..m).map(|k| length * k as f32 / (m - 1) as f32).collect()
     } else {
@@ -36,6 +36,10 @@ pub struct FeatureTracker {
     positions: Vec<Vector>,
     velocities: Vec<Vector>,
     scratch: Vec<Vector>,
+    /// The same positions and velocities as flat `x1, y1, z1, x2, ...` arrays: the shape
+    /// vector phi that controllers and the network read.
+    flat_positions: Vec<f32>,
+    flat_velocities: Vec<f32>,
     smoothing: f32,
     updates: u64,
 }
@@ -49,6 +53,8 @@ impl FeatureTracker {
             positions: vec![Vector::ZERO; m],
             velocities: vec![Vector::ZERO; m],
             scratch: vec![Vector::ZERO; m],
+            flat_positions: vec![0.0; 3 * m],
+            flat_velocities: vec![0.0; 3 * m],
             smoothing,
             updates: 0,
         }
@@ -77,6 +83,8 @@ impl FeatureTracker {
             };
         }
         std::mem::swap(&mut self.positions, &mut self.scratch);
+        flatten(&self.positions, &mut self.flat_positions);
+        flatten(&self.velocities, &mut self.flat_velocities);
         self.updates += 1;
     }
 
@@ -84,6 +92,7 @@ impl FeatureTracker {
     pub fn reset(&mut self) {
         self.updates = 0;
         self.velocities.fill(Vector::ZERO);
+        self.flat_velocities.fill(0.0);
     }
 
     /// Feature arc lengths.
@@ -99,5 +108,21 @@ impl FeatureTracker {
     /// Latest velocity estimates.
     pub fn velocities(&self) -> &[Vector] {
         &self.velocities
+    }
+
+    /// Latest positions as one flat `3 m` array (x1, y1, z1, x2, ...).
+    pub fn flat_positions(&self) -> &[f32] {
+        &self.flat_positions
+    }
+
+    /// Latest velocities as one flat `3 m` array.
+    pub fn flat_velocities(&self) -> &[f32] {
+        &self.flat_velocities
+    }
+}
+
+fn flatten(points: &[Vector], out: &mut [f32]) {
+    for (dst, p) in out.chunks_exact_mut(3).zip(points) {
+        dst.copy_from_slice(&p.to_array());
     }
 }

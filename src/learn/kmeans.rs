@@ -1,10 +1,25 @@
 //! k-means (Lloyd, k-means++ seeding, restarts) to place the RBFN's neurons.
 //!
-//! Pure computation on a flat array of points; used by [`crate::train`] only. A plain
+//! Pure computation on a flat array of points; used by [`mod@super::train`] only. A plain
 //! implementation: the crates that offer k-means either need nightly or bring a second ndarray.
 
-use crate::rng::Rng;
-use crate::scene::TrainSpec;
+use super::linalg::gemm;
+use crate::common::rng::Rng;
+
+/// How the neurons are placed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KMeansConfig {
+    /// Clusters, one per neuron (q).
+    pub clusters: usize,
+    /// Rows drawn at random for clustering, at most.
+    pub samples: usize,
+    /// Restarts; the lowest inertia wins.
+    pub restarts: usize,
+    /// Largest number of Lloyd iterations per restart.
+    pub iterations: usize,
+    /// Each width is this times its cluster's RMS member distance.
+    pub width_scale: f32,
+}
 
 /// Squared distances from every point (`n x d`) to every centre (`k x d`) into `out` (`n x k`).
 fn squared_distances(points: &[f32], centres: &[f32], d: usize, out: &mut [f32]) {
@@ -15,7 +30,7 @@ fn squared_distances(points: &[f32], centres: &[f32], d: usize, out: &mut [f32])
         .map(|c| c.iter().map(|v| v * v).sum())
         .collect();
     // out = points centres^T, then |p|^2 + |c|^2 - 2 p.c
-    crate::train::gemm(n, d, k, points, (d, 1), centres, (1, d), 0.0, out, k);
+    gemm(n, d, k, points, (d, 1), centres, (1, d), 0.0, out, k);
     for (p, row) in points.chunks_exact(d).zip(out.chunks_exact_mut(k)) {
         let p2: f32 = p.iter().map(|v| v * v).sum();
         for (o, c2) in row.iter_mut().zip(&centre_norms) {
@@ -119,28 +134,28 @@ fn lloyd(points: &[f32], d: usize, k: usize, iterations: usize, rng: &mut Rng) -
     }
 }
 
-/// Centres and widths of `spec.neurons` Gaussian neurons from k-means on up to
-/// `spec.kmeans_samples` rows of `points` (`d` values per row). Each width is
-/// `spec.width_scale` times its cluster's RMS member distance; clusters with fewer than two
+/// Centres and widths of `config.clusters` Gaussian neurons from k-means on up to
+/// `config.samples` rows of `points` (`d` values per row). Each width is
+/// `config.width_scale` times its cluster's RMS member distance; clusters with fewer than two
 /// members take the median width.
 pub fn init_neurons(
     points: &[f32],
     d: usize,
-    spec: &TrainSpec,
+    config: &KMeansConfig,
     rng: &mut Rng,
 ) -> (Vec<f32>, Vec<f32>) {
     let n = points.len() / d;
-    let k = spec.neurons.0.min(n);
+    let k = config.clusters.min(n);
     let mut rows: Vec<usize> = (0..n).collect();
     rng.shuffle(&mut rows);
-    rows.truncate(spec.kmeans_samples.0.min(n));
+    rows.truncate(config.samples.min(n));
     rows.sort_unstable();
     let sample: Vec<f32> = rows
         .iter()
         .flat_map(|&r| points[r * d..(r + 1) * d].iter().copied())
         .collect();
-    let best = (0..spec.kmeans_restarts.0)
-        .map(|_| lloyd(&sample, d, k, spec.kmeans_iterations.0, rng))
+    let best = (0..config.restarts)
+        .map(|_| lloyd(&sample, d, k, config.iterations, rng))
         .min_by(|a, b| a.inertia.total_cmp(&b.inertia))
         .expect("at least one restart");
     let mut sum2 = vec![0.0f64; k];
@@ -165,7 +180,7 @@ pub fn init_neurons(
     let median = known.get(known.len() / 2).copied().unwrap_or(1.0);
     let sigma = rms
         .iter()
-        .map(|r| spec.width_scale.0 * r.unwrap_or(median))
+        .map(|r| config.width_scale * r.unwrap_or(median))
         .collect();
     (best.centres, sigma)
 }
@@ -187,12 +202,14 @@ mod tests {
                 ]
             })
             .collect();
-        let spec = TrainSpec {
-            neurons: crate::scene::Count(3),
-            width_scale: crate::scene::Positive(1.0),
-            ..TrainSpec::default()
+        let config = KMeansConfig {
+            clusters: 3,
+            samples: 1000,
+            restarts: 2,
+            iterations: 100,
+            width_scale: 1.0,
         };
-        let (centres, sigma) = init_neurons(&points, 2, &spec, &mut Rng::new(1));
+        let (centres, sigma) = init_neurons(&points, 2, &config, &mut Rng::new(1));
         for t in truth {
             let nearest = centres
                 .chunks_exact(2)

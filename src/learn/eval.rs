@@ -3,8 +3,10 @@
 //!
 //! Reads a [`Dataset`] and anything that implements [`JacobianModel`]; writes nothing.
 
-use crate::dataset::Dataset;
-use crate::rbfn::Rbfn;
+use super::dataset::Dataset;
+use super::linalg::{jacobian_matrix, truncated_pinv};
+use super::rbfn::Rbfn;
+use crate::common::Feature;
 use nalgebra::{Matrix3, Vector3};
 use serde::Serialize;
 
@@ -77,27 +79,6 @@ fn v3(s: &[f32]) -> Vector3<f64> {
     Vector3::new(s[0] as f64, s[1] as f64, s[2] as f64)
 }
 
-/// Feature `i`'s 3x3 Jacobian from the [`JacobianModel`] layout.
-pub fn jacobian_matrix(all: &[f32], i: usize) -> Matrix3<f64> {
-    Matrix3::from_fn(|r, c| all[i * 9 + c * 3 + r] as f64)
-}
-
-/// Moore-Penrose pseudo-inverse dropping singular values below `rel_tol` times the largest
-/// (the paper's remark on singular configurations).
-pub fn truncated_pinv(j: &Matrix3<f64>, rel_tol: f64) -> Matrix3<f64> {
-    let svd = j.svd(true, true);
-    let (u, v_t) = (svd.u.expect("u requested"), svd.v_t.expect("v_t requested"));
-    let largest = svd.singular_values.max();
-    let mut inv = Matrix3::zeros();
-    for k in 0..3 {
-        let s = svd.singular_values[k];
-        if s > rel_tol * largest && s > 0.0 {
-            inv += v_t.row(k).transpose() * u.column(k).transpose() / s;
-        }
-    }
-    inv
-}
-
 /// Errors of a model on a data set.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Metrics {
@@ -120,12 +101,13 @@ pub struct Predictions {
     pub rdot: Vec<[f32; 3]>,
 }
 
-/// Evaluates `model` on `data` with feature `target` (0-based) as the target point.
+/// Evaluates `model` on `data` with feature `target` as the target point.
 pub fn evaluate(
     model: &dyn JacobianModel,
     data: &Dataset,
-    target: usize,
+    target: Feature,
 ) -> (Metrics, Predictions) {
+    let target = target.index();
     let m = data.meta.m;
     let mut jac = vec![0.0; m * 9];
     let (mut err_t, mut ref_t, mut err_a, mut ref_a, mut err_r, mut ref_r) =

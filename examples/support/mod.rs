@@ -1,0 +1,117 @@
+//! What the examples share: the terminal. The library never prints; it reports progress
+//! through a callback and messages through the `log` facade, and this module shows both.
+#![allow(dead_code)]
+
+use indicatif::{ProgressBar, ProgressStyle};
+use rapier_dlo::common::progress::{Progress, Stage};
+use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// Sends `log` records of level info and above to stderr.
+pub fn init_logging() {
+    struct Stderr;
+    impl log::Log for Stderr {
+        fn enabled(&self, m: &log::Metadata) -> bool {
+            m.level() <= log::Level::Info
+        }
+        fn log(&self, r: &log::Record) {
+            if self.enabled(r.metadata()) {
+                eprintln!("{}", r.args());
+            }
+        }
+        fn flush(&self) {}
+    }
+    static LOGGER: Stderr = Stderr;
+    if log::set_logger(&LOGGER).is_ok() {
+        log::set_max_level(log::LevelFilter::Info);
+    }
+}
+
+/// Progress on stderr: a bar on a terminal, otherwise a plain line every 10% or 10 s.
+pub struct Reporter {
+    state: Mutex<State>,
+    terminal: bool,
+}
+
+struct State {
+    stage: Option<Stage>,
+    bar: Option<ProgressBar>,
+    last_line: Instant,
+    last_tenth: u64,
+}
+
+impl Reporter {
+    pub fn new() -> Self {
+        init_logging();
+        Reporter {
+            state: Mutex::new(State {
+                stage: None,
+                bar: None,
+                last_line: Instant::now(),
+                last_tenth: 0,
+            }),
+            terminal: std::io::stderr().is_terminal(),
+        }
+    }
+
+    /// Shows one progress report; pass `&|p| reporter.report(p)` as the library's callback.
+    pub fn report(&self, p: Progress) {
+        let mut s = self.state.lock().unwrap_or_else(|e| e.into_inner());
+        if s.stage != Some(p.stage) {
+            if let Some(bar) = s.bar.take() {
+                bar.finish_and_clear();
+            }
+            s.stage = Some(p.stage);
+            s.last_tenth = 0;
+            s.last_line = Instant::now();
+            if self.terminal {
+                let bar = ProgressBar::new(p.total);
+                bar.set_style(
+                    ProgressStyle::with_template(match p.stage {
+                        Stage::Collecting => "collecting {bar:40} {msg} eta {eta}",
+                        Stage::Training => "training {bar:40} epoch {pos}/{len} {msg} eta {eta}",
+                    })
+                    .expect("valid template"),
+                );
+                s.bar = Some(bar);
+            }
+        }
+        let text = describe(&p);
+        if let Some(bar) = &s.bar {
+            bar.set_position(p.done);
+            bar.set_message(text);
+            if p.done >= p.total {
+                bar.finish_and_clear();
+                s.bar = None;
+                s.stage = None;
+            }
+            return;
+        }
+        let tenth = 10 * p.done / p.total.max(1);
+        if tenth > s.last_tenth || s.last_line.elapsed() >= Duration::from_secs(10) {
+            s.last_tenth = tenth;
+            s.last_line = Instant::now();
+            eprintln!("{text} ({}%)", 100 * p.done / p.total.max(1));
+        }
+        if p.done >= p.total {
+            s.stage = None;
+        }
+    }
+}
+
+fn describe(p: &Progress) -> String {
+    match p.stage {
+        Stage::Collecting => format!(
+            "collecting: {:.1} of {:.1} simulated min",
+            p.done as f64 * p.seconds_per_unit / 60.0,
+            p.total as f64 * p.seconds_per_unit / 60.0
+        ),
+        Stage::Training => format!(
+            "training: epoch {}/{}, loss {:.4}",
+            p.done,
+            p.total,
+            p.loss.unwrap_or(f64::NAN)
+        ),
+    }
+}

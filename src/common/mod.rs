@@ -1,0 +1,16 @@
+//! The bottom layer: small pieces every other layer may use, importing nothing of the crate.
+//!
+//! - [`Feature`]: the one feature numbering (1-based, as in the paper) used everywhere.
+//! - [`rng`]: the seeded generator behind every random choice, so runs are reproducible.
+//! - [`steps_per_control`]: the one rule tying the control rate to the physics step.
+//! - [`progress`]: how long computations report progress (the library never prints).
+//! - [`fs`]: atomic file writes, so no reader ever sees a half-written output.
+
+mod feature;
+pub mod fs;
+pub mod progress;
+pub mod rng;
+mod timing;
+
+pub use feature::Feature;
+pub use timing::{ControlRateError, steps_per_control};

@@ -1,0 +1,164 @@
+//! The control layer: what turns the observed shape and a goal into a gripper command.
+//!
+//! [`Controller`] is the interface every controller implements, so tasks, logs and the
+//! [`crate::plugin::DloPlugin`] work with any of them. [`AdaptiveController`] is the paper's.
+//! Controllers read an [`Observation`] (flat arrays, so any number of features and any command
+//! dimension fit the same signature) and write a command; they never import Rapier or the
+//! simulation layer. Limits on the command (speed, workspace, locked axes) are applied after
+//! the controller, once, by [`crate::sim::CommandLimits`]; the locked axes are in the
+//! observation so a controller can leave them out of its pseudo-inverse.
+//!
+//! ```
+//! use rapier_dlo::control::{Controller, ControlError, Goal, Observation};
+//!
+//! /// Moves the gripper straight towards the goal: a (bad) controller with no model.
+//! struct Straight;
+//!
+//! impl Controller for Straight {
+//!     fn command(&mut self, obs: &Observation<'_>, goal: &Goal, u: &mut [f32]) -> Result<(), ControlError> {
+//!         let y = obs.feature(goal.feature).ok_or(ControlError::NoSuchFeature {
+//!             feature: goal.feature,
+//!             count: obs.features.len() / 3,
+//!         })?;
+//!         u.copy_from_slice(&(0.5 * (goal.position - y)).to_array());
+//!         Ok(())
+//!     }
+//!     fn name(&self) -> String {
+//!         "straight".into()
+//!     }
+//! }
+//! ```
+
+mod adaptive;
+
+pub use adaptive::{AdaptiveController, AdaptiveParams, masked_pinv};
+
+use crate::common::Feature;
+use crate::learn::rbfn::ModelError;
+use glam::Vec3;
+
+/// What a controller sees at a control step.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    /// Time, s.
+    pub time: f64,
+    /// Control period, s.
+    pub period: f64,
+    /// Feature positions, `3 m` values (x1, y1, z1, x2, ...): the shape vector phi.
+    pub features: &'a [f32],
+    /// Feature velocities over the last period, `3 m` values.
+    pub feature_velocities: &'a [f32],
+    /// The command applied over the last period, `n` values.
+    pub last_command: &'a [f32],
+    /// Which of the `n` command components are locked at zero (they are zeroed after the
+    /// controller in any case).
+    pub locked: &'a [bool],
+}
+
+impl Observation<'_> {
+    /// The position of `feature`, if there is such a feature.
+    pub fn feature(&self, feature: Feature) -> Option<Vec3> {
+        let i = feature.index();
+        self.features
+            .get(3 * i..3 * i + 3)
+            .map(|p| Vec3::new(p[0], p[1], p[2]))
+    }
+
+    /// Checks the observation and the command buffer against a controller's `m` features and
+    /// `n` command components.
+    ///
+    /// # Errors
+    /// [`ControlError::Dimension`] naming the array of the wrong length.
+    pub fn check(&self, m: usize, n: usize, command: &[f32]) -> Result<(), ControlError> {
+        for (what, got, expected) in [
+            ("feature positions", self.features.len(), 3 * m),
+            ("feature velocities", self.feature_velocities.len(), 3 * m),
+            ("last command", self.last_command.len(), n),
+            ("locked axes", self.locked.len(), n),
+            ("command", command.len(), n),
+        ] {
+            if got != expected {
+                return Err(ControlError::Dimension {
+                    what,
+                    got,
+                    expected,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the controller should achieve now: a feature at a desired position, moving with a
+/// desired velocity (zero for a fixed point).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Goal {
+    /// The target feature.
+    pub feature: Feature,
+    /// Desired position y_d, m.
+    pub position: Vec3,
+    /// Desired velocity y_dot_d, m/s.
+    pub velocity: Vec3,
+}
+
+impl Goal {
+    /// `feature` held at `position`.
+    pub fn point(feature: Feature, position: Vec3) -> Goal {
+        Goal {
+            feature,
+            position,
+            velocity: Vec3::ZERO,
+        }
+    }
+}
+
+/// An error of a controller.
+#[derive(Debug, thiserror::Error)]
+pub enum ControlError {
+    /// The goal names a feature the controller does not have.
+    #[error("target {feature} does not exist (the controller has {count} features)")]
+    NoSuchFeature {
+        /// Requested feature.
+        feature: Feature,
+        /// Features available.
+        count: usize,
+    },
+    /// An array of the observation or the command has the wrong length.
+    #[error("{what}: {got} values, the controller expects {expected}")]
+    Dimension {
+        /// Which array.
+        what: &'static str,
+        /// Values given.
+        got: usize,
+        /// Values expected.
+        expected: usize,
+    },
+    /// The model could not be used.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+/// Anything that computes a gripper command each control step.
+pub trait Controller {
+    /// Writes this step's command (`n` values, e.g. a linear velocity in m/s for n = 3) into
+    /// `command`. Must write finite values.
+    ///
+    /// # Errors
+    /// [`ControlError`] when the observation, goal or command buffer does not fit the
+    /// controller.
+    fn command(
+        &mut self,
+        obs: &Observation<'_>,
+        goal: &Goal,
+        command: &mut [f32],
+    ) -> Result<(), ControlError>;
+
+    /// The norm of the last model error `e_w = y_dot - J_hat r_dot` (eq. 8), if the controller
+    /// has a model.
+    fn model_error(&self) -> Option<f64> {
+        None
+    }
+
+    /// A short name for logs.
+    fn name(&self) -> String;
+}

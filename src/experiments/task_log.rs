@@ -1,0 +1,43 @@
+//! The CSV log of a task run: one row per control step, readable as-is by pandas or NumPy.
+
+use super::tasks::TaskRun;
+use crate::common::fs::{WriteError, write_atomically};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Header of a run's CSV log for `m` features (numbered from 1, as everywhere).
+pub fn log_header(m: usize) -> String {
+    let mut h =
+        String::from("t,target,yd_x,yd_y,yd_z,dy_x,dy_y,dy_z,dy_norm,u_x,u_y,u_z,r_x,r_y,r_z");
+    for i in 1..=m {
+        for a in ["x", "y", "z"] {
+            let _ = write!(h, ",x{i}_{a}");
+        }
+    }
+    h.push_str(",ew_norm");
+    h
+}
+
+/// Writes a run's log as CSV (atomically).
+///
+/// # Errors
+/// [`WriteError`] naming the file.
+pub fn write_log(path: &Path, run: &TaskRun, m: usize) -> Result<(), WriteError> {
+    let mut text = log_header(m);
+    text.push('\n');
+    for r in &run.log {
+        let _ = write!(text, "{:.4},{}", r.t, r.target + 1);
+        for v in r.desired.to_array().iter().chain(&r.dy.to_array()) {
+            let _ = write!(text, ",{v}");
+        }
+        let _ = write!(text, ",{}", r.dy.as_dvec3().length());
+        for v in r.command.to_array().iter().chain(&r.gripper.to_array()) {
+            let _ = write!(text, ",{v}");
+        }
+        for v in &r.features {
+            let _ = write!(text, ",{v}");
+        }
+        let _ = writeln!(text, ",{}", r.model_error);
+    }
+    write_atomically(path, text.as_bytes())
+}

@@ -1,0 +1,23 @@
+//! The offline learning layer: the RBFN that maps the DLO's shape to the Jacobians of all its
+//! features, how it is trained and evaluated, and the data set files it learns from.
+//!
+//! Pure computation and file formats: it never imports Rapier (nor the simulation or control
+//! layers), so models can be trained and evaluated on data from any source.
+//!
+//! - [`rbfn`]: the network (eqs. 3-7) and its model files.
+//! - [`dataset`]: the CSV + RON-sidecar data set format.
+//! - [`kmeans`]: k-means initialisation of the neurons.
+//! - [`mod@train`]: Adam on the smooth-L1 loss (eqs. 8-10), deterministic for any thread count.
+//! - [`eval`]: offline metrics and the constant-Jacobian floor.
+//! - [`linalg`]: sgemm, the truncated pseudo-inverse, the Jacobian layout.
+
+pub mod dataset;
+pub mod eval;
+pub mod kmeans;
+pub mod linalg;
+pub mod rbfn;
+pub mod train;
+
+pub use dataset::{DATASET_FORMAT_VERSION, Dataset, DatasetError, DatasetMeta};
+pub use rbfn::{ModelError, Normalisation, Rbfn};
+pub use train::{TrainError, TrainReport, train};

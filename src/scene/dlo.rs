@@ -1,0 +1,102 @@
+//! The rod: its size, mass, stiffness, damping and initial shape.
+
+use super::{Count, NonNegative, Positive, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// How heavy the DLO is.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+pub enum Mass {
+    /// Mass per unit length in kg/m.
+    LinearDensity(Positive),
+    /// Mass of the whole DLO in kg.
+    Total(Positive),
+}
+
+/// How stiff the DLO is against bending and twisting.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+pub enum Stiffness {
+    /// Material moduli in Pa; the section is the DLO's circular cross-section
+    /// (`I = pi r^4 / 4`, `J = pi r^4 / 2`).
+    Moduli {
+        /// Young's modulus E.
+        young: Positive,
+        /// Shear modulus G.
+        shear: Positive,
+    },
+    /// Section rigidities directly, in N m^2.
+    Rigidities {
+        /// Bending rigidity EI.
+        bending: Positive,
+        /// Twisting rigidity GJ.
+        twisting: Positive,
+    },
+}
+
+/// The DLO's shape at the start, before it settles.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+pub enum InitialShape {
+    /// Straight along the fixed end's direction. Only allowed without a second gripper:
+    /// a straight rope held at both ends is taut and its Jacobian is singular.
+    Straight,
+    /// A planar circular arc whose chord runs along `direction` and which bulges towards
+    /// `bulge` (e.g. `(0, 0, -1)` for a rope sagging between its ends). The tangent turns by
+    /// `bend_deg` from end to end; the slack this leaves (the chord is shorter than the DLO)
+    /// keeps the start away from the taut, singular configuration.
+    Arc {
+        /// Total turning angle of the tangent, in degrees (0 < bend <= 360).
+        bend_deg: Positive,
+        /// The side the arc bulges towards (any vector not parallel to `direction`).
+        bulge: Vec3,
+    },
+}
+
+/// The deformable linear object.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct DloSpec {
+    /// Number of capsule links.
+    pub links: Count,
+    /// Total length in m.
+    pub length: Positive,
+    /// Radius of the cross-section in m.
+    pub radius: Positive,
+    /// Mass.
+    pub mass: Mass,
+    /// Bending and twisting stiffness.
+    pub stiffness: Stiffness,
+    /// Kelvin-Voigt relaxation time in s: each joint's damping is this times its stiffness,
+    /// so damping scales with the material, not with the discretisation.
+    pub damping_time: NonNegative,
+    /// Coulomb friction coefficient of the DLO's surface.
+    pub friction: NonNegative,
+    /// Where the fixed end is held.
+    pub fixed_end: Vec3,
+    /// Direction from the fixed end towards the far end: the chord of an `Arc`, the tangent of
+    /// a `Straight` DLO (normalised on load).
+    pub direction: Vec3,
+    /// Initial shape.
+    pub shape: InitialShape,
+}
+
+impl Default for DloSpec {
+    fn default() -> Self {
+        DloSpec {
+            links: Count::lit(20),
+            length: Positive::lit(0.5),
+            radius: Positive::lit(0.005),
+            mass: Mass::Total(Positive::lit(0.047)),
+            stiffness: Stiffness::Rigidities {
+                bending: Positive::lit(0.01),
+                twisting: Positive::lit(0.008),
+            },
+            damping_time: NonNegative::lit(0.02),
+            friction: NonNegative::lit(0.5),
+            fixed_end: [0.0, 0.0, 0.3],
+            direction: [1.0, 0.0, 0.0],
+            shape: InitialShape::Arc {
+                bend_deg: Positive::lit(60.0),
+                bulge: [0.0, 0.0, -1.0],
+            },
+        }
+    }
+}

@@ -1,0 +1,93 @@
+//! Open-loop data collection and offline training settings.
+
+use super::{Aabb, Count, Positive};
+use serde::{Deserialize, Serialize};
+
+/// Open-loop data collection: every `period` seconds the gripper gets a random target in
+/// `workspace` and moves straight to it, arriving at the end of the period.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollectSpec {
+    /// Simulated minutes to collect (command-line tools may override it).
+    pub minutes: Positive,
+    /// The period ΔT between random targets, s.
+    pub period: Positive,
+    /// Where targets are drawn.
+    pub workspace: Aabb,
+    /// Largest gripper speed: a target further than `speed_limit * period` is pulled in along
+    /// the way to it.
+    pub speed_limit: Positive,
+    /// Samples per second; also the control rate while collecting.
+    pub sample_rate_hz: Positive,
+    /// Seed of the random targets.
+    pub seed: u64,
+    /// Length of one episode, s. Long collections run as independent episodes in parallel,
+    /// each from a freshly settled DLO and with a seed derived from `seed` and its index.
+    pub episode_seconds: Positive,
+}
+
+impl Default for CollectSpec {
+    fn default() -> Self {
+        CollectSpec {
+            minutes: Positive::lit(5.0),
+            period: Positive::lit(2.0),
+            // Within 91% of a 0.5 m rope's reach from a fixed end at (0, 0, 0.3): never taut.
+            workspace: Aabb {
+                min: [0.25, -0.12, 0.18],
+                max: [0.42, 0.12, 0.40],
+            },
+            speed_limit: Positive::lit(0.05),
+            sample_rate_hz: Positive::lit(10.0),
+            seed: 0,
+            episode_seconds: Positive::lit(60.0),
+        }
+    }
+}
+
+/// Offline training of the RBFN (eqs. 3-10).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainSpec {
+    /// Hidden neurons q.
+    pub neurons: Count,
+    /// Passes over the data.
+    pub epochs: Count,
+    /// Mini-batch size.
+    pub batch: Count,
+    /// Adam learning rate.
+    pub learning_rate: Positive,
+    /// Smooth-L1 threshold beta (eq. 10), on normalised velocities.
+    pub beta: Positive,
+    /// Seed of k-means and of the mini-batch order.
+    pub seed: u64,
+    /// Shapes drawn for k-means.
+    pub kmeans_samples: Count,
+    /// k-means restarts (the best inertia is kept).
+    pub kmeans_restarts: Count,
+    /// Largest number of Lloyd iterations per restart.
+    pub kmeans_iterations: Count,
+    /// Each neuron's initial width is this times its cluster's RMS member distance.
+    pub width_scale: Positive,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    pub threads: Option<Count>,
+}
+
+impl Default for TrainSpec {
+    fn default() -> Self {
+        TrainSpec {
+            neurons: Count::lit(256),
+            epochs: Count::lit(100),
+            batch: Count::lit(512),
+            learning_rate: Positive::lit(0.01),
+            beta: Positive::lit(1.0),
+            seed: 0,
+            kmeans_samples: Count::lit(36_000),
+            kmeans_restarts: Count::lit(2),
+            kmeans_iterations: Count::lit(100),
+            // The authors widen by sqrt(2) x 10; on held-out data it generalises far better than
+            // narrow neurons (5-min model, target error 7% at 14.1 against 30% at 2).
+            width_scale: Positive::lit(14.142136),
+            threads: None,
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! Manipulation tasks and the controller settings they run with.
+
+use super::{NonNegative, Positive, Vec3};
+use crate::common::Feature;
+use serde::{Deserialize, Serialize};
+
+/// What the controlled feature(s) must do. Feature numbers are 1-based, as in the paper.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+pub enum TaskKind {
+    /// Move `feature` to a fixed `position` (task 1).
+    FixedTarget {
+        /// The target feature (numbered from 1).
+        feature: Feature,
+        /// The desired position.
+        position: Vec3,
+    },
+    /// Make `feature` follow a time-parameterised path (task 2): before the first waypoint's
+    /// time it is driven to the first waypoint; then along straight segments, with the
+    /// desired velocity the segment's; after the last, it holds the end.
+    Path {
+        /// The target feature (numbered from 1).
+        feature: Feature,
+        /// `(time s, position)` pairs, times increasing.
+        waypoints: Vec<(f32, Vec3)>,
+    },
+    /// Move several features in turn to their points (task 3); each is nailed where it is once
+    /// it has stayed within tolerance for `hold_seconds`, then the next starts.
+    Sequence {
+        /// `(feature, position)` pairs, in order.
+        targets: Vec<(Feature, Vec3)>,
+        /// Seconds within tolerance before nailing.
+        hold_seconds: NonNegative,
+    },
+}
+
+/// The adaptive controller's parameters (eqs. 11-12 and the paper's remarks).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSpec {
+    /// Position gain K_p.
+    pub kp: Positive,
+    /// Update gain L_i.
+    pub l_gain: Positive,
+    /// Model-error weight lambda.
+    pub lambda: Positive,
+    /// Relative singular-value truncation of the pseudo-inverse.
+    pub truncation: NonNegative,
+    /// Feature speed (m/s) at and above which the online update is skipped.
+    pub max_feature_speed: Positive,
+    /// Normalise the update by the activations' energy (see
+    /// [`crate::control::AdaptiveParams::normalised_update`]).
+    pub normalised_update: bool,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        ControllerSpec {
+            kp: Positive::lit(0.2),
+            l_gain: Positive::lit(20.0),
+            lambda: Positive::lit(10.0),
+            truncation: NonNegative::lit(0.01),
+            max_feature_speed: Positive::lit(0.3),
+            normalised_update: true,
+        }
+    }
+}
+
+/// A manipulation task, run twice: with and without the online update.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// Name used in outputs.
+    pub name: String,
+    /// What to achieve.
+    pub kind: TaskKind,
+    /// The offline model (relative to the working directory). When the file is missing, it is
+    /// made: `model_minutes` of data collected with this scene's `collect` settings, trained
+    /// with its `training` settings, and cached there.
+    pub model: String,
+    /// Minutes of data for a missing model.
+    #[serde(default = "default_model_minutes")]
+    pub model_minutes: Positive,
+    /// Controller parameters.
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// Length of each run, s.
+    pub duration: Positive,
+    /// Distance within which a target counts as reached, m.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: Positive,
+    /// Times (s) at which to draw snapshots of the scene.
+    #[serde(default)]
+    pub snapshots: Vec<f32>,
+}
+
+fn default_model_minutes() -> Positive {
+    Positive::lit(5.0)
+}
+
+fn default_tolerance() -> Positive {
+    Positive::lit(0.005)
+}

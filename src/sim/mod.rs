@@ -1,0 +1,31 @@
+//! The simulation layer: the DLO as a Rapier multibody, its obstacles, features and gripper.
+//!
+//! Owns everything that touches Rapier. It reads [`crate::scene`] descriptions and never imports
+//! the learning or control layers: what comes out is feature positions and velocities, what goes
+//! in is a gripper velocity.
+//!
+//! - [`Dlo`] ([`rod`]): the rod's bodies and joints inside *your* sets; nails.
+//! - [`add_obstacle`]: scene obstacles as parry colliders in any world.
+//! - [`FeatureTracker`]: feature arc lengths, positions, finite-difference velocities.
+//! - [`CommandLimits`]: speed limit, workspace box and locked axes of the gripper command.
+//! - [`DloStepper`]: the one stepping core (springs, features, limits, gripper velocity).
+//! - [`DloWorld`]: a headless world around the core, stepped at the control rate.
+//! - [`Script`]: open-loop gripper scripts.
+
+mod error;
+mod features;
+mod limits;
+mod obstacles;
+pub mod rod;
+mod script;
+mod stepper;
+mod world;
+
+pub use error::SimError;
+pub use features::{FeatureTracker, feature_arc_lengths};
+pub use limits::CommandLimits;
+pub use obstacles::{add_obstacle, obstacle_collider};
+pub use rod::{DEFAULT_DLO_GROUP, Dlo, DloBuilder, DloError, NailId, RapierSets, RodConstants};
+pub use script::Script;
+pub use stepper::DloStepper;
+pub use world::{DloWorld, NO_SETUP, WorldSetup, integration_parameters};

@@ -1,0 +1,171 @@
+//! The one stepping core: what happens to a DLO around every physics step, whoever owns the
+//! pipeline.
+//!
+//! [`DloStepper`] owns a [`Dlo`], its [`FeatureTracker`] and [`CommandLimits`], and the control
+//! clock (physics steps per control period, read from the world's integration parameters).
+//! Before every physics step it re-centres the rod's springs; once per control period it reads
+//! the features and applies a command (limited) to the gripper. [`super::DloWorld`] (a headless
+//! world stepped at the control rate) and [`crate::plugin::DloPlugin`] (a DLO inside someone
+//! else's world) are both thin loops around it, so the two cannot drift apart.
+
+use super::{CommandLimits, Dlo, FeatureTracker, SimError, feature_arc_lengths};
+use crate::common::steps_per_control;
+use crate::scene::FeatureSpec;
+use rapier3d::math::Vector;
+use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
+
+/// A DLO, its features, its command limits and its control clock.
+#[derive(Clone, Debug)]
+pub struct DloStepper {
+    dlo: Dlo,
+    tracker: FeatureTracker,
+    limits: CommandLimits,
+    steps_per_control: usize,
+    dt: f32,
+    /// Physics steps prepared since the clock was last reset.
+    steps: i64,
+    command: Vector,
+}
+
+impl DloStepper {
+    /// A core for `dlo` with features laid out by `features`, commands bounded by `limits`,
+    /// and `control_rate_hz` control periods per second of the world stepped with `params`.
+    ///
+    /// # Errors
+    /// [`SimError::ControlRate`] unless a control period is a whole number of `params.dt`.
+    pub fn new(
+        dlo: Dlo,
+        features: &FeatureSpec,
+        limits: CommandLimits,
+        params: &IntegrationParameters,
+        control_rate_hz: f32,
+    ) -> Result<Self, SimError> {
+        let steps_per_control = steps_per_control(params.dt, control_rate_hz)?;
+        let arc = feature_arc_lengths(features, dlo.constants().length);
+        Ok(DloStepper {
+            tracker: FeatureTracker::new(arc, features.smoothing.get()),
+            dlo,
+            limits,
+            steps_per_control,
+            dt: params.dt,
+            steps: 0,
+            command: Vector::ZERO,
+        })
+    }
+
+    /// Call before every physics step: re-centres the springs and counts the step. Returns the
+    /// time (s since the clock's reset) when this step opens a control period, then the caller
+    /// reads the features and sets the next command.
+    pub fn prepare_step(&mut self, multibody_joints: &mut MultibodyJointSet) -> Option<f64> {
+        self.dlo.prepare_step(multibody_joints);
+        let opens = self.steps.rem_euclid(self.steps_per_control as i64) == 0;
+        let time = self.time();
+        self.steps += 1;
+        opens.then_some(time)
+    }
+
+    /// Reads the feature positions and updates their velocities over one control period.
+    ///
+    /// # Errors
+    /// [`SimError::NonFinite`] when a DLO body was disabled by Rapier's non-finite quarantine
+    /// or a feature position is not finite.
+    pub fn read_features(&mut self, bodies: &RigidBodySet) -> Result<(), SimError> {
+        self.check_health(bodies)?;
+        let dlo = &self.dlo;
+        let period = self.control_period();
+        self.tracker
+            .update(period, |s, out| dlo.points_at(bodies, s, out));
+        if self.tracker.flat_positions().iter().any(|v| !v.is_finite()) {
+            return Err(self.non_finite("feature position"));
+        }
+        Ok(())
+    }
+
+    /// Applies `command` through the [`CommandLimits`] to the gripper and returns what was
+    /// applied; held until the next call.
+    pub fn apply_command(&mut self, bodies: &mut RigidBodySet, command: Vector) -> Vector {
+        let r = self.dlo.gripper_position(bodies).unwrap_or(Vector::ZERO);
+        let applied = self.limits.apply(r, command, self.control_period());
+        self.dlo.set_gripper_velocity(bodies, applied);
+        self.command = applied;
+        applied
+    }
+
+    /// # Errors
+    /// [`SimError::NonFinite`] when a body of the DLO went non-finite or was quarantined.
+    pub fn check_health(&self, bodies: &RigidBodySet) -> Result<(), SimError> {
+        if self.dlo.is_healthy(bodies) {
+            Ok(())
+        } else {
+            Err(self.non_finite("DLO body state (quarantined by Rapier)"))
+        }
+    }
+
+    fn non_finite(&self, what: &'static str) -> SimError {
+        SimError::NonFinite {
+            what,
+            step: self.steps,
+            time: self.time(),
+        }
+    }
+
+    /// Restarts the clock at `steps` physics steps (0 = time 0); negative while settling.
+    pub fn reset_clock(&mut self, steps: i64) {
+        self.steps = steps;
+    }
+
+    /// Physics steps counted since time 0.
+    pub fn steps(&self) -> i64 {
+        self.steps
+    }
+
+    /// Simulated time since time 0, s.
+    pub fn time(&self) -> f64 {
+        self.steps as f64 * self.dt as f64
+    }
+
+    /// The physics step, s (the world's `IntegrationParameters::dt`).
+    pub fn dt(&self) -> f32 {
+        self.dt
+    }
+
+    /// Physics steps per control period.
+    pub fn steps_per_control(&self) -> usize {
+        self.steps_per_control
+    }
+
+    /// The control period, s.
+    pub fn control_period(&self) -> f32 {
+        self.steps_per_control as f32 * self.dt
+    }
+
+    /// The command applied over the current control period.
+    pub fn command(&self) -> Vector {
+        self.command
+    }
+
+    /// The DLO.
+    pub fn dlo(&self) -> &Dlo {
+        &self.dlo
+    }
+
+    /// The DLO, mutably (to nail it).
+    pub fn dlo_mut(&mut self) -> &mut Dlo {
+        &mut self.dlo
+    }
+
+    /// The DLO, given back (e.g. to [`Dlo::remove`] it).
+    pub fn into_dlo(self) -> Dlo {
+        self.dlo
+    }
+
+    /// The features read at the last control step.
+    pub fn features(&self) -> &FeatureTracker {
+        &self.tracker
+    }
+
+    /// The command limits.
+    pub fn limits(&self) -> &CommandLimits {
+        &self.limits
+    }
+}

@@ -1,0 +1,304 @@
+//! A headless Rapier world holding one DLO, its gripper and obstacles, stepped at the control
+//! rate.
+//!
+//! Owns the Rapier pipeline and sets built from a [`Scene`]. Data flows one way through
+//! [`DloWorld::step_control`]: gripper command in, physics steps, feature positions and
+//! velocities out. The stepping itself is [`DloStepper`]'s, the same core the
+//! [`crate::plugin::DloPlugin`] runs inside an app's own world; apps that want their own
+//! bodies in a headless run add them with a [`WorldSetup`].
+
+use super::{CommandLimits, Dlo, DloStepper, NailId, RapierSets, SimError, add_obstacle};
+use crate::common::Feature;
+use crate::scene::{PhysicsSpec, Scene};
+use rapier3d::math::Vector;
+use rapier3d::prelude::*;
+
+/// Adds an app's own bodies, colliders or joints to every world a run builds, after the DLO
+/// and the scene's obstacles and before settling. Closures implement it:
+///
+/// ```
+/// use rapier3d::prelude::*;
+/// use rapier_dlo::sim::{DloWorld, RapierSets};
+/// let post = |sets: &mut RapierSets<'_>| {
+///     sets.colliders.insert(ColliderBuilder::ball(0.02).translation(Vector::new(0.3, 0.0, 0.1)));
+/// };
+/// let world = DloWorld::with_setup(&rapier_dlo::Scene::default(), &post)?;
+/// # Ok::<(), rapier_dlo::sim::SimError>(())
+/// ```
+///
+/// It must be `Sync` because data collection builds its episodes' worlds in parallel.
+pub trait WorldSetup: Sync {
+    /// Adds what the app needs to the world's sets.
+    fn add_to(&self, sets: &mut RapierSets<'_>);
+}
+
+impl<F: Fn(&mut RapierSets<'_>) + Sync> WorldSetup for F {
+    fn add_to(&self, sets: &mut RapierSets<'_>) {
+        self(sets)
+    }
+}
+
+/// A [`WorldSetup`] that adds nothing.
+pub const NO_SETUP: &dyn WorldSetup = &|_: &mut RapierSets<'_>| {};
+
+/// Rapier's integration parameters for a scene's physics settings: its dt, substeps and joint
+/// iterations, and a 10 cm length unit so contact tolerances suit a millimetre-thin DLO.
+pub fn integration_parameters(physics: &PhysicsSpec) -> IntegrationParameters {
+    IntegrationParameters {
+        dt: physics.dt.get(),
+        num_solver_iterations: physics.substeps.get(),
+        num_internal_pgs_iterations: physics.joint_iterations.get(),
+        length_unit: 0.1,
+        ..IntegrationParameters::default()
+    }
+}
+
+/// A Rapier world with one DLO, stepped at the scene's control rate.
+pub struct DloWorld {
+    gravity: Vector,
+    params: IntegrationParameters,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    /// The world's rigid bodies.
+    pub bodies: RigidBodySet,
+    /// The world's colliders.
+    pub colliders: ColliderSet,
+    /// The world's impulse joints.
+    pub impulse_joints: ImpulseJointSet,
+    /// The world's multibody joints.
+    pub multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+    stepper: DloStepper,
+}
+
+impl DloWorld {
+    /// Builds the world of `scene` and lets the DLO settle for `scene.settle_seconds` with the
+    /// gripper still. Time starts at 0 after settling.
+    ///
+    /// # Errors
+    /// [`SimError::Scene`] for a scene that fails [`Scene::validate`] (one built or changed in
+    /// code), [`SimError::NonFinite`] when settling blows up (the step and time are negative,
+    /// counted back from time 0).
+    pub fn new(scene: &Scene) -> Result<Self, SimError> {
+        DloWorld::with_setup(scene, NO_SETUP)
+    }
+
+    /// As [`DloWorld::new`], with the app's own objects added by `setup` before settling.
+    ///
+    /// # Errors
+    /// As [`DloWorld::new`].
+    pub fn with_setup(scene: &Scene, setup: &dyn WorldSetup) -> Result<Self, SimError> {
+        scene.validate().map_err(Box::new)?;
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut impulse_joints = ImpulseJointSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+        let mut sets = RapierSets {
+            bodies: &mut bodies,
+            colliders: &mut colliders,
+            impulse_joints: &mut impulse_joints,
+            multibody_joints: &mut multibody_joints,
+        };
+        let dlo = Dlo::builder(&scene.dlo)
+            .gripper(scene.gripper.is_some())
+            .build(sets.reborrow())?;
+        for obstacle in &scene.obstacles {
+            add_obstacle(sets.colliders, obstacle);
+        }
+        setup.add_to(&mut sets);
+        let params = integration_parameters(&scene.physics);
+        let limits = scene
+            .gripper
+            .as_ref()
+            .map(CommandLimits::from)
+            .unwrap_or_default();
+        let stepper = DloStepper::new(
+            dlo,
+            &scene.features,
+            limits,
+            &params,
+            scene.control_rate_hz.get(),
+        )?;
+        let mut world = DloWorld {
+            gravity: Vector::from(scene.physics.gravity),
+            params,
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            impulse_joints,
+            multibody_joints,
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            stepper,
+        };
+        let settle_steps = (scene.settle_seconds.get() / scene.physics.dt.get()).round() as i64;
+        world.stepper.reset_clock(-settle_steps);
+        for _ in 0..settle_steps {
+            world.step_physics()?;
+        }
+        world.stepper.read_features(&world.bodies)?;
+        Ok(world)
+    }
+
+    /// One physics step of `dt`, holding the current command.
+    ///
+    /// # Errors
+    /// [`SimError::NonFinite`] when the DLO's state went non-finite in this step.
+    pub fn step_physics(&mut self) -> Result<(), SimError> {
+        self.stepper.prepare_step(&mut self.multibody_joints);
+        self.pipeline.step(
+            self.gravity,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+        self.stepper.check_health(&self.bodies)
+    }
+
+    /// One control period: applies `command` (after [`CommandLimits`]) to the gripper, steps the
+    /// physics, then reads features and updates their velocities. Returns the command applied.
+    ///
+    /// # Errors
+    /// [`SimError::NonFinite`] naming the physics step where the DLO blew up.
+    pub fn step_control(&mut self, command: Vector) -> Result<Vector, SimError> {
+        let applied = self.stepper.apply_command(&mut self.bodies, command);
+        for _ in 0..self.stepper.steps_per_control() {
+            self.step_physics()?;
+        }
+        self.stepper.read_features(&self.bodies)?;
+        Ok(applied)
+    }
+
+    /// The integration parameters the world steps with.
+    pub fn integration_parameters(&self) -> &IntegrationParameters {
+        &self.params
+    }
+
+    /// Simulated time since the end of settling, s.
+    pub fn time(&self) -> f64 {
+        self.stepper.time()
+    }
+
+    /// Physics steps since the end of settling.
+    pub fn steps(&self) -> u64 {
+        self.stepper.steps().max(0) as u64
+    }
+
+    /// The control period, s.
+    pub fn control_period(&self) -> f32 {
+        self.stepper.control_period()
+    }
+
+    /// The DLO.
+    pub fn dlo(&self) -> &Dlo {
+        self.stepper.dlo()
+    }
+
+    /// The command limits of the gripper.
+    pub fn limits(&self) -> &CommandLimits {
+        self.stepper.limits()
+    }
+
+    /// Feature positions at the last control step.
+    pub fn features(&self) -> &[Vector] {
+        self.stepper.features().positions()
+    }
+
+    /// Feature velocities at the last control step.
+    pub fn feature_velocities(&self) -> &[Vector] {
+        self.stepper.features().velocities()
+    }
+
+    /// Feature positions as one flat `3 m` array (the shape vector phi).
+    pub fn flat_features(&self) -> &[f32] {
+        self.stepper.features().flat_positions()
+    }
+
+    /// Feature velocities as one flat `3 m` array.
+    pub fn flat_feature_velocities(&self) -> &[f32] {
+        self.stepper.features().flat_velocities()
+    }
+
+    /// Feature arc lengths.
+    pub fn feature_arc_lengths(&self) -> &[f32] {
+        self.stepper.features().arc_lengths()
+    }
+
+    /// Gripper position, if the far end is held.
+    pub fn gripper_position(&self) -> Option<Vector> {
+        self.dlo().gripper_position(&self.bodies)
+    }
+
+    /// The gripper velocity applied during the last control period.
+    pub fn gripper_velocity(&self) -> Vector {
+        self.stepper.command()
+    }
+
+    /// Gap of the gripper weld, m.
+    pub fn gripper_gap(&self) -> f32 {
+        self.dlo().gripper_gap(&self.bodies)
+    }
+
+    /// Largest gap between consecutive links, m.
+    pub fn max_joint_gap(&self) -> f32 {
+        self.dlo().max_joint_gap(&self.bodies)
+    }
+
+    /// Nails `feature` where it is now.
+    ///
+    /// # Errors
+    /// [`SimError::NoSuchFeature`] for a feature beyond the feature count.
+    pub fn nail_feature(&mut self, feature: Feature) -> Result<NailId, SimError> {
+        let arc = self.stepper.features().arc_lengths();
+        let s = *arc.get(feature.index()).ok_or(SimError::NoSuchFeature {
+            feature,
+            count: arc.len(),
+        })?;
+        self.nail_at(s)
+    }
+
+    /// Nails the point at arc length `s` where it is now.
+    ///
+    /// # Errors
+    /// [`SimError::Dlo`] when `s` is outside the DLO.
+    pub fn nail_at(&mut self, s: f32) -> Result<NailId, SimError> {
+        Ok(self
+            .stepper
+            .dlo_mut()
+            .nail(s, &mut self.bodies, &mut self.impulse_joints)?)
+    }
+
+    /// Removes a nail.
+    ///
+    /// # Errors
+    /// [`SimError::Dlo`] for a nail that is not in place.
+    pub fn release(&mut self, nail: NailId) -> Result<(), SimError> {
+        Ok(self
+            .stepper
+            .dlo_mut()
+            .release(nail, &mut self.impulse_joints)?)
+    }
+
+    /// How far a nailed point has moved since it was nailed, m.
+    ///
+    /// # Errors
+    /// [`SimError::Dlo`] for a nail that is not in place.
+    pub fn nail_drift(&self, nail: NailId) -> Result<f32, SimError> {
+        Ok(self.dlo().nail_drift(nail, &self.bodies)?)
+    }
+}
