@@ -5,9 +5,10 @@
 //! (eq. 12), discretised per control step. It reads observations and a model; it never touches
 //! Rapier.
 
+use super::servo::{ServoGains, servo_command, v3};
 use super::{ControlError, Controller, Goal, Observation};
 use crate::common::Feature;
-use crate::learn::linalg::{dot4, truncated_pinv};
+use crate::learn::linalg::dot4;
 use crate::learn::rbfn::{Rbfn, neuron_exp};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -29,10 +30,26 @@ pub struct AdaptiveParams {
     /// The update is skipped when a measured feature speed reaches this (m/s): such speeds
     /// are simulator glitches, not information about the model.
     pub max_feature_speed: f64,
-    /// Divide the update by `1 + theta^T theta` (a normalised adaptive law). The raw law moves
-    /// `J_hat` by `theta^T theta` (15-79 for the default 256 wide neurons) times the weight
-    /// step; with `L = 20` in SI units it stalled task 1 short of a reachable target.
-    pub normalised_update: bool,
+    /// In which units eq. 12 runs (see [`UpdateLaw`]).
+    pub update_law: UpdateLaw,
+}
+
+/// The units and scaling of the online update law (eq. 12). `L` and `lambda` mean different
+/// things in each: the law adds `dy` (a length) to `lambda e_w` (a velocity), so their
+/// relative weight depends on the units the law is written in.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+pub enum UpdateLaw {
+    /// SI units, the step divided by `1 + theta^T theta` (a normalised adaptive law). The raw
+    /// law moves `J_hat` by `theta^T theta` (15-79 for the default 256 wide neurons) times the
+    /// weight step; this keeps the step bounded whatever the network's width.
+    #[default]
+    EnergyNormalised,
+    /// Eq. 12 literally, in SI units (m, m/s, s).
+    Raw,
+    /// Eq. 12 in the network's own normalised units, where the paper trained and adapted:
+    /// `r_dot` divided by the RMS command, `dy` by the shape scale and `e_w` by the RMS
+    /// feature speed of the training data; the weight step is then mapped back to SI.
+    NetworkUnits,
 }
 
 impl Default for AdaptiveParams {
@@ -44,7 +61,7 @@ impl Default for AdaptiveParams {
             online_update: true,
             truncation: 0.01,
             max_feature_speed: 0.3,
-            normalised_update: true,
+            update_law: UpdateLaw::EnergyNormalised,
         }
     }
 }
@@ -166,13 +183,33 @@ impl AdaptiveController {
         dt: f64,
     ) {
         let q = self.model.q;
-        let (mut l_gain, lambda) = (self.params.l_gain, self.params.lambda);
-        if self.params.normalised_update {
-            l_gain /= 1.0 + dot4(&self.theta64, &self.theta64);
-        }
+        let (l_gain, lambda) = (self.params.l_gain, self.params.lambda);
+        // (command scale, dy scale, e_w scale, weight-step scale) of the law's units.
+        let (r_unit, dy_unit, ew_unit, out_scale) = match self.params.update_law {
+            UpdateLaw::Raw => (1.0, 1.0, 1.0, 1.0),
+            UpdateLaw::EnergyNormalised => (
+                1.0,
+                1.0,
+                1.0,
+                1.0 / (1.0 + dot4(&self.theta64, &self.theta64)),
+            ),
+            UpdateLaw::NetworkUnits => {
+                let nrm = &self.model.normalisation;
+                (
+                    nrm.rdot_scale as f64,
+                    nrm.phi_scale as f64,
+                    nrm.xdot_scale as f64,
+                    self.model.jacobian_scale() as f64,
+                )
+            }
+        };
         for c in 0..3 {
             for j in 0..3 {
-                let gain = dt * r_dot[c] * l_gain * (dy[j] + lambda * e_w[j]);
+                let gain = out_scale
+                    * dt
+                    * (r_dot[c] / r_unit)
+                    * l_gain
+                    * (dy[j] / dy_unit + lambda * e_w[j] / ew_unit);
                 if gain == 0.0 {
                     continue;
                 }
@@ -185,31 +222,6 @@ impl AdaptiveController {
         }
         self.updates += 1;
     }
-}
-
-/// `J^+` of the free columns of `j`, singular values below `rel_tol` of the largest dropped;
-/// rows of locked axes are zero. Never NaN: an all-zero Jacobian gives a zero pseudo-inverse.
-pub fn masked_pinv(j: &Matrix3<f64>, locked: [bool; 3], rel_tol: f64) -> Matrix3<f64> {
-    let mut free = *j;
-    for (c, &lock) in locked.iter().enumerate() {
-        if lock {
-            free.column_mut(c).fill(0.0);
-        }
-    }
-    if !free.iter().all(|v| v.is_finite()) {
-        return Matrix3::zeros();
-    }
-    let mut inv = truncated_pinv(&free, rel_tol);
-    for (c, &lock) in locked.iter().enumerate() {
-        if lock {
-            inv.row_mut(c).fill(0.0);
-        }
-    }
-    inv
-}
-
-fn v3(s: &[f32]) -> Vector3<f64> {
-    Vector3::new(s[0] as f64, s[1] as f64, s[2] as f64)
 }
 
 impl Controller for AdaptiveController {
@@ -246,13 +258,11 @@ impl Controller for AdaptiveController {
             self.update(i, &r_dot, &dy, &e_w, obs.period);
             j = self.jacobian(i);
         }
-        let locked = [obs.locked[0], obs.locked[1], obs.locked[2]];
-        let pinv = masked_pinv(&j, locked, self.params.truncation);
-        let u = pinv * (v3(&goal.velocity.to_array()) - self.params.kp * dy); // eq. 11
-        let finite = u.iter().all(|v| v.is_finite());
-        for (out, v) in command.iter_mut().zip(u.iter()) {
-            *out = if finite { *v as f32 } else { 0.0 };
-        }
+        let gains = ServoGains {
+            kp: self.params.kp,
+            truncation: self.params.truncation,
+        };
+        servo_command(&j, y, goal, gains, obs.locked, command); // eq. 11
         Ok(())
     }
 
@@ -294,20 +304,5 @@ mod tests {
         for (a, b) in c.theta.iter().zip(&theta) {
             assert!((a - b).abs() < 1e-5, "{a} vs {b}");
         }
-    }
-
-    #[test]
-    fn masked_pinv_of_singular_and_zero_jacobians_is_finite() {
-        let rank_one = Matrix3::new(1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        let inv = masked_pinv(&rank_one, [false; 3], 0.01);
-        assert!(inv.iter().all(|v| v.is_finite()));
-        assert!((rank_one * inv * rank_one - rank_one).norm() < 1e-9);
-        assert_eq!(
-            masked_pinv(&Matrix3::zeros(), [false; 3], 0.01),
-            Matrix3::zeros()
-        );
-        let locked = masked_pinv(&Matrix3::identity(), [false, false, true], 0.01);
-        assert_eq!(locked.row(2).norm(), 0.0);
-        assert_eq!(locked[(0, 0)], 1.0);
     }
 }

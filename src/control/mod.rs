@@ -30,8 +30,12 @@
 //! ```
 
 mod adaptive;
+mod baselines;
+mod servo;
 
-pub use adaptive::{AdaptiveController, AdaptiveParams, masked_pinv};
+pub use adaptive::{AdaptiveController, AdaptiveParams, UpdateLaw};
+pub use baselines::{Broyden, DiminishingRigidity, GivenJacobian, WindowedLeastSquares};
+pub use servo::{ServoGains, masked_pinv, servo_command};
 
 use crate::common::Feature;
 use crate::learn::rbfn::ModelError;

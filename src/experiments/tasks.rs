@@ -8,10 +8,10 @@
 use super::RunOptions;
 use crate::common::Feature;
 use crate::control::{
-    AdaptiveController, AdaptiveParams, ControlError, Controller, Goal, Observation,
+    AdaptiveController, AdaptiveParams, ControlError, Controller, Goal, Observation, UpdateLaw,
 };
 use crate::learn::rbfn::Rbfn;
-use crate::scene::{Scene, TaskKind, TaskSpec, Vec3 as SceneVec3};
+use crate::scene::{Scene, TaskKind, TaskSpec, UpdateLawSpec, Vec3 as SceneVec3};
 use crate::sim::{DloWorld, SimError};
 use glam::{DVec3, Vec3};
 use serde::Serialize;
@@ -53,7 +53,11 @@ pub fn adaptive_params(scene: &Scene, online_update: bool) -> Result<AdaptivePar
         online_update,
         truncation: c.truncation.get() as f64,
         max_feature_speed: c.max_feature_speed.get() as f64,
-        normalised_update: c.normalised_update,
+        update_law: match c.update_law {
+            UpdateLawSpec::EnergyNormalised => UpdateLaw::EnergyNormalised,
+            UpdateLawSpec::Raw => UpdateLaw::Raw,
+            UpdateLawSpec::NetworkUnits => UpdateLaw::NetworkUnits,
+        },
     })
 }
 

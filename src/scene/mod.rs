@@ -37,7 +37,7 @@ pub use learning::{CollectSpec, TrainSpec};
 pub use motion::Motion;
 pub use obstacle::Obstacle;
 pub use physics::PhysicsSpec;
-pub use task::{ControllerSpec, TaskKind, TaskSpec};
+pub use task::{ControllerSpec, TaskKind, TaskSpec, UpdateLawSpec};
 pub use values::{Aabb, Count, NonNegative, Positive, ValueError, Vec3};
 
 pub(crate) use values::{dot, norm, normalize};

@@ -33,6 +33,19 @@ pub enum TaskKind {
     },
 }
 
+/// The units of the online update law, as written in scene files (see
+/// [`crate::control::UpdateLaw`]).
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+pub enum UpdateLawSpec {
+    /// SI units, the step divided by `1 + theta^T theta`.
+    #[default]
+    EnergyNormalised,
+    /// Eq. 12 literally, in SI units.
+    Raw,
+    /// Eq. 12 in the network's normalised units.
+    NetworkUnits,
+}
+
 /// The adaptive controller's parameters (eqs. 11-12 and the paper's remarks).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -47,9 +60,8 @@ pub struct ControllerSpec {
     pub truncation: NonNegative,
     /// Feature speed (m/s) at and above which the online update is skipped.
     pub max_feature_speed: Positive,
-    /// Normalise the update by the activations' energy (see
-    /// [`crate::control::AdaptiveParams::normalised_update`]).
-    pub normalised_update: bool,
+    /// The units eq. 12 runs in (see [`crate::control::UpdateLaw`]).
+    pub update_law: UpdateLawSpec,
 }
 
 impl Default for ControllerSpec {
@@ -60,7 +72,7 @@ impl Default for ControllerSpec {
             lambda: Positive::lit(10.0),
             truncation: NonNegative::lit(0.01),
             max_feature_speed: Positive::lit(0.3),
-            normalised_update: true,
+            update_law: UpdateLawSpec::EnergyNormalised,
         }
     }
 }
