@@ -71,6 +71,7 @@ impl Reporter {
                     ProgressStyle::with_template(match p.stage {
                         Stage::Collecting => "collecting {bar:40} {msg} eta {eta}",
                         Stage::Training => "training {bar:40} epoch {pos}/{len} {msg} eta {eta}",
+                        Stage::Runs => "running {bar:40} {pos}/{len} runs eta {eta}",
                     })
                     .expect("valid template"),
                 );
@@ -113,5 +114,6 @@ fn describe(p: &Progress) -> String {
             p.total,
             p.loss.unwrap_or(f64::NAN)
         ),
+        Stage::Runs => format!("runs: {} of {}", p.done, p.total),
     }
 }

@@ -11,6 +11,8 @@ pub enum Stage {
     Collecting,
     /// Offline training; `done` and `total` count epochs.
     Training,
+    /// Independent runs of a study (the benchmark); `done` and `total` count runs.
+    Runs,
 }
 
 /// One progress report.

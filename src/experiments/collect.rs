@@ -118,8 +118,9 @@ fn collect_episode(
     let mut velocity = Vector::ZERO;
     for k in 0..samples {
         if k % steps_per_target == 0 {
+            let gripper = world.gripper_position().unwrap_or(Vector::ZERO);
             velocity =
-                random_target_velocity(&mut rng, spec, &world, steps_per_target as f32 * period);
+                random_target_velocity(&mut rng, spec, gripper, steps_per_target as f32 * period);
         }
         let applied = world.step_control(velocity).map_err(sim_error)?;
         let r = world.gripper_position().unwrap_or(Vector::ZERO);
@@ -136,12 +137,12 @@ fn collect_episode(
     Ok(data)
 }
 
-/// The constant velocity that takes the gripper to a random target in the workspace at the end
-/// of `horizon`, pulled in to the speed limit.
-fn random_target_velocity(
+/// The constant velocity that takes the gripper from `gripper` to a random target in the
+/// workspace at the end of `horizon`, pulled in to the speed limit.
+pub(crate) fn random_target_velocity(
     rng: &mut Rng,
     spec: &CollectSpec,
-    world: &DloWorld,
+    gripper: Vector,
     horizon: f32,
 ) -> Vector {
     let ws = &spec.workspace;
@@ -150,8 +151,7 @@ fn random_target_velocity(
         rng.range(ws.min[1] as f64, ws.max[1] as f64) as f32,
         rng.range(ws.min[2] as f64, ws.max[2] as f64) as f32,
     );
-    let r = world.gripper_position().unwrap_or(Vector::ZERO);
-    let v = (target - r) / horizon;
+    let v = (target - gripper) / horizon;
     let limit = spec.speed_limit.get();
     if v.length() > limit {
         v * (limit / v.length())

@@ -1,5 +1,7 @@
 //! The top layer: experiments built from the layers below. Nothing in the library imports it.
 //!
+//! - [`benchmark`]: the paper's controller against the classic Jacobian estimators on ropes
+//!   the model has not seen.
 //! - [`collect`]: open-loop data collection in simulation.
 //! - [`model_cache`]: a task's model, loaded or made and cached on first use.
 //! - [`tasks`]: the paper's three tasks, run with any controller.
@@ -10,6 +12,7 @@
 //! Every run takes [`RunOptions`]: the app's own objects to add to each world it builds, and
 //! where progress goes.
 
+pub mod benchmark;
 pub mod collect;
 pub mod model_cache;
 pub mod plot;

@@ -23,11 +23,15 @@ pub enum ModelCacheError {
     /// Training a missing model failed.
     #[error(transparent)]
     Train(#[from] TrainError),
+    /// The scene named by `task.model_from` could not be read.
+    #[error("task.model_from: {0}")]
+    ModelFrom(#[source] Box<crate::scene::SceneError>),
 }
 
 /// Loads the task's model, or, when its file is missing, collects `task.model_minutes` of data
-/// with the scene's `collect` settings, trains with its `training` settings and caches the
-/// model there (logged at `info` level). Either way the model's dimensions are checked against
+/// with the `collect` settings of the scene (or of `task.model_from`, a model trained on
+/// another rope), trains with its `training` settings and caches the model there (logged at
+/// `info` level). Either way the model's dimensions are checked against
 /// the scene.
 ///
 /// # Errors
@@ -43,8 +47,12 @@ pub fn ensure_model(scene: &Scene, options: &RunOptions<'_>) -> Result<Rbfn, Mod
             path.display(),
             task.model_minutes.get()
         );
-        let data = collect(scene, task.model_minutes.get() as f64, options)?;
-        let (model, _) = train(&[&data], &scene.training, options.progress)?;
+        let source = match &task.model_from {
+            Some(file) => Scene::load(file).map_err(|e| ModelCacheError::ModelFrom(Box::new(e)))?,
+            None => scene.clone(),
+        };
+        let data = collect(&source, task.model_minutes.get() as f64, options)?;
+        let (model, _) = train(&[&data], &source.training, options.progress)?;
         model.save(path)?;
         model
     };

@@ -86,9 +86,13 @@ pub struct TaskSpec {
     /// What to achieve.
     pub kind: TaskKind,
     /// The offline model (relative to the working directory). When the file is missing, it is
-    /// made: `model_minutes` of data collected with this scene's `collect` settings, trained
-    /// with its `training` settings, and cached there.
+    /// made: `model_minutes` of data collected with the `collect` settings of this scene (or
+    /// of `model_from`), trained with its `training` settings, and cached there.
     pub model: String,
+    /// Another scene file whose rope the model is made on when it is missing: a model trained
+    /// on rope A deployed on this scene's rope B. Default: this scene.
+    #[serde(default)]
+    pub model_from: Option<String>,
     /// Minutes of data for a missing model.
     #[serde(default = "default_model_minutes")]
     pub model_minutes: Positive,

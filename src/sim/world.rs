@@ -184,6 +184,27 @@ impl DloWorld {
         Ok(applied)
     }
 
+    /// An independent copy of the world in its current state, to try a command on without
+    /// touching this one (e.g. finite-difference Jacobians). The copy has a fresh pipeline,
+    /// which holds only workspace; bodies, joints, contacts and islands are copied.
+    pub fn fork(&self) -> DloWorld {
+        DloWorld {
+            gravity: self.gravity,
+            params: self.params,
+            pipeline: PhysicsPipeline::new(),
+            islands: self.islands.clone(),
+            broad_phase: self.broad_phase.clone(),
+            narrow_phase: self.narrow_phase.clone(),
+            bodies: self.bodies.clone(),
+            colliders: self.colliders.clone(),
+            impulse_joints: self.impulse_joints.clone(),
+            multibody_joints: self.multibody_joints.clone(),
+            soft_bodies: self.soft_bodies.clone(),
+            ccd: self.ccd.clone(),
+            stepper: self.stepper.clone(),
+        }
+    }
+
     /// The integration parameters the world steps with.
     pub fn integration_parameters(&self) -> &IntegrationParameters {
         &self.params
