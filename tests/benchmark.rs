@@ -85,7 +85,10 @@ fn every_controller_reaches_a_near_target_on_the_nominal_rope() {
             reached.len() >= 2,
             "{c} reached {} of the 3 nearest targets: {:?}",
             reached.len(),
-            records.iter().filter(|r| &r.controller == c).collect::<Vec<_>>()
+            records
+                .iter()
+                .filter(|r| &r.controller == c)
+                .collect::<Vec<_>>()
         );
     }
 }
