@@ -86,3 +86,43 @@ fn shipped_scenes_load() {
         }
     }
 }
+
+#[test]
+fn non_finite_vectors_are_refused_by_field() {
+    for (text, field) in [
+        ("(physics: (gravity: (0.0, 0.0, NaN)))", "physics.gravity"),
+        ("(dlo: (fixed_end: (inf, 0.0, 0.3)))", "dlo.fixed_end"),
+        ("(dlo: (direction: (1e30, 1e30, 0.0)))", "dlo.direction"),
+        (
+            "(gripper: (workspace: (min: (NaN, 0.0, 0.0), max: (1.0, 1.0, 1.0))))",
+            "gripper.workspace",
+        ),
+        (
+            "(obstacles: [Ball(center: (0.3, NaN, 0.1), radius: 0.02, friction: 0.5)])",
+            "obstacles[0]",
+        ),
+        ("(motion: Waypoints([(NaN, (0.3, 0.0, 0.2))]))", "motion"),
+        ("(motion: Waypoints([(1.0, (0.3, NaN, 0.2))]))", "motion"),
+    ] {
+        let err = refuse(text);
+        assert_eq!(err.field(), Some(field), "{text}: {err}");
+        assert!(err.to_string().contains("finite"), "{err}");
+    }
+}
+
+#[test]
+fn absurd_sizes_are_refused_before_anything_is_built() {
+    for (text, field) in [
+        (
+            "(dlo: (links: 100000, length: 1000.0, radius: 0.001))",
+            "dlo.links",
+        ),
+        ("(features: (count: 100000000000))", "features.count"),
+        ("(settle_seconds: 100000000)", "settle_seconds"),
+        ("(physics: (dt: 1e-8))", "physics.dt"),
+    ] {
+        let err = refuse(text);
+        assert_eq!(err.field(), Some(field), "{text}: {err}");
+        assert!(err.to_string().contains("limit"), "{err}");
+    }
+}

@@ -144,3 +144,54 @@ fn tempdir(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+#[test]
+fn absurd_dimensions_and_widths_in_files_are_refused_before_allocation() {
+    let (train_set, _, model) = fixture();
+    let dir = tempdir("absurd");
+    // A model claiming a huge n with no weights, and one whose width squares to zero.
+    for (edit, expect) in [
+        (
+            Box::new(|m: &mut Rbfn| {
+                m.n = 9_223_372_036_854_775_808;
+                m.w.clear();
+            }) as Box<dyn Fn(&mut Rbfn)>,
+            "`n`",
+        ),
+        (Box::new(|m: &mut Rbfn| m.sigma[3] = 1e-30), "sigma[3]"),
+        (Box::new(|m: &mut Rbfn| m.sigma[0] = -1.0), "sigma[0]"),
+    ] {
+        let mut broken = model.clone();
+        edit(&mut broken);
+        let path = dir.join("absurd.ron");
+        broken.save(&path).unwrap();
+        let msg = Rbfn::load(&path).unwrap_err().to_string();
+        assert!(msg.contains("absurd.ron") && msg.contains(expect), "{msg}");
+    }
+    // A sidecar claiming an absurd feature count; an episode that is not a whole number.
+    let path = dir.join("data.csv");
+    train_set.save(&path).unwrap();
+    let meta_path = Dataset::meta_path(&path);
+    let meta = std::fs::read_to_string(&meta_path).unwrap();
+    std::fs::write(
+        &meta_path,
+        meta.replacen("m: 10,", "m: 18446744073709551615,", 1),
+    )
+    .unwrap();
+    let msg = Dataset::load(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("meta.ron") && msg.contains("m = 18446744073709551615"),
+        "{msg}"
+    );
+    std::fs::write(&meta_path, &meta).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let (head, _) = lines[2].rsplit_once(',').unwrap();
+    lines[2] = format!("{head},-7.9");
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    let msg = Dataset::load(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("data.csv:3") && msg.contains("episode"),
+        "{msg}"
+    );
+}

@@ -12,6 +12,9 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// The largest feature count a data set may declare: checked before anything is allocated.
+pub const MAX_FEATURES: usize = 1_000;
+
 /// Version of the dataset metadata format.
 pub const DATASET_FORMAT_VERSION: u32 = 1;
 
@@ -157,6 +160,11 @@ impl Dataset {
             .first()
             .ok_or_else(|| DatasetError::Mismatch("no data set given".into()))?;
         let dims = (first.meta.m, first.meta.l, first.meta.n);
+        if dims.0 == 0 || dims.1 == 0 || dims.2 == 0 {
+            return Err(DatasetError::Mismatch(format!(
+                "(m, l, n) = {dims:?}: every dimension must be at least 1"
+            )));
+        }
         for s in sets {
             let other = (s.meta.m, s.meta.l, s.meta.n);
             if other != dims {
@@ -252,6 +260,22 @@ impl Dataset {
                 ),
             });
         }
+        let meta_error = |message: String| DatasetError::Meta {
+            file: meta_path.clone(),
+            message,
+        };
+        if meta.m == 0 || meta.m > MAX_FEATURES {
+            return Err(meta_error(format!(
+                "m = {}: a data set holds 1 to {MAX_FEATURES} features",
+                meta.m
+            )));
+        }
+        if !(meta.sample_period.is_finite() && meta.sample_period >= 1e-6) {
+            return Err(meta_error(format!(
+                "sample_period = {} s: must be a finite number of at least 1e-6 s",
+                meta.sample_period
+            )));
+        }
         if meta.l != 3 || meta.n != 3 {
             return Err(DatasetError::Meta {
                 file: meta_path,
@@ -326,7 +350,16 @@ impl Dataset {
             data.rdot.extend_from_slice(&values[4..7]);
             data.x.extend_from_slice(&values[7..7 + d]);
             data.xdot.extend_from_slice(&values[7 + d..7 + 2 * d]);
-            data.episode.push(values[7 + 2 * d] as u32);
+            let episode = values[7 + 2 * d];
+            if episode < 0.0 || episode.fract() != 0.0 || episode > u32::MAX as f32 {
+                return Err(row_error(
+                    line_no,
+                    format!(
+                        "column {columns} (`episode`): `{episode}` is not an episode number (a whole number >= 0)"
+                    ),
+                ));
+            }
+            data.episode.push(episode as u32);
         }
         Ok(data)
     }

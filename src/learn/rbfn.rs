@@ -13,6 +13,9 @@ use crate::common::fs::{WriteError, write_atomically};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
+/// The largest `m`, `n` or `q` a model file may declare (`l` is at most 3).
+pub const MAX_DIM: usize = 4_096;
+
 /// Version of the model file format.
 pub const MODEL_FORMAT_VERSION: u32 = 1;
 
@@ -259,6 +262,17 @@ impl Rbfn {
                 model.format_version
             )));
         }
+        for (name, value, max) in [
+            ("m", model.m, MAX_DIM),
+            ("l", model.l, 3),
+            ("n", model.n, MAX_DIM),
+            ("q", model.q, MAX_DIM),
+        ] {
+            if value == 0 || value > max {
+                return Err(format(format!("`{name}` = {value}: must be 1 to {max}")));
+            }
+        }
+        // Bounded above, so these products cannot overflow.
         let d = model.input_dim();
         for (name, len, expected) in [
             ("mu", model.mu.len(), model.q * d),
@@ -291,6 +305,15 @@ impl Rbfn {
         }
         if nrm.phi_scale <= 0.0 || nrm.xdot_scale <= 0.0 || nrm.rdot_scale <= 0.0 {
             return Err(format("normalisation scales must be positive".into()));
+        }
+        if let Some((k, s)) =
+            model.sigma.iter().enumerate().find(|(_, s)| {
+                !(**s > 0.0 && (*s * *s).is_normal() && (1.0 / (*s * *s)).is_finite())
+            })
+        {
+            return Err(format(format!(
+                "`sigma[{k}]` = {s}: a neuron width must be positive, with a finite, non-zero square"
+            )));
         }
         Ok(model)
     }

@@ -38,6 +38,7 @@ pub use motion::Motion;
 pub use obstacle::Obstacle;
 pub use physics::PhysicsSpec;
 pub use task::{ControllerSpec, TaskKind, TaskSpec, UpdateLawSpec};
+pub use validate::bounds;
 pub use values::{Aabb, Count, NonNegative, Positive, ValueError, Vec3};
 
 pub(crate) use values::{dot, norm, normalize};

@@ -34,6 +34,8 @@ impl Scene {
     /// The checks of [`Scene::validate`]; returns the dotted field path and the reason.
     pub(super) fn check(&self) -> Result<(), (String, String)> {
         let bad = |f: &str, m: String| Err((f.to_string(), m));
+        self.check_finite()?;
+        self.check_bounds()?;
         self.dlo.check(self.gripper.is_some())?;
         if let Err(e) =
             crate::common::steps_per_control(self.physics.dt.get(), self.control_rate_hz.get())
@@ -106,6 +108,131 @@ impl Scene {
     }
 }
 
+/// The largest scene the library accepts: beyond these a run would exhaust memory or never
+/// end, so they are refused before anything is built.
+pub mod bounds {
+    /// Links of the rod.
+    pub const MAX_LINKS: usize = 1_000;
+    /// Feature points.
+    pub const MAX_FEATURES: usize = 1_000;
+    /// Physics steps per control period.
+    pub const MAX_STEPS_PER_CONTROL: f32 = 10_000.0;
+    /// Seconds of settling, of a scripted run, of a task.
+    pub const MAX_SECONDS: f32 = 86_400.0;
+}
+
+impl Scene {
+    /// Every number that has no checked type must at least be finite (NaN would otherwise be
+    /// ignored by comparisons and the run would end "ok").
+    fn check_finite(&self) -> Result<(), (String, String)> {
+        let vectors = |v: &[f32]| v.iter().all(|x| x.is_finite());
+        let mut named: Vec<(String, Vec<f32>)> = vec![
+            ("physics.gravity".into(), self.physics.gravity.to_vec()),
+            ("dlo.fixed_end".into(), self.dlo.fixed_end.to_vec()),
+            ("dlo.direction".into(), self.dlo.direction.to_vec()),
+            (
+                "collect.workspace".into(),
+                [self.collect.workspace.min, self.collect.workspace.max].concat(),
+            ),
+        ];
+        if let InitialShape::Arc { bulge, .. } = self.dlo.shape {
+            named.push(("dlo.shape".into(), bulge.to_vec()));
+        }
+        if let Some(ws) = self.gripper.as_ref().and_then(|g| g.workspace) {
+            named.push(("gripper.workspace".into(), [ws.min, ws.max].concat()));
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let values = match o {
+                super::Obstacle::Table { center, top, .. } => vec![center[0], center[1], *top],
+                super::Obstacle::Cylinder { center, base, .. } => {
+                    vec![center[0], center[1], *base]
+                }
+                super::Obstacle::Ball { center, .. } | super::Obstacle::Cuboid { center, .. } => {
+                    center.to_vec()
+                }
+                super::Obstacle::Capsule { a, b, .. } => [*a, *b].concat(),
+            };
+            named.push((format!("obstacles[{i}]"), values));
+        }
+        match &self.motion {
+            Some(Motion::Waypoints(w)) => named.push((
+                "motion".into(),
+                w.iter().flat_map(|(t, p)| [*t, p[0], p[1], p[2]]).collect(),
+            )),
+            Some(Motion::Velocities(v)) => named.push((
+                "motion".into(),
+                v.iter().flat_map(|(_, u)| u.to_vec()).collect(),
+            )),
+            None => {}
+        }
+        if let Some(task) = &self.task {
+            let values: Vec<f32> = match &task.kind {
+                TaskKind::FixedTarget { position, .. } => position.to_vec(),
+                TaskKind::Path { waypoints, .. } => waypoints
+                    .iter()
+                    .flat_map(|(t, p)| [*t, p[0], p[1], p[2]])
+                    .collect(),
+                TaskKind::Sequence { targets, .. } => {
+                    targets.iter().flat_map(|(_, p)| p.to_vec()).collect()
+                }
+            };
+            named.push(("task.kind".into(), values));
+            named.push(("task.snapshots".into(), task.snapshots.clone()));
+        }
+        match named.into_iter().find(|(_, v)| !vectors(v)) {
+            Some((field, _)) => Err((field, "every value must be a finite number".into())),
+            None => Ok(()),
+        }
+    }
+
+    /// The sizes of [`bounds`].
+    fn check_bounds(&self) -> Result<(), (String, String)> {
+        let too_big = |f: &str, what: &str, got: f64, max: f64| {
+            Err((
+                f.to_string(),
+                format!("{what} {got} exceeds the limit of {max}"),
+            ))
+        };
+        if self.dlo.links.get() > bounds::MAX_LINKS {
+            let got = self.dlo.links.get() as f64;
+            return too_big("dlo.links", "links", got, bounds::MAX_LINKS as f64);
+        }
+        if self.features.count.get() > bounds::MAX_FEATURES {
+            let got = self.features.count.get() as f64;
+            return too_big(
+                "features.count",
+                "features",
+                got,
+                bounds::MAX_FEATURES as f64,
+            );
+        }
+        let per_control = 1.0 / (self.control_rate_hz.get() * self.physics.dt.get());
+        if per_control > bounds::MAX_STEPS_PER_CONTROL {
+            let max = bounds::MAX_STEPS_PER_CONTROL as f64;
+            return too_big(
+                "physics.dt",
+                "physics steps per control period",
+                per_control as f64,
+                max,
+            );
+        }
+        let seconds = [
+            ("settle_seconds", self.settle_seconds.get()),
+            ("duration", self.duration.get()),
+            (
+                "task.duration",
+                self.task.as_ref().map_or(0.0, |t| t.duration.get()),
+            ),
+        ];
+        for (field, s) in seconds {
+            if s > bounds::MAX_SECONDS {
+                return too_big(field, "seconds", s as f64, bounds::MAX_SECONDS as f64);
+            }
+        }
+        Ok(())
+    }
+}
+
 impl DloSpec {
     /// Checks the rod on its own, as [`Scene::validate`] does for a scene's `dlo`;
     /// `held_at_both_ends` says whether a gripper holds the far end.
@@ -140,8 +267,11 @@ impl DloSpec {
                 ),
             );
         }
-        if norm(d.direction) < 1e-6 {
-            return bad("dlo.direction", "must be a non-zero vector".into());
+        if !norm(d.direction).is_finite() || norm(d.direction) < 1e-6 {
+            return bad(
+                "dlo.direction",
+                "must be a non-zero vector of finite length".into(),
+            );
         }
         match d.shape {
             InitialShape::Straight if held_at_both_ends => {

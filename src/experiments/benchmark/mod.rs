@@ -331,8 +331,8 @@ pub struct RunRecord {
     pub sim_seconds: f64,
     /// The blow-up that ended the run, if any.
     pub blow_up: Option<String>,
-    /// The run was stopped as lost: the target ended over 10 cm further from its goal than it
-    /// started.
+    /// The run was stopped as lost: the target got over 10 cm further from its goal than it
+    /// started, or the controller commanded nothing for 2 s away from the goal.
     pub lost: bool,
 }
 

@@ -23,6 +23,9 @@ const SETTLED_S: f64 = 0.5;
 /// A fixed-target run is lost, and stops, once the target is this much further from its goal
 /// than at the start (m): no controller here recovers from that within the time limit.
 const LOST_BY_M: f64 = 0.1;
+/// A fixed-target run is lost, and stops, after the controller has commanded nothing for this
+/// long away from the goal (s): a quasi-static rope does not move by itself.
+const STALLED_S: f64 = 2.0;
 /// Berenson's rigidity for the diminishing-rigidity model and the estimators' prior, 1/m.
 pub const RIGIDITY_PER_M: f64 = 4.0;
 
@@ -202,6 +205,7 @@ pub fn run_one(
     };
     let (mut nailed, mut within_since) = (false, None::<f64>);
     let mut initial_error = None;
+    let mut idle_since = None::<f64>;
     let (mut model_sq, mut model_n, mut track_sq, mut steps) = (0.0, 0usize, 0.0, 0usize);
     let mut controller_seconds = 0.0;
     let mut last_command = Vec3::ZERO;
@@ -228,7 +232,16 @@ pub fn run_one(
         if t >= duration - 1e-9 {
             break;
         }
-        if matches!(goalpost, Goalpost::Point(_)) && error > start + LOST_BY_M {
+        let idle = last_command == Vec3::ZERO && error >= tolerance_m && steps > 0;
+        let idle_for = if idle {
+            t - *idle_since.get_or_insert(t)
+        } else {
+            idle_since = None;
+            0.0
+        };
+        if matches!(goalpost, Goalpost::Point(_))
+            && (error > start + LOST_BY_M || idle_for >= STALLED_S - 1e-9)
+        {
             record.lost = true;
             break;
         }
