@@ -114,18 +114,102 @@ impl Controller for DiminishingRigidity {
     }
 }
 
+/// A local Jacobian estimate learnt from the last gripper and target steps.
+trait LocalFit {
+    /// Starts over from `prior` (a new target).
+    fn restart(&mut self, prior: Option<Matrix3<f64>>);
+    /// Learns from one step: the gripper moved `dr`, the target `dy`.
+    fn observe(&mut self, dr: Vector3<f64>, dy: Vector3<f64>);
+    /// The current estimate.
+    fn estimate(&self) -> Option<Matrix3<f64>>;
+}
+
+/// What the model-free estimators share: the last step, the prior, the prediction error, and
+/// the control law around any [`LocalFit`].
+#[derive(Clone, Debug)]
+struct SecantLoop {
+    gains: ServoGains,
+    prior: DiminishingRigidity,
+    last: LastStep,
+    model_error: Option<f64>,
+}
+
+impl SecantLoop {
+    fn new(gains: ServoGains, prior: DiminishingRigidity) -> Self {
+        SecantLoop {
+            gains,
+            prior,
+            last: LastStep::default(),
+            model_error: None,
+        }
+    }
+
+    /// Learns from the last step (or restarts on a new target), then applies eq. 11.
+    fn command(
+        &mut self,
+        fit: &mut dyn LocalFit,
+        obs: &Observation<'_>,
+        goal: &Goal,
+        command: &mut [f32],
+    ) -> Result<(), ControlError> {
+        let y = target(obs, goal, command)?;
+        match self.last.advance(obs, goal, y) {
+            Some((dr, dy)) => {
+                if let Some(j) = fit.estimate() {
+                    self.model_error = Some((dy - j * dr).norm() / obs.period);
+                }
+                fit.observe(dr, dy);
+            }
+            None => {
+                fit.restart(self.prior.jacobian(goal.feature));
+                self.model_error = None;
+            }
+        }
+        let j = fit.estimate().ok_or(ControlError::NoSuchFeature {
+            feature: goal.feature,
+            count: obs.features.len() / 3,
+        })?;
+        servo_command(&j, y, goal, self.gains, obs.locked, command);
+        Ok(())
+    }
+}
+
 /// Broyden's rank-one update of the local Jacobian:
 /// `J <- J + alpha (dy - J dr) dr^T / (dr^T dr)`, skipped when the gripper barely moved.
 #[derive(Clone, Debug)]
 pub struct Broyden {
-    gains: ServoGains,
+    control: SecantLoop,
+    fit: BroydenFit,
+}
+
+#[derive(Clone, Debug)]
+struct BroydenFit {
     alpha: f64,
     min_step: f64,
-    prior: DiminishingRigidity,
     jacobian: Option<Matrix3<f64>>,
-    last: LastStep,
-    model_error: Option<f64>,
     updates: u64,
+}
+
+impl LocalFit for BroydenFit {
+    fn restart(&mut self, prior: Option<Matrix3<f64>>) {
+        self.jacobian = prior;
+    }
+
+    fn observe(&mut self, dr: Vector3<f64>, dy: Vector3<f64>) {
+        let Some(j) = self.jacobian.as_mut() else {
+            return;
+        };
+        let norm2 = dr.norm_squared();
+        if norm2.sqrt() < self.min_step {
+            return;
+        }
+        *j += self.alpha * (dy - *j * dr) * dr.transpose() / norm2;
+        self.updates += 1;
+    }
+
+    fn estimate(&self) -> Option<Matrix3<f64>> {
+        self.jacobian
+    }
 }
 
 impl Broyden {
@@ -133,39 +217,24 @@ impl Broyden {
     /// (m); starts from `prior`'s Jacobian of the target.
     pub fn new(gains: ServoGains, alpha: f64, min_step: f64, prior: DiminishingRigidity) -> Self {
         Broyden {
-            gains,
-            alpha,
-            min_step,
-            prior,
-            jacobian: None,
-            last: LastStep::default(),
-            model_error: None,
-            updates: 0,
+            control: SecantLoop::new(gains, prior),
+            fit: BroydenFit {
+                alpha,
+                min_step,
+                jacobian: None,
+                updates: 0,
+            },
         }
     }
 
     /// The current estimate, once a goal has been seen.
     pub fn jacobian(&self) -> Option<&Matrix3<f64>> {
-        self.jacobian.as_ref()
+        self.fit.jacobian.as_ref()
     }
 
     /// Secant updates applied so far.
     pub fn updates(&self) -> u64 {
-        self.updates
-    }
-
-    /// One rank-one update with the step `(dr, dy)`; returns whether it was applied.
-    pub fn observe(&mut self, dr: Vector3<f64>, dy: Vector3<f64>) -> bool {
-        let Some(j) = self.jacobian.as_mut() else {
-            return false;
-        };
-        let norm2 = dr.norm_squared();
-        if norm2.sqrt() < self.min_step {
-            return false;
-        }
-        *j += self.alpha * (dy - *j * dr) * dr.transpose() / norm2;
-        self.updates += 1;
-        true
+        self.fit.updates
     }
 }
 
@@ -176,29 +245,11 @@ impl Controller for Broyden {
         goal: &Goal,
         command: &mut [f32],
     ) -> Result<(), ControlError> {
-        let y = target(obs, goal, command)?;
-        match self.last.advance(obs, goal, y) {
-            Some((dr, dy)) => {
-                if let Some(j) = &self.jacobian {
-                    self.model_error = Some((dy - j * dr).norm() / obs.period);
-                }
-                self.observe(dr, dy);
-            }
-            None => {
-                self.jacobian = self.prior.jacobian(goal.feature);
-                self.model_error = None;
-            }
-        }
-        let j = self.jacobian.ok_or(ControlError::NoSuchFeature {
-            feature: goal.feature,
-            count: obs.features.len() / 3,
-        })?;
-        servo_command(&j, y, goal, self.gains, obs.locked, command);
-        Ok(())
+        self.control.command(&mut self.fit, obs, goal, command)
     }
 
     fn model_error(&self) -> Option<f64> {
-        self.model_error
+        self.control.model_error
     }
 
     fn name(&self) -> String {
@@ -212,15 +263,44 @@ impl Controller for Broyden {
 /// motions along every axis.
 #[derive(Clone, Debug)]
 pub struct WindowedLeastSquares {
-    gains: ServoGains,
+    control: SecantLoop,
+    fit: WindowFit,
+}
+
+#[derive(Clone, Debug)]
+struct WindowFit {
     window: usize,
     forgetting: f64,
     ridge: f64,
-    prior: DiminishingRigidity,
-    prior_jacobian: Option<Matrix3<f64>>,
+    prior: Option<Matrix3<f64>>,
     steps: VecDeque<(Vector3<f64>, Vector3<f64>)>,
-    last: LastStep,
-    model_error: Option<f64>,
+}
+
+impl LocalFit for WindowFit {
+    fn restart(&mut self, prior: Option<Matrix3<f64>>) {
+        self.prior = prior;
+        self.steps.clear();
+    }
+
+    fn observe(&mut self, dr: Vector3<f64>, dy: Vector3<f64>) {
+        if self.steps.len() == self.window {
+            self.steps.pop_front();
+        }
+        self.steps.push_back((dr, dy));
+    }
+
+    /// `(sum w dy dr^T + rho J_0)(sum w dr dr^T + rho I)^-1`.
+    fn estimate(&self) -> Option<Matrix3<f64>> {
+        let prior = self.prior?;
+        let (mut yr, mut rr) = (self.ridge * prior, self.ridge * Matrix3::identity());
+        let mut weight = 1.0;
+        for (dr, dy) in self.steps.iter().rev() {
+            yr += weight * dy * dr.transpose();
+            rr += weight * dr * dr.transpose();
+            weight *= self.forgetting;
+        }
+        Some(rr.try_inverse().map_or(prior, |inv| yr * inv))
+    }
 }
 
 impl WindowedLeastSquares {
@@ -234,37 +314,20 @@ impl WindowedLeastSquares {
         prior: DiminishingRigidity,
     ) -> Self {
         WindowedLeastSquares {
-            gains,
-            window: window.max(1),
-            forgetting,
-            ridge,
-            prior,
-            prior_jacobian: None,
-            steps: VecDeque::with_capacity(window.max(1)),
-            last: LastStep::default(),
-            model_error: None,
+            control: SecantLoop::new(gains, prior),
+            fit: WindowFit {
+                window: window.max(1),
+                forgetting,
+                ridge,
+                prior: None,
+                steps: VecDeque::with_capacity(window.max(1)),
+            },
         }
     }
 
-    /// Adds the step `(dr, dy)` to the window, dropping the oldest beyond its length.
-    pub fn observe(&mut self, dr: Vector3<f64>, dy: Vector3<f64>) {
-        if self.steps.len() == self.window {
-            self.steps.pop_front();
-        }
-        self.steps.push_back((dr, dy));
-    }
-
-    /// The fit over the window: `(sum w dy dr^T + rho J_0)(sum w dr dr^T + rho I)^-1`.
+    /// The fit over the window, once a goal has been seen.
     pub fn jacobian(&self) -> Option<Matrix3<f64>> {
-        let prior = self.prior_jacobian?;
-        let (mut yr, mut rr) = (self.ridge * prior, self.ridge * Matrix3::identity());
-        let mut weight = 1.0;
-        for (dr, dy) in self.steps.iter().rev() {
-            yr += weight * dy * dr.transpose();
-            rr += weight * dr * dr.transpose();
-            weight *= self.forgetting;
-        }
-        Some(rr.try_inverse().map_or(prior, |inv| yr * inv))
+        self.fit.estimate()
     }
 }
 
@@ -275,30 +338,11 @@ impl Controller for WindowedLeastSquares {
         goal: &Goal,
         command: &mut [f32],
     ) -> Result<(), ControlError> {
-        let y = target(obs, goal, command)?;
-        match self.last.advance(obs, goal, y) {
-            Some((dr, dy)) => {
-                if let Some(j) = self.jacobian() {
-                    self.model_error = Some((dy - j * dr).norm() / obs.period);
-                }
-                self.observe(dr, dy);
-            }
-            None => {
-                self.prior_jacobian = self.prior.jacobian(goal.feature);
-                self.steps.clear();
-                self.model_error = None;
-            }
-        }
-        let j = self.jacobian().ok_or(ControlError::NoSuchFeature {
-            feature: goal.feature,
-            count: obs.features.len() / 3,
-        })?;
-        servo_command(&j, y, goal, self.gains, obs.locked, command);
-        Ok(())
+        self.control.command(&mut self.fit, obs, goal, command)
     }
 
     fn model_error(&self) -> Option<f64> {
-        self.model_error
+        self.control.model_error
     }
 
     fn name(&self) -> String {
@@ -380,28 +424,31 @@ mod tests {
     fn broyden_recovers_a_constant_jacobian() {
         let (truth, steps) = linear_system();
         let mut b = Broyden::new(ServoGains::default(), 1.0, 1e-5, prior());
-        b.jacobian = b.prior.jacobian(Feature::new(2).unwrap());
-        let start = (b.jacobian.unwrap() - truth).norm();
+        b.fit.restart(prior().jacobian(Feature::new(2).unwrap()));
+        let start = (b.jacobian().unwrap() - truth).norm();
         for (dr, dy) in steps {
-            b.observe(dr, dy);
+            b.fit.observe(dr, dy);
         }
-        let end = (b.jacobian.unwrap() - truth).norm();
+        let end = (b.jacobian().unwrap() - truth).norm();
         assert!(end < 1e-3 * start, "{start} -> {end}");
         // Steps too short to be information are skipped.
-        assert!(!b.observe(Vector3::new(1e-6, 0.0, 0.0), Vector3::zeros()));
+        let updates = b.updates();
+        b.fit
+            .observe(Vector3::new(1e-6, 0.0, 0.0), Vector3::zeros());
+        assert_eq!(b.updates(), updates);
     }
 
     #[test]
     fn windowed_least_squares_recovers_a_constant_jacobian() {
         let (truth, steps) = linear_system();
         let mut w = WindowedLeastSquares::new(ServoGains::default(), 20, 0.95, 1e-8, prior());
-        w.prior_jacobian = w.prior.jacobian(Feature::new(2).unwrap());
+        w.fit.restart(prior().jacobian(Feature::new(2).unwrap()));
         for (dr, dy) in steps {
-            w.observe(dr, dy);
+            w.fit.observe(dr, dy);
         }
         let err = (w.jacobian().unwrap() - truth).norm();
         assert!(err < 1e-3, "error {err}");
-        assert_eq!(w.steps.len(), 20);
+        assert_eq!(w.fit.steps.len(), 20);
     }
 
     #[test]
