@@ -195,3 +195,32 @@ fn absurd_dimensions_and_widths_in_files_are_refused_before_allocation() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_torn_csv_and_sidecar_pair_is_refused_and_failed_writes_leave_nothing() {
+    let (train_set, test_set, _) = fixture();
+    let dir = tempdir("torn");
+    let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
+    train_set.save(&a).unwrap();
+    test_set.save(&b).unwrap();
+    // A crash between the two renames of a save: the new CSV beside the old sidecar.
+    std::fs::copy(&b, &a).unwrap();
+    let err = Dataset::load(&a).unwrap_err();
+    assert!(matches!(err, DatasetError::Meta { .. }), "{err}");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("a.csv.meta.ron") && msg.contains("does not belong") && msg.contains("torn"),
+        "{msg}"
+    );
+    // Saving onto a directory fails with the path named and no temporary file left.
+    let target = dir.join("is_a_dir");
+    std::fs::create_dir_all(&target).unwrap();
+    let err = train_set.save(&target).unwrap_err();
+    assert!(err.to_string().contains("is_a_dir"), "{err}");
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "left behind: {leftovers:?}");
+}

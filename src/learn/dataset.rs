@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 pub const MAX_FEATURES: usize = 1_000;
 
 /// Version of the dataset metadata format.
-pub const DATASET_FORMAT_VERSION: u32 = 1;
+pub const DATASET_FORMAT_VERSION: u32 = 2;
 
 /// An error while collecting, reading or writing a data set.
 #[derive(Debug, thiserror::Error)]
@@ -58,6 +58,34 @@ impl From<WriteError> for DatasetError {
             file: e.file,
             source: e.source,
         }
+    }
+}
+
+/// The sidecar file: the metadata, and what ties it to its CSV (so a crash between the two
+/// renames of [`Dataset::save`] cannot leave a new CSV beside an old sidecar that loads).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Sidecar {
+    meta: DatasetMeta,
+    csv: CsvCheck,
+}
+
+/// The CSV a sidecar belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CsvCheck {
+    /// Data rows (the header not counted).
+    rows: usize,
+    /// FNV-1a hash of the CSV's bytes.
+    fnv1a: u64,
+}
+
+impl CsvCheck {
+    fn of(text: &str, rows: usize) -> CsvCheck {
+        let fnv1a = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+        });
+        CsvCheck { rows, fnv1a }
     }
 }
 
@@ -203,7 +231,8 @@ impl Dataset {
         PathBuf::from(name)
     }
 
-    /// Writes `path` and its sidecar, each atomically (temporary file, then rename).
+    /// Writes `path` and its sidecar, each atomically (temporary file, fsync, rename). The
+    /// sidecar records the CSV's row count and hash, which [`Dataset::load`] checks.
     ///
     /// # Errors
     /// [`DatasetError::Io`] naming the file that could not be written.
@@ -226,8 +255,14 @@ impl Dataset {
             }
             let _ = writeln!(text, ",{}", self.episode[i]);
         }
-        let meta = ron::ser::to_string_pretty(&self.meta, ron::ser::PrettyConfig::default())
+        let sidecar = Sidecar {
+            meta: self.meta.clone(),
+            csv: CsvCheck::of(&text, self.len()),
+        };
+        let meta = ron::ser::to_string_pretty(&sidecar, ron::ser::PrettyConfig::default())
             .expect("metadata serialises");
+        // CSV first: a crash between the renames leaves the new CSV beside the old sidecar,
+        // whose check then refuses it.
         write_atomically(path, text.as_bytes())?;
         Ok(write_atomically(
             &Dataset::meta_path(path),
@@ -247,10 +282,14 @@ impl Dataset {
             file: meta_path.clone(),
             source,
         })?;
-        let meta: DatasetMeta = ron::from_str(&meta_text).map_err(|e| DatasetError::Meta {
-            file: meta_path.clone(),
-            message: e.to_string(),
-        })?;
+        let Sidecar { meta, csv: check } =
+            ron::from_str(&meta_text).map_err(|e| DatasetError::Meta {
+                file: meta_path.clone(),
+                message: format!(
+                    "{e} (sidecars of format version {DATASET_FORMAT_VERSION} hold `meta` and `csv`; \
+                     older ones cannot be checked against their CSV: collect again)"
+                ),
+            })?;
         if meta.format_version != DATASET_FORMAT_VERSION {
             return Err(DatasetError::Meta {
                 file: meta_path,
@@ -360,6 +399,27 @@ impl Dataset {
                 ));
             }
             data.episode.push(episode as u32);
+        }
+        let found = CsvCheck::of(
+            &text,
+            text.lines()
+                .skip(1)
+                .filter(|l| !l.trim().is_empty())
+                .count(),
+        );
+        if found != check {
+            return Err(DatasetError::Meta {
+                file: meta_path.clone(),
+                message: format!(
+                    "does not belong to {}: it records {} rows (hash {:016x}), the file has {} (hash {:016x}); \
+                     the pair was torn (e.g. a crash while saving)",
+                    path.display(),
+                    check.rows,
+                    check.fnv1a,
+                    found.rows,
+                    found.fnv1a
+                ),
+            });
         }
         Ok(data)
     }
