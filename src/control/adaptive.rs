@@ -231,15 +231,7 @@ impl Controller for AdaptiveController {
         goal: &Goal,
         command: &mut [f32],
     ) -> Result<(), ControlError> {
-        let m = self.model.m;
-        obs.check(m, self.model.n, command)?;
-        let i = goal.feature.index();
-        if i >= m {
-            return Err(ControlError::NoSuchFeature {
-                feature: goal.feature,
-                count: m,
-            });
-        }
+        let i = obs.target_index(goal, self.model.m, self.model.n, command)?;
         let y = v3(&obs.features[3 * i..3 * i + 3]);
         let y_dot = v3(&obs.feature_velocities[3 * i..3 * i + 3]);
         let r_dot = v3(obs.last_command);

@@ -27,15 +27,7 @@ fn target(
     goal: &Goal,
     command: &[f32],
 ) -> Result<Vector3<f64>, ControlError> {
-    let m = obs.features.len() / 3;
-    obs.check(m, 3, command)?;
-    let i = goal.feature.index();
-    if i >= m {
-        return Err(ControlError::NoSuchFeature {
-            feature: goal.feature,
-            count: m,
-        });
-    }
+    let i = obs.target_index(goal, obs.features.len() / 3, 3, command)?;
     Ok(v3(&obs.features[3 * i..3 * i + 3]))
 }
 

@@ -68,6 +68,29 @@ impl Observation<'_> {
             .map(|p| Vec3::new(p[0], p[1], p[2]))
     }
 
+    /// Checks the observation and command buffer as [`Observation::check`] does, and that the
+    /// goal's feature is one of the `m`; returns the feature's array index.
+    ///
+    /// # Errors
+    /// [`ControlError::Dimension`] or [`ControlError::NoSuchFeature`].
+    pub fn target_index(
+        &self,
+        goal: &Goal,
+        m: usize,
+        n: usize,
+        command: &[f32],
+    ) -> Result<usize, ControlError> {
+        self.check(m, n, command)?;
+        let i = goal.feature.index();
+        if i >= m {
+            return Err(ControlError::NoSuchFeature {
+                feature: goal.feature,
+                count: m,
+            });
+        }
+        Ok(i)
+    }
+
     /// Checks the observation and the command buffer against a controller's `m` features and
     /// `n` command components.
     ///

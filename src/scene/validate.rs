@@ -3,6 +3,17 @@
 use super::{DloSpec, InitialShape, Motion, Scene, SceneError, TaskKind};
 use super::{dot, norm, normalize};
 
+/// The error of a check failed by a scene or rod built in code (no file, no position).
+fn in_memory((field, message): (String, String)) -> SceneError {
+    SceneError::Invalid {
+        file: "<in memory>".into(),
+        line: 0,
+        column: 0,
+        field,
+        message,
+    }
+}
+
 impl Scene {
     /// Checks everything that relates several fields (a radius that fits in a link, a control
     /// period that is a whole number of physics steps, task features that exist, ...). Files
@@ -21,14 +32,7 @@ impl Scene {
     /// assert_eq!(err.field(), Some("dlo.radius"));
     /// ```
     pub fn validate(&self) -> Result<(), SceneError> {
-        self.check()
-            .map_err(|(field, message)| SceneError::Invalid {
-                file: "<in memory>".into(),
-                line: 0,
-                column: 0,
-                field,
-                message,
-            })
+        self.check().map_err(in_memory)
     }
 
     /// The checks of [`Scene::validate`]; returns the dotted field path and the reason.
@@ -240,14 +244,7 @@ impl DloSpec {
     /// # Errors
     /// [`SceneError::Invalid`] naming the `dlo.*` field.
     pub fn validate(&self, held_at_both_ends: bool) -> Result<(), SceneError> {
-        self.check(held_at_both_ends)
-            .map_err(|(field, message)| SceneError::Invalid {
-                file: "<in memory>".into(),
-                line: 0,
-                column: 0,
-                field,
-                message,
-            })
+        self.check(held_at_both_ends).map_err(in_memory)
     }
 
     fn check(&self, held_at_both_ends: bool) -> Result<(), (String, String)> {
