@@ -25,7 +25,7 @@ fn measure(scene: &Scene, repeats: usize) -> Measured {
         assert!(!s.nan_detected, "scene blew up");
         let m = Measured {
             real_time_factor: s.real_time_factor,
-            max_gripper_gap_mm: s.max_gripper_gap_m * 1e3,
+            max_gripper_gap_mm: s.invariants.weld_gap_m * 1e3,
             us_per_step: s.wall_seconds * 1e6 / s.steps as f64,
         };
         if best

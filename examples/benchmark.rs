@@ -73,7 +73,7 @@ fn main() -> anyhow::Result<()> {
         for f in files {
             println!("  {}", f.display());
         }
-        return Ok(());
+        return support::ensure_no_failed_runs(records.iter().map(|r| r.blow_up.as_deref()));
     }
     let reporter = support::Reporter::new();
     let options = RunOptions {
@@ -135,5 +135,5 @@ fn main() -> anyhow::Result<()> {
     for f in files {
         println!("  {}", f.display());
     }
-    Ok(())
+    support::ensure_no_failed_runs(records.iter().map(|r| r.blow_up.as_deref()))
 }

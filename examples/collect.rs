@@ -51,5 +51,17 @@ fn main() -> anyhow::Result<()> {
         args.out.display(),
         clock.elapsed().as_secs_f64()
     );
+    let dropped = &data.meta.dropped_episodes;
+    anyhow::ensure!(
+        dropped.is_empty(),
+        "{} of {} episodes were dropped (physics failed; listed in the sidecar): {}",
+        dropped.len(),
+        data.meta.episodes,
+        dropped
+            .iter()
+            .map(|d| format!("episode {}: {}", d.episode, d.reason))
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
     Ok(())
 }

@@ -74,5 +74,5 @@ fn main() -> anyhow::Result<()> {
     for f in files {
         println!("  {}", f.display());
     }
-    Ok(())
+    support::ensure_no_failed_runs(runs.iter().map(|r| r.summary.blow_up.as_deref()))
 }

@@ -4,6 +4,8 @@
 //! ```text
 //! cargo run --release --example evaluate -- models/m5.ron data/test1.csv --target 5
 //! ```
+//! Data from another rope or feature layout than the model's are refused unless
+//! `--allow-mismatch` (a generalisation study), which is then printed with the results.
 
 use clap::Parser;
 use rapier_dlo::Feature;
@@ -21,6 +23,9 @@ struct Args {
     /// Target feature, 1-based as in the paper.
     #[arg(long, default_value_t = 5)]
     target: usize,
+    /// Evaluate even when the data come from another rope or feature layout than the model's.
+    #[arg(long)]
+    allow_mismatch: bool,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -33,6 +38,13 @@ fn main() -> anyhow::Result<()> {
         data.meta.n,
         &format!("{}", args.data.display()),
     )?;
+    if let Some(provenance) = &data.meta.provenance {
+        match model.check_provenance(provenance, &args.data.display().to_string()) {
+            Ok(()) => {}
+            Err(e) if args.allow_mismatch => println!("note: {e} (allowed)"),
+            Err(e) => return Err(e.into()),
+        }
+    }
     anyhow::ensure!(
         (1..=data.meta.m).contains(&args.target),
         "--target must be in 1..={}",

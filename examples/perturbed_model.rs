@@ -23,6 +23,7 @@ fn main() -> anyhow::Result<()> {
         "{:>6} {:>22} {:>16} {:>16} {:>18}",
         "scale", "controller", "time to goal s", "final error mm", "rms ||e_w|| mm/s"
     );
+    let mut failures = Vec::new();
     for scale in [0.4f32, 1.0, 2.5] {
         let mut perturbed = model.clone();
         perturbed.w.iter_mut().for_each(|w| *w *= scale);
@@ -40,7 +41,8 @@ fn main() -> anyhow::Result<()> {
                 s.final_error_m * 1e3,
                 s.rms_model_error_m_s * 1e3
             );
+            failures.push(s.blow_up.clone());
         }
     }
-    Ok(())
+    support::ensure_no_failed_runs(failures.iter().map(Option::as_deref))
 }

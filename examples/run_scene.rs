@@ -7,7 +7,8 @@
 //! A scene without a `task` runs its scripted gripper motion and writes `trajectory.csv` and
 //! `summary.json`. A task scene runs the task twice, with and without the online update (making
 //! and caching its model first if the file is missing), and writes per-run CSV logs, plots,
-//! snapshots and `summary.json`.
+//! snapshots and `summary.json`. `--model FILE` runs the task with another model, refused when
+//! it was trained on another rope unless `--allow-mismatch`. Exits non-zero when a run failed.
 
 use anyhow::Context;
 use clap::Parser;
@@ -25,6 +26,13 @@ struct Args {
     /// Output directory.
     #[arg(long, default_value = "out")]
     out: PathBuf,
+    /// Use this model file instead of the task's cached one (checked against the rope).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// With `--model`: use it even if it was trained on another rope or feature layout; the
+    /// difference is recorded in `summary.json`.
+    #[arg(long, requires = "model")]
+    allow_mismatch: bool,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -43,15 +51,29 @@ fn main() -> anyhow::Result<()> {
             "wrote {}/trajectory.csv and summary.json",
             args.out.display()
         );
-        anyhow::ensure!(
-            !summary.nan_detected,
-            "the simulation blew up (NaN); see {}/summary.json",
-            args.out.display()
-        );
+        if let Some(failure) = &summary.blow_up {
+            anyhow::bail!(
+                "the run failed: {failure}; see {}/summary.json",
+                args.out.display()
+            );
+        }
         return Ok(());
     }
-    let model = model_cache::ensure_model(&scene, &options).with_context(context)?;
-    let runs = tasks::run_both(&scene, &model, &options).with_context(context)?;
+    let (model, mismatch) = match &args.model {
+        Some(path) => {
+            let m =
+                model_cache::load_model(&scene, path, args.allow_mismatch).with_context(context)?;
+            (m.model, m.mismatch)
+        }
+        None => (
+            model_cache::ensure_model(&scene, &options).with_context(context)?,
+            None,
+        ),
+    };
+    let mut runs = tasks::run_both(&scene, &model, &options).with_context(context)?;
+    for run in &mut runs {
+        run.summary.model_mismatch = mismatch.clone();
+    }
     let files = report::write_task_outputs(&args.out, &scene, &runs)?;
     for run in &runs {
         println!("{}", serde_json::to_string_pretty(&run.summary)?);
@@ -60,16 +82,5 @@ fn main() -> anyhow::Result<()> {
     for f in files {
         println!("  {}", f.display());
     }
-    let failed: Vec<&str> = runs
-        .iter()
-        .filter_map(|r| r.summary.blow_up.as_deref())
-        .collect();
-    anyhow::ensure!(
-        failed.is_empty(),
-        "{} of {} runs blew up: {}",
-        failed.len(),
-        runs.len(),
-        failed.join("; ")
-    );
-    Ok(())
+    support::ensure_no_failed_runs(runs.iter().map(|r| r.summary.blow_up.as_deref()))
 }

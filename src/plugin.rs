@@ -55,7 +55,7 @@
 
 use crate::common::Feature;
 use crate::control::{ControlError, Controller, Goal, Observation};
-use crate::scene::{FeatureSpec, Scene};
+use crate::scene::{FeatureSpec, InvariantSpec, Scene};
 use crate::sim::{CommandLimits, Dlo, DloStepper, SimError};
 use rapier3d::math::Vector;
 use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
@@ -83,6 +83,7 @@ pub struct DloPluginBuilder<C> {
     features: FeatureSpec,
     limits: CommandLimits,
     control_rate_hz: f32,
+    invariants: InvariantSpec,
 }
 
 impl<C: Controller> DloPluginBuilder<C> {
@@ -105,7 +106,15 @@ impl<C: Controller> DloPluginBuilder<C> {
         self
     }
 
-    /// Features, command limits and control rate as a scene file gives them.
+    /// Tolerances of the physical invariants checked every control step (default:
+    /// [`InvariantSpec::default`]); a violation makes [`DloPlugin::pre_step`] fail.
+    pub fn invariants(mut self, tolerances: InvariantSpec) -> Self {
+        self.invariants = tolerances;
+        self
+    }
+
+    /// Features, command limits, control rate and invariant tolerances as a scene file gives
+    /// them.
     pub fn scene(self, scene: &Scene) -> Self {
         let limits = scene
             .gripper
@@ -115,6 +124,7 @@ impl<C: Controller> DloPluginBuilder<C> {
         self.features(&scene.features)
             .limits(limits)
             .control_rate_hz(scene.control_rate_hz.get())
+            .invariants(scene.invariants.clone())
     }
 
     /// The plugin for a world stepped with `params` (its `dt` sets the control clock).
@@ -128,7 +138,8 @@ impl<C: Controller> DloPluginBuilder<C> {
             self.limits,
             params,
             self.control_rate_hz,
-        )?;
+        )?
+        .with_invariants(self.invariants);
         Ok(DloPlugin {
             stepper,
             controller: self.controller,
@@ -153,6 +164,7 @@ impl<C: Controller> DloPlugin<C> {
             features: FeatureSpec::default(),
             limits: CommandLimits::default(),
             control_rate_hz: 10.0,
+            invariants: InvariantSpec::default(),
         }
     }
 
@@ -175,7 +187,7 @@ impl<C: Controller> DloPlugin<C> {
     ///
     /// # Errors
     /// [`PluginError::Sim`] when the DLO blew up (a body quarantined by Rapier or a
-    /// non-finite feature), [`PluginError::Control`] when the controller refuses the step.
+    /// non-finite feature) or broke an invariant, [`PluginError::Control`] when the controller refuses the step.
     pub fn pre_step(
         &mut self,
         bodies: &mut RigidBodySet,

@@ -34,14 +34,14 @@ fn unknown_field_is_refused() {
 #[test]
 fn zero_links_is_refused() {
     let err = refuse("(\n  dlo: (\n    links: 0,\n  ),\n)");
-    assert_names(&err, "links", 3);
+    assert_names(&err, "dlo.links", 3);
     assert!(err.to_string().contains("at least 1"), "{err}");
 }
 
 #[test]
 fn negative_length_is_refused() {
     let err = refuse("(\n  dlo: (\n    length: -0.5,\n  ),\n)");
-    assert_names(&err, "length", 3);
+    assert_names(&err, "dlo.length", 3);
     assert!(err.to_string().contains("positive"), "{err}");
 }
 
@@ -99,10 +99,13 @@ fn non_finite_vectors_are_refused_by_field() {
         ),
         (
             "(obstacles: [Ball(center: (0.3, NaN, 0.1), radius: 0.02, friction: 0.5)])",
-            "obstacles[0]",
+            "obstacles[0].center",
         ),
-        ("(motion: Waypoints([(NaN, (0.3, 0.0, 0.2))]))", "motion"),
-        ("(motion: Waypoints([(1.0, (0.3, NaN, 0.2))]))", "motion"),
+        ("(motion: Waypoints([(NaN, (0.3, 0.0, 0.2))]))", "motion[0]"),
+        (
+            "(motion: Waypoints([(1.0, (0.3, 0.0, 0.2)), (2.0, (0.3, NaN, 0.2))]))",
+            "motion[1]",
+        ),
     ] {
         let err = refuse(text);
         assert_eq!(err.field(), Some(field), "{text}: {err}");
@@ -124,5 +127,69 @@ fn absurd_sizes_are_refused_before_anything_is_built() {
         let err = refuse(text);
         assert_eq!(err.field(), Some(field), "{text}: {err}");
         assert!(err.to_string().contains("limit"), "{err}");
+    }
+}
+
+/// Every parse error names the field it is about, with its dotted path, at the right place.
+#[test]
+fn parse_errors_name_the_right_field_and_place() {
+    let scene = include_str!("../scenes/task1_fixed_target.ron");
+    let cases: Vec<(String, &str, usize, &str)> = vec![
+        // A misspelt field is named itself, not the field before it.
+        (
+            scene.replace("damping_time", "dampning_time"),
+            "dlo.dampning_time",
+            11,
+            "Unexpected field",
+        ),
+        // A fraction where a count is needed says so, not "Expected comma".
+        (
+            scene.replace("links: 20,", "links: 20.5,"),
+            "dlo.links",
+            6,
+            "whole number",
+        ),
+        (
+            scene.replace("Rigidities(bending", "Rigidities(bendng"),
+            "dlo.stiffness.bendng",
+            10,
+            "Unexpected field",
+        ),
+        (
+            scene.replace("FixedTarget(", "FixedTarge("),
+            "task.kind",
+            27,
+            "Unexpected variant",
+        ),
+        (
+            "(\n  obstacles: [\n    Ball(center: (0.0, 0.0, 0.0), radius: 0.1, friction: 0.5),\n    \
+             Ball(centre: (0.0, 0.0, 0.0), radius: 0.1, friction: 0.5),\n  ],\n)"
+                .to_string(),
+            "obstacles[1].centre",
+            4,
+            "Unexpected field",
+        ),
+        // Obstacles refuse unknown fields like every other section.
+        (
+            "(obstacles: [Ball(center: (0.0, 0.0, 0.0), radius: 0.1, friction: 0.5, color: \"red\")])"
+                .to_string(),
+            "obstacles[0].color",
+            1,
+            "Unexpected field",
+        ),
+        // A missing field is named, on the line of the struct that lacks it.
+        (
+            "(obstacles: [\n  Table(center: (0.0, 0.0), top: 0.0, size: (1.0, 1.0), thickness: 0.01),\n])"
+                .to_string(),
+            "obstacles[0].friction",
+            2,
+            "missing field",
+        ),
+    ];
+    for (text, field, line, says) in cases {
+        let err = refuse(&text);
+        assert!(matches!(err, SceneError::Parse { .. }), "{err}");
+        assert_names(&err, field, line);
+        assert!(err.to_string().contains(says), "{err}");
     }
 }

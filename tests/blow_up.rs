@@ -33,15 +33,50 @@ fn a_poisoned_link_stops_the_run_at_that_step() {
 }
 
 #[test]
-fn a_blow_up_while_settling_is_counted_back_from_time_zero() {
+fn a_failure_while_settling_says_so_and_is_counted_back_from_time_zero() {
     let mut scene = common::shipped_scene("free_motion.ron");
-    // An absurd gravity blows the rod up within the first steps of settling.
-    scene.physics.gravity = [0.0, 0.0, -1e30];
+    // An absurd gravity (the largest a scene accepts) tears the rod within the first steps.
+    scene.physics.gravity = [0.0, 0.0, -1e5];
     match DloWorld::new(&scene) {
-        Err(SimError::NonFinite { step, time, .. }) => {
+        Err(
+            e @ (SimError::NonFinite { step, time, .. } | SimError::Invariant { step, time, .. }),
+        ) => {
             assert!(step < 0 && time < 0.0, "step {step}, t = {time}");
+            assert!(e.to_string().contains("while settling"), "{e}");
         }
         Err(e) => panic!("unexpected error: {e}"),
-        Ok(_) => panic!("a gravity of 1e30 m/s^2 should blow the rod up"),
+        Ok(_) => panic!("a gravity of 1e5 m/s^2 should tear the rod"),
     }
+}
+
+#[test]
+fn a_panic_inside_the_engine_is_an_error_of_the_run() {
+    use rapier_dlo::scene::{NonNegative, Obstacle, Positive};
+    use rapier_dlo::sim::{RapierSets, obstacle_collider};
+    // An app's own collider far beyond what a scene may describe (a table 1e30 m long, found by
+    // the fuzz test): parry's contact query panics on it (index out of bounds in its EPA).
+    let mut scene = common::shipped_scene("task3_u_shape.ron");
+    scene.obstacles.clear();
+    scene.settle_seconds = NonNegative::new(0.0).unwrap();
+    let table = Obstacle::Table {
+        center: [0.2, 0.0],
+        top: 0.0,
+        size: [Positive::new(1e30).unwrap(), Positive::new(1.0).unwrap()],
+        thickness: Positive::new(0.05).unwrap(),
+        friction: NonNegative::new(0.4).unwrap(),
+    };
+    let huge = move |sets: &mut RapierSets<'_>| {
+        sets.colliders.insert(obstacle_collider(&table));
+    };
+    let err = match DloWorld::with_setup(&scene, &huge) {
+        Err(e) => e,
+        Ok(mut world) => loop {
+            if let Err(e) = world.step_control(Vector::new(0.01, 0.0, 0.0)) {
+                break e;
+            }
+            assert!(world.time() < 5.0, "no failure within 5 s");
+        },
+    };
+    assert!(matches!(err, SimError::Engine { .. }), "{err}");
+    assert!(err.is_physics_failure());
 }

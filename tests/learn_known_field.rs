@@ -46,6 +46,8 @@ fn synthetic(rows: usize, seed: u64) -> (Dataset, Vec<(f32, f32)>) {
         episodes: 1,
         dlo: DloSpec::default(),
         collect: CollectSpec::default(),
+        provenance: None,
+        dropped_episodes: Vec::new(),
     });
     let mut latents = Vec::new();
     for k in 0..rows {

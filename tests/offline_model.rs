@@ -45,7 +45,7 @@ fn model_beats_constant_jacobian_on_held_out_data() {
 #[test]
 fn model_round_trips_with_identical_predictions() {
     let (_, test_set, model) = fixture();
-    let dir = tempdir("roundtrip");
+    let dir = common::tempdir("roundtrip");
     let path = dir.join("model.ron");
     model.save(&path).unwrap();
     let loaded = Rbfn::load(&path).unwrap();
@@ -83,7 +83,7 @@ fn model_of_wrong_dimension_is_refused() {
     );
 
     // A file whose arrays do not match its dimensions.
-    let dir = tempdir("wrongdim");
+    let dir = common::tempdir("wrongdim");
     let mut broken = model.clone();
     broken.sigma.pop();
     let path = dir.join("broken.ron");
@@ -101,7 +101,7 @@ fn model_of_wrong_dimension_is_refused() {
 #[test]
 fn dataset_round_trips_and_corrupt_rows_are_refused_by_line() {
     let (train_set, _, _) = fixture();
-    let dir = tempdir("csv");
+    let dir = common::tempdir("csv");
     let path = dir.join("data.csv");
     train_set.save(&path).unwrap();
     let loaded = Dataset::load(&path).unwrap();
@@ -139,16 +139,10 @@ fn dataset_round_trips_and_corrupt_rows_are_refused_by_line() {
     );
 }
 
-fn tempdir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("rapier-dlo-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn absurd_dimensions_and_widths_in_files_are_refused_before_allocation() {
     let (train_set, _, model) = fixture();
-    let dir = tempdir("absurd");
+    let dir = common::tempdir("absurd");
     // A model claiming a huge n with no weights, and one whose width squares to zero.
     for (edit, expect) in [
         (
@@ -199,7 +193,7 @@ fn absurd_dimensions_and_widths_in_files_are_refused_before_allocation() {
 #[test]
 fn a_torn_csv_and_sidecar_pair_is_refused_and_failed_writes_leave_nothing() {
     let (train_set, test_set, _) = fixture();
-    let dir = tempdir("torn");
+    let dir = common::tempdir("torn");
     let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
     train_set.save(&a).unwrap();
     test_set.save(&b).unwrap();

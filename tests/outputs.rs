@@ -35,9 +35,9 @@ fn scripted_run_writes_trajectory_and_summary() {
         "sim_seconds",
         "wall_seconds",
         "steps",
-        "max_joint_gap_m",
-        "max_gripper_gap_m",
+        "invariants",
         "nan_detected",
+        "blow_up",
     ] {
         assert!(
             json.get(field).is_some(),
@@ -46,4 +46,6 @@ fn scripted_run_writes_trajectory_and_summary() {
     }
     assert_eq!(json["steps"].as_u64(), Some(summary.steps));
     assert_eq!(json["nan_detected"], serde_json::Value::Bool(false));
+    assert!(json["blow_up"].is_null(), "{json}");
+    assert!(json["invariants"]["weld_gap_m"].as_f64().unwrap() > 0.0);
 }

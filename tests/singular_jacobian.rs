@@ -8,7 +8,7 @@ use rapier_dlo::Feature;
 use rapier_dlo::control::{AdaptiveController, AdaptiveParams, Controller, Goal, Observation};
 use rapier_dlo::experiments::tasks;
 use rapier_dlo::learn::{Normalisation, Rbfn};
-use rapier_dlo::sim::{CommandLimits, DloWorld};
+use rapier_dlo::sim::{CommandLimits, DloWorld, SimError};
 use rapier3d::math::Vector;
 
 fn tiny_model(w: impl Fn(usize) -> f32) -> Rbfn {
@@ -103,7 +103,16 @@ fn straight_taut_rope_keeps_commands_bounded_and_simulation_finite() {
         let mut u = [0.0f32; 3];
         controller.command(&obs, &goal, &mut u).unwrap();
         assert!(u.iter().all(|v| v.is_finite()), "step {k}: {u:?}");
-        let applied = world.step_control(Vector::from_array(u)).unwrap();
+        let applied = match world.step_control(Vector::from_array(u)) {
+            Ok(applied) => applied,
+            // Pulling a taut rope further stretches the weld: the monitor stops the run with
+            // the invariant named instead of letting it go on with broken physics.
+            Err(SimError::Invariant { invariant, .. }) => {
+                assert_eq!(invariant, "weld_gap", "step {k}");
+                break;
+            }
+            Err(e) => panic!("step {k}: {e}"),
+        };
         assert!(
             applied.length() as f64 <= limit + 1e-6,
             "step {k}: {applied:?}"

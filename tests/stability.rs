@@ -14,7 +14,7 @@ fn free_motion_stays_connected_and_finite() {
         fastest_gripper = fastest_gripper.max(w.gripper_velocity().length());
     })
     .unwrap();
-    assert!(!summary.nan_detected);
+    assert!(summary.blow_up.is_none(), "{:?}", summary.blow_up);
     assert!(
         (summary.sim_seconds - 60.0).abs() < 1e-3,
         "{}",
@@ -25,13 +25,13 @@ fn free_motion_stays_connected_and_finite() {
         "{fastest_gripper}"
     );
     assert!(
-        summary.max_joint_gap_m < 1e-3,
+        summary.invariants.joint_gap_m < 1e-3,
         "joint gap {} m",
-        summary.max_joint_gap_m
+        summary.invariants.joint_gap_m
     );
     assert!(
-        summary.max_gripper_gap_m < 2e-3,
+        summary.invariants.weld_gap_m < 2e-3,
         "gripper weld gap {} m",
-        summary.max_gripper_gap_m
+        summary.invariants.weld_gap_m
     );
 }

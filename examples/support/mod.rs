@@ -117,3 +117,22 @@ fn describe(p: &Progress) -> String {
         Stage::Runs => format!("runs: {} of {}", p.done, p.total),
     }
 }
+
+/// Fails (so the program exits non-zero) when any run ended in a physics failure, listing
+/// them; `failures` holds each run's failure, if any.
+pub fn ensure_no_failed_runs<'a>(
+    failures: impl IntoIterator<Item = Option<&'a str>>,
+) -> anyhow::Result<()> {
+    let (mut runs, mut failed) = (0, Vec::new());
+    for f in failures {
+        runs += 1;
+        failed.extend(f);
+    }
+    anyhow::ensure!(
+        failed.is_empty(),
+        "{} of {runs} runs failed: {}",
+        failed.len(),
+        failed.join("; ")
+    );
+    Ok(())
+}

@@ -5,9 +5,11 @@
 //! - [`steps_per_control`]: the one rule tying the control rate to the physics step.
 //! - [`progress`]: how long computations report progress (the library never prints).
 //! - [`fs`]: atomic file writes, so no reader ever sees a half-written output.
+//! - [`hash`]: the stable content hash behind data-file checks and provenance fingerprints.
 
 mod feature;
 pub mod fs;
+pub mod hash;
 pub mod progress;
 pub mod rng;
 mod timing;

@@ -9,8 +9,8 @@
 use super::RunOptions;
 use crate::common::progress::{Progress, Stage};
 use crate::common::rng::{Rng, derive_seed};
-use crate::learn::dataset::{DATASET_FORMAT_VERSION, Dataset, DatasetMeta};
-use crate::scene::{CollectSpec, Scene};
+use crate::learn::dataset::{DATASET_FORMAT_VERSION, Dataset, DatasetMeta, DroppedEpisode};
+use crate::scene::{CollectSpec, Provenance, Scene, bounds, dataset_values};
 use crate::sim::{DloWorld, SimError};
 use rapier3d::math::Vector;
 use rayon::prelude::*;
@@ -27,6 +27,32 @@ pub enum CollectError {
         /// What failed.
         source: SimError,
     },
+    /// Every episode failed (see [`DatasetMeta::dropped_episodes`]); the first failure.
+    #[error("every one of the {episodes} collection episodes failed; episode 0: {first}")]
+    AllEpisodesFailed {
+        /// Episodes run.
+        episodes: usize,
+        /// Why episode 0 failed.
+        first: String,
+    },
+    /// More data than the documented bounds allow (see [`crate::scene::bounds`]).
+    #[error(
+        "{minutes} min of collection is outside the bounds (more than 0, at most {max_minutes} \
+         min and {max_values} values in memory; this would hold {values})"
+    )]
+    TooMuch {
+        /// Minutes asked for.
+        minutes: f64,
+        /// Values the data set would hold.
+        values: f64,
+        /// [`crate::scene::bounds::MAX_MINUTES`].
+        max_minutes: f32,
+        /// [`crate::scene::bounds::MAX_DATASET_VALUES`].
+        max_values: f64,
+    },
+    /// A sample period is not a whole number of physics steps (or too many of them).
+    #[error("collect.sample_rate_hz: {0}")]
+    SampleRate(String),
     /// The scene has no gripper to move.
     #[error("data collection needs a gripper; the scene has `gripper: None`")]
     NoGripper,
@@ -36,9 +62,15 @@ pub enum CollectError {
 /// episodes on the current rayon pool, with the app's objects from `options.setup` in every
 /// episode's world. Progress is reported in samples.
 ///
+/// An episode whose physics fails (a non-finite state or a broken invariant, see
+/// [`crate::sim::InvariantMonitor`]) is left out whole: it is listed in the data set's
+/// [`DatasetMeta::dropped_episodes`] and logged as a warning, and the data set is that much
+/// shorter.
+///
 /// # Errors
-/// [`CollectError::NoGripper`], or [`CollectError::Sim`] naming the episode that failed (an
-/// invalid scene fails in episode 0).
+/// [`CollectError::NoGripper`], [`CollectError::SampleRate`], [`CollectError::TooMuch`] beyond the documented bounds (a NaN
+/// or negative `minutes` too), [`CollectError::Sim`] naming the episode that could not run
+/// (an invalid scene fails in episode 0), [`CollectError::AllEpisodesFailed`].
 pub fn collect(
     scene: &Scene,
     minutes: f64,
@@ -46,6 +78,33 @@ pub fn collect(
 ) -> Result<Dataset, CollectError> {
     if scene.gripper.is_none() {
         return Err(CollectError::NoGripper);
+    }
+    let rate = scene.collect.sample_rate_hz.get();
+    match crate::common::steps_per_control(scene.physics.dt.get(), rate) {
+        Err(e) => return Err(CollectError::SampleRate(e.to_string())),
+        Ok(steps) if steps as f32 > bounds::MAX_STEPS_PER_CONTROL => {
+            return Err(CollectError::SampleRate(format!(
+                "{steps} physics steps per sample exceed the limit of {}",
+                bounds::MAX_STEPS_PER_CONTROL
+            )));
+        }
+        Ok(_) => {}
+    }
+    let values = dataset_values(
+        minutes,
+        scene.collect.sample_rate_hz.get() as f64,
+        scene.features.count.get(),
+    );
+    if !(minutes > 0.0
+        && minutes <= bounds::MAX_MINUTES as f64
+        && values <= bounds::MAX_DATASET_VALUES)
+    {
+        return Err(CollectError::TooMuch {
+            minutes,
+            values,
+            max_minutes: bounds::MAX_MINUTES,
+            max_values: bounds::MAX_DATASET_VALUES,
+        });
     }
     let spec = &scene.collect;
     let mut scene = scene.clone();
@@ -64,6 +123,8 @@ pub fn collect(
         episodes,
         dlo: scene.dlo.clone(),
         collect: spec.clone(),
+        provenance: Some(Provenance::of(&scene)),
+        dropped_episodes: Vec::new(),
     };
     let done = AtomicU64::new(0);
     let report = |samples: u64| {
@@ -85,13 +146,30 @@ pub fn collect(
         .collect();
     let mut all = Dataset::empty(meta);
     for part in parts {
-        let part = part?;
+        let part = match part {
+            Ok(part) => part,
+            Err(CollectError::Sim { episode, source }) if source.is_physics_failure() => {
+                log::warn!("collection episode {episode} dropped: {source}");
+                all.meta.dropped_episodes.push(DroppedEpisode {
+                    episode,
+                    reason: source.to_string(),
+                });
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         all.t.extend(part.t);
         all.episode.extend(part.episode);
         all.r.extend(part.r);
         all.rdot.extend(part.rdot);
         all.x.extend(part.x);
         all.xdot.extend(part.xdot);
+    }
+    if episodes > 0 && all.meta.dropped_episodes.len() == episodes {
+        return Err(CollectError::AllEpisodesFailed {
+            episodes,
+            first: all.meta.dropped_episodes[0].reason.clone(),
+        });
     }
     Ok(all)
 }
@@ -138,8 +216,9 @@ fn collect_episode(
 }
 
 /// The constant velocity that takes the gripper from `gripper` to a random target in the
-/// workspace at the end of `horizon`, pulled in to the speed limit.
-pub(crate) fn random_target_velocity(
+/// workspace at the end of `horizon`, pulled in to the speed limit: the open-loop motion of
+/// data collection, for anyone who wants to drive a world the same way.
+pub fn random_target_velocity(
     rng: &mut Rng,
     spec: &CollectSpec,
     gripper: Vector,

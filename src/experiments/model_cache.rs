@@ -1,12 +1,13 @@
-//! Task models: loaded from the scene's `task.model` file, or made (collected, trained) and
-//! cached there on first use.
+//! Task models: made (collected, trained) on first use and cached under a name keyed by the
+//! provenance of the rope and features they are made for, or loaded from a file the user names
+//! and checked against the rope they are deployed on.
 
 use super::RunOptions;
 use super::collect::{CollectError, collect};
 use crate::learn::rbfn::{ModelError, Rbfn};
 use crate::learn::train::{TrainError, train};
-use crate::scene::Scene;
-use std::path::Path;
+use crate::scene::{Provenance, Scene, TaskSpec};
+use std::path::{Path, PathBuf};
 
 /// An error while loading or making a task's model.
 #[derive(Debug, thiserror::Error)]
@@ -28,39 +29,115 @@ pub enum ModelCacheError {
     ModelFrom(#[source] Box<crate::scene::SceneError>),
 }
 
-/// Loads the task's model, or, when its file is missing, collects `task.model_minutes` of data
-/// with the `collect` settings of the scene (or of `task.model_from`, a model trained on
-/// another rope), trains with its `training` settings and caches the model there (logged at
-/// `info` level). Either way the model's dimensions are checked against
-/// the scene.
+/// A task's model and where it came from.
+#[derive(Clone, Debug)]
+pub struct TaskModel {
+    /// The network.
+    pub model: Rbfn,
+    /// The file it was loaded from or cached to.
+    pub path: PathBuf,
+    /// What differs between the model's training data and the rope it is meant for, when the
+    /// caller allowed a mismatch (recorded in the task's `summary.json`).
+    pub mismatch: Option<String>,
+}
+
+/// The task's model from the cache: the file `task.model` with the provenance key of the rope
+/// it is made on (the scene's, or `task.model_from`'s) inserted; when that file is missing,
+/// collects `task.model_minutes` of data with that scene's `collect` settings, trains with its
+/// `training` settings and caches the model there (logged at `info` level). Either way the
+/// model's provenance and dimensions are checked.
 ///
 /// # Errors
-/// [`ModelCacheError`] saying which step failed, naming the file or dimension.
+/// [`ModelCacheError`] saying which step failed, naming the file, dimension or what differs.
 pub fn ensure_model(scene: &Scene, options: &RunOptions<'_>) -> Result<Rbfn, ModelCacheError> {
     let task = scene.task.as_ref().ok_or(ModelCacheError::NoTask)?;
-    let path = Path::new(&task.model);
+    let source = model_source(task, scene)?;
+    let expected = Provenance::of(&source);
+    let path = cache_path(Path::new(&task.model), &expected);
     let model = if path.exists() {
-        Rbfn::load(path)?
+        Rbfn::load(&path)?
     } else {
         log::info!(
             "{} is missing: collecting {} min of data and training it (cached for next time)",
             path.display(),
             task.model_minutes.get()
         );
-        let source = match &task.model_from {
-            Some(file) => Scene::load(file).map_err(|e| ModelCacheError::ModelFrom(Box::new(e)))?,
-            None => scene.clone(),
-        };
         let data = collect(&source, task.model_minutes.get() as f64, options)?;
         let (model, _) = train(&[&data], &source.training, options.progress)?;
-        model.save(path)?;
+        model.save(&path)?;
         model
     };
+    let context = format!("the cache file {}", path.display());
+    model.check_provenance(&expected, &context)?;
+    check_fits(&model, scene, task)?;
+    Ok(model)
+}
+
+/// The task's model from the file `path` (e.g. a model trained elsewhere), checked against the
+/// rope it is meant for (the scene's, or `task.model_from`'s). A model of another rope or
+/// feature layout is refused unless `allow_mismatch`; then it is used, the difference is
+/// logged as a warning and returned in [`TaskModel::mismatch`] to be recorded.
+///
+/// # Errors
+/// [`ModelCacheError::Model`] for an unreadable file, dimensions that do not fit, or a
+/// provenance mismatch that was not allowed.
+pub fn load_model(
+    scene: &Scene,
+    path: &Path,
+    allow_mismatch: bool,
+) -> Result<TaskModel, ModelCacheError> {
+    let task = scene.task.as_ref().ok_or(ModelCacheError::NoTask)?;
+    let source = model_source(task, scene)?;
+    let model = Rbfn::load(path)?;
+    let context = format!("the rope of task `{}`", task.name);
+    let mismatch = match model.check_provenance(&Provenance::of(&source), &context) {
+        Ok(()) => None,
+        Err(e @ ModelError::Provenance { .. }) if allow_mismatch => {
+            log::warn!("{}: {e} (allowed)", path.display());
+            Some(e.to_string())
+        }
+        Err(e) => return Err(e.into()),
+    };
+    check_fits(&model, scene, task)?;
+    Ok(TaskModel {
+        model,
+        path: path.to_path_buf(),
+        mismatch,
+    })
+}
+
+/// The scene whose rope the model is made on.
+fn model_source(task: &TaskSpec, scene: &Scene) -> Result<Scene, ModelCacheError> {
+    match &task.model_from {
+        Some(file) => Scene::load(file).map_err(|e| ModelCacheError::ModelFrom(Box::new(e))),
+        None => Ok(scene.clone()),
+    }
+}
+
+fn check_fits(model: &Rbfn, scene: &Scene, task: &TaskSpec) -> Result<(), ModelCacheError> {
     model.check_dimensions(
         scene.features.count.get(),
         3,
         3,
         &format!("the scene of task `{}`", task.name),
     )?;
-    Ok(model)
+    Ok(())
+}
+
+/// `dir/name.ext` becomes `dir/name-KEY.ext`, KEY the provenance key.
+///
+/// ```
+/// use rapier_dlo::experiments::model_cache::cache_path;
+/// use rapier_dlo::scene::{Provenance, Scene};
+/// let key = Provenance::of(&Scene::default()).key();
+/// let path = cache_path("models/task1.ron".as_ref(), &Provenance::of(&Scene::default()));
+/// assert_eq!(path, std::path::PathBuf::from(format!("models/task1-{key}.ron")));
+/// ```
+pub fn cache_path(base: &Path, provenance: &Provenance) -> PathBuf {
+    let stem = base.file_stem().unwrap_or_default().to_string_lossy();
+    let name = match base.extension() {
+        Some(ext) => format!("{stem}-{}.{}", provenance.key(), ext.to_string_lossy()),
+        None => format!("{stem}-{}", provenance.key()),
+    };
+    base.with_file_name(name)
 }

@@ -6,7 +6,7 @@
 
 use super::RunOptions;
 use crate::scene::Scene;
-use crate::sim::{DloWorld, Script, SimError};
+use crate::sim::{DloWorld, InvariantReading, Script, SimError};
 use rapier3d::math::Vector;
 use serde::Serialize;
 use std::io::Write;
@@ -40,12 +40,13 @@ pub struct RunSummary {
     pub real_time_factor: f64,
     /// Physics steps.
     pub steps: u64,
-    /// Largest gap between consecutive links seen at any control step, m.
-    pub max_joint_gap_m: f32,
-    /// Largest gap of the gripper weld seen at any control step, m.
-    pub max_gripper_gap_m: f32,
+    /// The worst value of each physical invariant seen at any control step (settling
+    /// included).
+    pub invariants: InvariantReading,
     /// Whether the simulation produced NaN or infinity (the run stops there).
     pub nan_detected: bool,
+    /// The physics failure that stopped the run (non-finite state or a broken invariant).
+    pub blow_up: Option<String>,
     /// Largest feature speed seen, m/s.
     pub max_feature_speed_m_s: f32,
 }
@@ -64,11 +65,13 @@ pub struct Sample {
 }
 
 /// Runs the scene's script for `scene.duration` seconds, calling `on_sample` at every control
-/// step (time 0 included). A blow-up ends the run with `nan_detected` set rather than an error,
-/// so the summary still reports what happened.
+/// step (time 0 included). A blow-up or a broken invariant ends the run with `blow_up` set
+/// (and `nan_detected` for a blow-up) rather than an error, so the summary still reports what
+/// happened.
 ///
 /// # Errors
-/// [`SimError`] when the world cannot be built (an invalid scene, a blow-up while settling).
+/// [`SimError`] when the world cannot be built (an invalid scene, a blow-up or a broken
+/// invariant while settling).
 pub fn run_scripted(
     scene: &Scene,
     options: &RunOptions<'_>,
@@ -89,14 +92,13 @@ pub fn run_scripted(
             .map_or(Vector::ZERO, |s| s.command(world.time() as f32, r, period));
         match world.step_control(u) {
             Ok(_) => {}
-            Err(SimError::NonFinite { .. }) => {
-                summary.nan_detected = true;
+            Err(e) if e.is_physics_failure() => {
+                summary.nan_detected = matches!(e, SimError::NonFinite { .. });
+                summary.blow_up = Some(e.to_string());
                 break;
             }
             Err(e) => return Err(e),
         }
-        summary.max_joint_gap_m = summary.max_joint_gap_m.max(world.max_joint_gap());
-        summary.max_gripper_gap_m = summary.max_gripper_gap_m.max(world.gripper_gap());
         let speed = world
             .feature_velocities()
             .iter()
@@ -108,6 +110,7 @@ pub fn run_scripted(
     summary.wall_seconds = clock.elapsed().as_secs_f64();
     summary.sim_seconds = world.time();
     summary.steps = world.steps();
+    summary.invariants = world.invariants().run_maxima();
     summary.real_time_factor = summary.sim_seconds / summary.wall_seconds.max(1e-9);
     Ok(summary)
 }

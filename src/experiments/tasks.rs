@@ -12,7 +12,7 @@ use crate::control::{
 };
 use crate::learn::rbfn::Rbfn;
 use crate::scene::{Scene, TaskKind, TaskSpec, UpdateLawSpec, Vec3 as SceneVec3};
-use crate::sim::{DloWorld, SimError};
+use crate::sim::{DloWorld, InvariantReading, SimError};
 use glam::{DVec3, Vec3};
 use serde::Serialize;
 
@@ -148,10 +148,17 @@ pub struct TaskRunSummary {
     pub wall_seconds: f64,
     /// Mean wall time of one controller call, microseconds.
     pub controller_us_per_step: f64,
+    /// The worst value of each physical invariant seen at any control step (settling
+    /// included).
+    pub invariants: InvariantReading,
     /// The simulation blew up (NaN) and the run stopped there; `blow_up` says where.
     pub nan_detected: bool,
-    /// The simulation error that stopped the run, if any.
+    /// The physics failure that stopped the run, if any: a non-finite state or a broken
+    /// invariant, with the step where it happened.
     pub blow_up: Option<String>,
+    /// How the model's training data differ from the rope it drove, when that was allowed
+    /// explicitly (see [`super::model_cache::load_model`]).
+    pub model_mismatch: Option<String>,
 }
 
 /// A finished run: its log, snapshots and summary.
@@ -190,9 +197,10 @@ fn snapshot(world: &DloWorld, target: (Feature, Vec3), nails: &[Vec3]) -> Snapsh
 /// objects from `options.setup`.
 ///
 /// # Errors
-/// [`TaskError::NoTask`], [`TaskError::Sim`] when the world cannot be built (an invalid scene)
-/// or a nail fails, [`TaskError::Control`] when the controller refuses a step. A blow-up
-/// during the run ends it and is recorded in the summary (`nan_detected`, `blow_up`).
+/// [`TaskError::NoTask`], [`TaskError::Sim`] when the world cannot be built (an invalid scene,
+/// a failure while settling) or a nail fails, [`TaskError::Control`] when the controller
+/// refuses a step. A blow-up or a broken invariant during the run ends it and is recorded in
+/// the summary (`blow_up`, and `nan_detected` for a non-finite state).
 pub fn run_task(
     scene: &Scene,
     controller: &mut dyn Controller,
@@ -312,8 +320,8 @@ pub fn run_task(
         let features = world.flat_features().to_vec();
         last_command = match world.step_control(Vec3::from_array(command)) {
             Ok(applied) => applied,
-            Err(e @ SimError::NonFinite { .. }) => {
-                summary.nan_detected = true;
+            Err(e) if e.is_physics_failure() => {
+                summary.nan_detected = matches!(e, SimError::NonFinite { .. });
                 summary.blow_up = Some(e.to_string());
                 break;
             }
@@ -344,6 +352,7 @@ pub fn run_task(
         snapshots.push(snapshot(&world, (feature, desired), &nail_points));
     }
     summary.sim_seconds = world.time();
+    summary.invariants = world.invariants().run_maxima();
     summary.wall_seconds = clock.elapsed().as_secs_f64();
     summary.rms_tracking_error_m =
         (tracking_n > 0).then(|| (tracking_sq / tracking_n as f64).sqrt());

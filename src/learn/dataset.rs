@@ -7,7 +7,7 @@
 //! is the experiments layer's job ([`crate::experiments::collect`]).
 
 use crate::common::fs::{WriteError, write_atomically};
-use crate::scene::{CollectSpec, DloSpec};
+use crate::scene::{CollectSpec, DloSpec, Provenance};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -47,7 +47,8 @@ pub enum DatasetError {
         /// What is wrong.
         message: String,
     },
-    /// Data sets that cannot be used together (different m, l, n or sample period).
+    /// Data sets that cannot be used together (different m, l, n, sample period, or rope and
+    /// features without `mix_ropes`).
     #[error("data sets do not match: {0}")]
     Mismatch(String),
 }
@@ -82,10 +83,10 @@ struct CsvCheck {
 
 impl CsvCheck {
     fn of(text: &str, rows: usize) -> CsvCheck {
-        let fnv1a = text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-            (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
-        });
-        CsvCheck { rows, fnv1a }
+        CsvCheck {
+            rows,
+            fnv1a: crate::common::hash::fnv1a(text.as_bytes()),
+        }
     }
 }
 
@@ -111,6 +112,24 @@ pub struct DatasetMeta {
     pub dlo: DloSpec,
     /// The collection settings.
     pub collect: CollectSpec,
+    /// The rope, features and dimensions the data came from; `None` for files written before
+    /// provenance was recorded (or made elsewhere), which cannot be checked.
+    #[serde(default)]
+    pub provenance: Option<Provenance>,
+    /// Episodes left out because the physics failed in them (a non-finite state or a broken
+    /// invariant), with the reason: the data hold only episodes that kept every invariant.
+    #[serde(default)]
+    pub dropped_episodes: Vec<DroppedEpisode>,
+}
+
+/// An episode a collection left out, and why.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DroppedEpisode {
+    /// The episode index.
+    pub episode: usize,
+    /// The physics failure that ended it.
+    pub reason: String,
 }
 
 /// A data set in memory, one row per sample, columns as flat arrays.
@@ -208,6 +227,36 @@ impl Dataset {
             }
         }
         Ok(dims)
+    }
+
+    /// The distinct provenances of `sets`, in order of first appearance (none known: empty).
+    ///
+    /// # Errors
+    /// Unless `mix_ropes`, [`DatasetError::Mismatch`] when two sets come from different ropes
+    /// or feature layouts, or one set's provenance is unknown and another's is not.
+    pub fn sources(sets: &[&Dataset], mix_ropes: bool) -> Result<Vec<Provenance>, DatasetError> {
+        let mut sources: Vec<Provenance> = Vec::new();
+        for (i, s) in sets.iter().enumerate() {
+            let first = &sets[0].meta.provenance;
+            let this = &s.meta.provenance;
+            if !mix_ropes && this != first {
+                let what = match (first, this) {
+                    (Some(a), Some(b)) => a.difference(b).unwrap_or_default(),
+                    _ => "the provenance (one is unknown)".into(),
+                };
+                return Err(DatasetError::Mismatch(format!(
+                    "data set {} differs from data set 1 in {what}; set `training.mix_ropes` \
+                     to train on both",
+                    i + 1
+                )));
+            }
+            if let Some(p) = this
+                && !sources.contains(p)
+            {
+                sources.push(p.clone());
+            }
+        }
+        Ok(sources)
     }
 
     /// The CSV header.

@@ -18,6 +18,6 @@ pub mod linalg;
 pub mod rbfn;
 pub mod train;
 
-pub use dataset::{DATASET_FORMAT_VERSION, Dataset, DatasetError, DatasetMeta};
+pub use dataset::{DATASET_FORMAT_VERSION, Dataset, DatasetError, DatasetMeta, DroppedEpisode};
 pub use rbfn::{ModelError, Normalisation, Rbfn};
 pub use train::{TrainError, TrainReport, train};

@@ -10,6 +10,7 @@
 //! This module owns inference and the file format; training lives in [`mod@super::train`].
 
 use crate::common::fs::{WriteError, write_atomically};
+use crate::scene::Provenance;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -37,6 +38,17 @@ pub enum ModelError {
         file: PathBuf,
         /// What is wrong.
         message: String,
+    },
+    /// The model was trained on another rope or feature layout than it is used with.
+    #[error(
+        "the model was trained on data that differs in {difference} from {context}; \
+         pass the override (e.g. `--allow-mismatch`) to use it anyway"
+    )]
+    Provenance {
+        /// What differs.
+        difference: String,
+        /// What it is used with.
+        context: String,
     },
     /// The model was trained for different dimensions than it is used with.
     #[error("model dimension {name} is {model}, but {context} has {expected}")]
@@ -129,6 +141,10 @@ pub struct Rbfn {
     pub sigma: Vec<f32>,
     /// Output weights, `(m l n) x q` row-major, in normalised units.
     pub w: Vec<f32>,
+    /// The ropes and feature layouts of the training data (several when trained with
+    /// `mix_ropes`; empty when unknown, e.g. a model saved before provenance was recorded).
+    #[serde(default)]
+    pub provenance: Vec<Provenance>,
 }
 
 impl Rbfn {
@@ -153,6 +169,7 @@ impl Rbfn {
             mu,
             sigma,
             w: vec![0.0; m * l * n * q],
+            provenance: Vec::new(),
         }
     }
 
@@ -230,6 +247,32 @@ impl Rbfn {
             }
         }
         Ok(())
+    }
+
+    /// Checks that the model was trained on the rope and features of `expected` (one of its
+    /// sources, for a model trained on several). A model of unknown provenance passes with a
+    /// warning in the log: it cannot be checked.
+    ///
+    /// # Errors
+    /// [`ModelError::Provenance`] saying what differs from `context`.
+    pub fn check_provenance(&self, expected: &Provenance, context: &str) -> Result<(), ModelError> {
+        if self.provenance.is_empty() {
+            log::warn!("the model has no provenance record: cannot check it fits {context}");
+            return Ok(());
+        }
+        if self.provenance.contains(expected) {
+            return Ok(());
+        }
+        let difference = self
+            .provenance
+            .iter()
+            .filter_map(|p| p.difference(expected))
+            .min_by_key(String::len)
+            .unwrap_or_default();
+        Err(ModelError::Provenance {
+            difference,
+            context: context.to_string(),
+        })
     }
 
     /// Writes the model atomically (temporary file, then rename).

@@ -503,7 +503,8 @@ pub fn with_threads<T: Send>(
 /// `spec.epochs` of Adam. `progress` hears of every epoch and its loss.
 ///
 /// # Errors
-/// [`TrainError::Data`] for data sets that do not fit together, [`TrainError::TooFewSamples`],
+/// [`TrainError::Data`] for data sets that do not fit together (dimensions, sample period, or
+/// rope and features unless `spec.mix_ropes`), [`TrainError::TooFewSamples`],
 /// [`TrainError::Diverged`] naming the epoch, [`TrainError::Threads`].
 pub fn train(
     sets: &[&Dataset],
@@ -520,6 +521,7 @@ fn train_in_pool(
     spec: &TrainSpec,
     progress: ProgressFn<'_>,
 ) -> Result<(Rbfn, TrainReport), TrainError> {
+    let sources = Dataset::sources(sets, spec.mix_ropes)?;
     let nrm = TrainData::fit_normalisation(sets)?;
     let data = TrainData::new(sets, &nrm)?;
     let q = spec.neurons.get();
@@ -535,6 +537,7 @@ fn train_in_pool(
         kmeans::init_neurons(&data.phi, data.m * data.l, &kmeans_config(spec), &mut rng);
     let kmeans_seconds = clock.elapsed().as_secs_f64();
     let mut model = Rbfn::new(data.m, data.l, data.n, nrm, mu, sigma);
+    model.provenance = sources;
     let mut report = TrainReport {
         samples: data.len(),
         kmeans_seconds,

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// How heavy the DLO is.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum Mass {
     /// Mass per unit length in kg/m.
     LinearDensity(Positive),
@@ -14,6 +15,7 @@ pub enum Mass {
 
 /// How stiff the DLO is against bending and twisting.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum Stiffness {
     /// Material moduli in Pa; the section is the DLO's circular cross-section
     /// (`I = pi r^4 / 4`, `J = pi r^4 / 2`).
@@ -34,6 +36,7 @@ pub enum Stiffness {
 
 /// The DLO's shape at the start, before it settles.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum InitialShape {
     /// Straight along the fixed end's direction. Only allowed without a second gripper:
     /// a straight rope held at both ends is taut and its Jacobian is singular.

@@ -62,22 +62,174 @@ impl SceneError {
     }
 }
 
-/// The identifier written before the nearest `:` at or before (line, column): the field whose
-/// value RON was reading when it failed.
-pub(super) fn field_at(text: &str, line: usize, column: usize) -> Option<String> {
-    let offset = offset_of(text, line, column)?;
-    let before = &text[..offset.min(text.len())];
-    let colon = before.rfind(':')?;
-    let ident: String = before[..colon]
-        .trim_end()
-        .chars()
-        .rev()
-        .take_while(|c| c.is_alphanumeric() || *c == '_')
-        .collect::<Vec<_>>()
-        .into_iter()
-        .rev()
-        .collect();
-    (!ident.is_empty()).then_some(ident)
+/// Where a RON parse error is, in scene terms: the dotted path of the field it concerns.
+///
+/// RON reports an unknown field at the unknown name, a missing one at the closing bracket of
+/// its struct, and anything else where the reader stopped; the field is worked out from the
+/// text's nesting at that point, with the names RON's error carries.
+pub(super) fn parse_error_field(text: &str, error: &ron::error::SpannedError) -> Option<String> {
+    use ron::Error as E;
+    let offset = offset_of(text, error.span.start.line, error.span.start.col)?;
+    let at = RonOutline::scan(&text[..offset.min(text.len())]);
+    let path = match &error.code {
+        E::NoSuchStructField { found, .. } => join(&at.container, found),
+        E::MissingStructField { field, .. } | E::DuplicateStructField { field, .. } => {
+            join(&at.container, field)
+        }
+        _ => match &at.pending {
+            Some(key) => join(&at.container, key),
+            None => at.container.clone(),
+        },
+    };
+    (!path.is_empty()).then_some(path)
+}
+
+fn join(container: &str, field: &str) -> String {
+    if container.is_empty() {
+        field.to_string()
+    } else {
+        format!("{container}.{field}")
+    }
+}
+
+/// 1-based (line, column) of the field at dotted `path` (`dlo.radius`, `obstacles[1]`) in
+/// the source, or of its nearest written ancestor when it took its default.
+pub(super) fn locate_field(text: &str, path: &str) -> Option<(usize, usize)> {
+    let outline = RonOutline::scan(text);
+    let mut wanted = path;
+    loop {
+        if let Some(&(_, offset)) = outline.places.iter().find(|(p, _)| p == wanted) {
+            return Some(line_column(text, offset));
+        }
+        let cut = wanted.rfind(['.', '['])?;
+        wanted = &wanted[..cut];
+    }
+}
+
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    (line, before[line_start..].chars().count() + 1)
+}
+
+/// The nesting of RON text up to its end: the dotted path of the innermost open struct, list
+/// or tuple, the field whose value is being read there, and where every field and list item
+/// starts. Strings and comments are skipped; the text need not be well formed.
+#[derive(Default)]
+struct RonOutline {
+    container: String,
+    pending: Option<String>,
+    places: Vec<(String, usize)>,
+}
+
+struct Frame {
+    path: String,
+    list_index: Option<usize>,
+    pending: Option<String>,
+}
+
+impl RonOutline {
+    fn scan(text: &str) -> RonOutline {
+        let bytes = text.as_bytes();
+        let mut stack = vec![Frame {
+            path: String::new(),
+            list_index: None,
+            pending: None,
+        }];
+        let mut places = Vec::new();
+        // The identifier just read (start, end), until something other than blanks follows.
+        let mut ident: Option<(usize, usize)> = None;
+        // Where the value of the current list item starts (its variant name, if any).
+        let mut item_start: Option<usize> = None;
+        let mut i = 0;
+        while i < bytes.len() {
+            let c = bytes[i];
+            match c {
+                b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                    i = text[i..].find('\n').map_or(bytes.len(), |n| i + n);
+                    continue;
+                }
+                b'/' if bytes.get(i + 1) == Some(&b'*') => {
+                    i = text[i + 2..]
+                        .find("*/")
+                        .map_or(bytes.len(), |n| i + 2 + n + 2);
+                    continue;
+                }
+                b'"' => {
+                    i += 1;
+                    while i < bytes.len() && bytes[i] != b'"' {
+                        i += if bytes[i] == b'\\' { 2 } else { 1 };
+                    }
+                    ident = None;
+                }
+                c if c.is_ascii_whitespace() => {}
+                c if c.is_ascii_alphabetic() || c == b'_' => {
+                    let start = i;
+                    while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_')
+                    {
+                        i += 1;
+                    }
+                    let top = stack.last().expect("root frame");
+                    if top.list_index.is_some() && top.pending.is_none() && item_start.is_none() {
+                        item_start = Some(start);
+                    }
+                    ident = Some((start, i));
+                    continue;
+                }
+                b':' => {
+                    let top = stack.last_mut().expect("root frame");
+                    if let Some((start, end)) = ident.take() {
+                        let key = text[start..end].to_string();
+                        places.push((join(&top.path, &key), start));
+                        top.pending = Some(key);
+                    }
+                }
+                b'(' | b'[' | b'{' => {
+                    let top = stack.last_mut().expect("root frame");
+                    let path = if let Some(key) = top.pending.take() {
+                        join(&top.path, &key)
+                    } else if let Some(index) = top.list_index {
+                        let path = format!("{}[{index}]", top.path);
+                        places.push((path.clone(), item_start.take().unwrap_or(i)));
+                        path
+                    } else {
+                        top.path.clone()
+                    };
+                    stack.push(Frame {
+                        path,
+                        list_index: (c == b'[').then_some(0),
+                        pending: None,
+                    });
+                    ident = None;
+                    item_start = None;
+                }
+                b')' | b']' | b'}' => {
+                    if stack.len() > 1 {
+                        stack.pop();
+                    }
+                    ident = None;
+                }
+                b',' => {
+                    let top = stack.last_mut().expect("root frame");
+                    top.pending = None;
+                    if let Some(index) = &mut top.list_index {
+                        *index += 1;
+                    }
+                    ident = None;
+                    item_start = None;
+                }
+                _ => ident = None,
+            }
+            i += 1;
+        }
+        let top = stack.pop().expect("root frame");
+        RonOutline {
+            container: top.path,
+            pending: top.pending,
+            places,
+        }
+    }
 }
 
 fn offset_of(text: &str, line: usize, column: usize) -> Option<usize> {
@@ -94,32 +246,4 @@ fn offset_of(text: &str, line: usize, column: usize) -> Option<usize> {
         offset += l.len();
     }
     Some(text.len())
-}
-
-/// Finds `a: ... b:` for the dotted path `a.b` in the source; 1-based (line, column).
-pub(super) fn locate_field(text: &str, path: &str) -> Option<(usize, usize)> {
-    let mut from = 0;
-    for name in path.split('.') {
-        from = find_ident_colon(text, name, from)?;
-    }
-    let line = text[..from].matches('\n').count() + 1;
-    let column = from - text[..from].rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
-    Some((line, column))
-}
-
-fn find_ident_colon(text: &str, name: &str, from: usize) -> Option<usize> {
-    let mut start = from;
-    while let Some(i) = text[start..].find(name) {
-        let at = start + i;
-        let prev_ok = text[..at]
-            .chars()
-            .next_back()
-            .is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
-        let rest = text[at + name.len()..].trim_start();
-        if prev_ok && rest.starts_with(':') {
-            return Some(at);
-        }
-        start = at + name.len();
-    }
-    None
 }

@@ -70,6 +70,9 @@ pub struct TrainSpec {
     pub width_scale: Positive,
     /// Worker threads (default: all cores). Results do not depend on it.
     pub threads: Option<Count>,
+    /// Train on data sets from different ropes or feature layouts together (default: refused,
+    /// as a mix-up is far likelier than intent). The model then records every source.
+    pub mix_ropes: bool,
 }
 
 impl Default for TrainSpec {
@@ -88,6 +91,7 @@ impl Default for TrainSpec {
             // narrow neurons (5-min model, target error 7% at 14.1 against 30% at 2).
             width_scale: Positive::lit(14.142136),
             threads: None,
+            mix_ropes: false,
         }
     }
 }

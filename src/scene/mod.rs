@@ -21,10 +21,12 @@ mod dlo;
 mod error;
 mod features;
 mod gripper;
+mod invariants;
 mod learning;
 mod motion;
 mod obstacle;
 mod physics;
+mod provenance;
 mod task;
 mod validate;
 mod values;
@@ -33,17 +35,20 @@ pub use dlo::{DloSpec, InitialShape, Mass, Stiffness};
 pub use error::SceneError;
 pub use features::FeatureSpec;
 pub use gripper::{GripperSpec, LockedAxes};
+pub use invariants::InvariantSpec;
 pub use learning::{CollectSpec, TrainSpec};
 pub use motion::Motion;
 pub use obstacle::Obstacle;
 pub use physics::PhysicsSpec;
+pub use provenance::Provenance;
 pub use task::{ControllerSpec, TaskKind, TaskSpec, UpdateLawSpec};
 pub use validate::bounds;
+pub(crate) use validate::dataset_values;
 pub use values::{Aabb, Count, NonNegative, Positive, ValueError, Vec3};
 
 pub(crate) use values::{dot, norm, normalize};
 
-use error::{field_at, locate_field};
+use error::{locate_field, parse_error_field};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -75,6 +80,8 @@ pub struct Scene {
     pub training: TrainSpec,
     /// A manipulation task for the adaptive controller (see [`crate::experiments::tasks`]), if any.
     pub task: Option<TaskSpec>,
+    /// Tolerances of the physical invariants checked at every control step.
+    pub invariants: InvariantSpec,
 }
 impl Default for Scene {
     fn default() -> Self {
@@ -91,12 +98,14 @@ impl Default for Scene {
             collect: CollectSpec::default(),
             training: TrainSpec::default(),
             task: None,
+            invariants: InvariantSpec::default(),
         }
     }
 }
 
 impl Scene {
-    /// Reads and validates a scene file.
+    /// Reads and validates a scene file. Relative paths in it (`task.model`,
+    /// `task.model_from`) are resolved against the file's directory.
     ///
     /// # Errors
     /// [`SceneError::Io`] when the file cannot be read, [`SceneError::Parse`] and
@@ -107,7 +116,26 @@ impl Scene {
             file: path.to_path_buf(),
             source,
         })?;
-        Scene::from_ron_str(path, &text)
+        let mut scene = Scene::from_ron_str(path, &text)?;
+        scene.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        Ok(scene)
+    }
+
+    /// Makes the relative paths of the scene (`task.model`, `task.model_from`) relative to
+    /// `dir` instead. [`Scene::load`] does this with the scene file's directory; scenes parsed
+    /// from text keep their paths relative to the working directory.
+    pub fn resolve_paths(&mut self, dir: &Path) {
+        let resolve = |p: &mut String| {
+            if Path::new(p.as_str()).is_relative() {
+                *p = dir.join(p.as_str()).to_string_lossy().into_owned();
+            }
+        };
+        if let Some(task) = &mut self.task {
+            resolve(&mut task.model);
+            if let Some(from) = &mut task.model_from {
+                resolve(from);
+            }
+        }
     }
 
     /// Parses and validates scene text; `file` is only used in error messages.
@@ -124,7 +152,7 @@ impl Scene {
                 file: file.to_path_buf(),
                 line,
                 column,
-                field: field_at(text, line, column),
+                field: parse_error_field(text, &e),
                 message: e.code.to_string(),
             }
         })?;
@@ -164,9 +192,17 @@ mod tests {
     }
 
     #[test]
+    fn locates_list_items_and_falls_back_to_the_parent() {
+        let text = "(obstacles: [\n  Ball(center: (0, 0, 0)),\n  Ball(radius: 1),\n])";
+        assert_eq!(locate_field(text, "obstacles[1].radius"), Some((3, 8)));
+        assert_eq!(locate_field(text, "obstacles[1].friction"), Some((3, 3)));
+        assert_eq!(locate_field(text, "task.kind"), None);
+    }
+
+    #[test]
     fn names_field_of_parse_error() {
         let text = "(dlo: (links: 0))";
         let err = Scene::from_ron_str("x.ron", text).unwrap_err();
-        assert_eq!(err.field(), Some("links"), "{err}");
+        assert_eq!(err.field(), Some("dlo.links"), "{err}");
     }
 }

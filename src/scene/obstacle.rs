@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 /// A static obstacle the DLO can touch.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum Obstacle {
     /// A table: a box whose top face is at `top` height, centred at `center` (x, y).
     Table {

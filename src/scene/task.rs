@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 /// What the controlled feature(s) must do. Feature numbers are 1-based, as in the paper.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum TaskKind {
     /// Move `feature` to a fixed `position` (task 1).
     FixedTarget {
@@ -85,12 +86,15 @@ pub struct TaskSpec {
     pub name: String,
     /// What to achieve.
     pub kind: TaskKind,
-    /// The offline model (relative to the working directory). When the file is missing, it is
-    /// made: `model_minutes` of data collected with the `collect` settings of this scene (or
-    /// of `model_from`), trained with its `training` settings, and cached there.
+    /// Where the offline model is cached, relative to the scene file. The file used is this
+    /// name with the provenance key of the rope and features it is made for inserted
+    /// (`task1_5min.ron` becomes `task1_5min-1a2b3c4d.ron`), so a changed rope never reuses a
+    /// stale model. When that file is missing, it is made: `model_minutes` of data collected
+    /// with the `collect` settings of this scene (or of `model_from`), trained with its
+    /// `training` settings, and cached there.
     pub model: String,
-    /// Another scene file whose rope the model is made on when it is missing: a model trained
-    /// on rope A deployed on this scene's rope B. Default: this scene.
+    /// Another scene file (relative to this one) whose rope the model is made on: a model
+    /// trained on rope A deployed on this scene's rope B. Default: this scene.
     #[serde(default)]
     pub model_from: Option<String>,
     /// Minutes of data for a missing model.

@@ -123,6 +123,31 @@ pub mod bounds {
     pub const MAX_STEPS_PER_CONTROL: f32 = 10_000.0;
     /// Seconds of settling, of a scripted run, of a task.
     pub const MAX_SECONDS: f32 = 86_400.0;
+    /// Solver substeps per physics step.
+    pub const MAX_SUBSTEPS: usize = 100;
+    /// Constraint iterations per substep.
+    pub const MAX_JOINT_ITERATIONS: usize = 1_000;
+    /// Simulated minutes of data collection (also for a task's model), one day.
+    pub const MAX_MINUTES: f32 = 1_440.0;
+    /// Numbers a collected data set may hold in memory (4 GB of `f32`).
+    pub const MAX_DATASET_VALUES: f64 = 1e9;
+    /// Hidden neurons of the network.
+    pub const MAX_NEURONS: usize = 100_000;
+    /// Training epochs.
+    pub const MAX_EPOCHS: usize = 100_000;
+    /// Mini-batch size.
+    pub const MAX_BATCH: usize = 1_000_000;
+    /// Shapes drawn for k-means.
+    pub const MAX_KMEANS_SAMPLES: usize = 10_000_000;
+    /// k-means restarts, and Lloyd iterations per restart.
+    pub const MAX_KMEANS_ROUNDS: usize = 10_000;
+    /// Largest magnitude of any coordinate, time or gravity component written in a scene.
+    pub const MAX_COORDINATE: f32 = 1e5;
+    /// Largest size (rope length and radius, obstacle dimensions), m: beyond it the contact
+    /// queries lose all precision against a millimetre-thin rope.
+    pub const MAX_SIZE: f32 = 1e3;
+    /// Smallest size (rope radius, obstacle dimensions), m.
+    pub const MIN_SIZE: f32 = 1e-6;
 }
 
 impl Scene {
@@ -146,45 +171,111 @@ impl Scene {
             named.push(("gripper.workspace".into(), [ws.min, ws.max].concat()));
         }
         for (i, o) in self.obstacles.iter().enumerate() {
-            let values = match o {
-                super::Obstacle::Table { center, top, .. } => vec![center[0], center[1], *top],
-                super::Obstacle::Cylinder { center, base, .. } => {
-                    vec![center[0], center[1], *base]
+            use super::Obstacle as O;
+            let at = |f: &str| format!("obstacles[{i}].{f}");
+            match o {
+                O::Table { center, top, .. } => {
+                    named.push((at("center"), center.to_vec()));
+                    named.push((at("top"), vec![*top]));
                 }
-                super::Obstacle::Ball { center, .. } | super::Obstacle::Cuboid { center, .. } => {
-                    center.to_vec()
+                O::Cylinder { center, base, .. } => {
+                    named.push((at("center"), center.to_vec()));
+                    named.push((at("base"), vec![*base]));
                 }
-                super::Obstacle::Capsule { a, b, .. } => [*a, *b].concat(),
-            };
-            named.push((format!("obstacles[{i}]"), values));
+                O::Ball { center, .. } | O::Cuboid { center, .. } => {
+                    named.push((at("center"), center.to_vec()))
+                }
+                O::Capsule { a, b, .. } => {
+                    named.push((at("a"), a.to_vec()));
+                    named.push((at("b"), b.to_vec()));
+                }
+            }
         }
+        // List items are named by index, as the parse errors name them.
+        let items = |prefix: &str, values: Vec<Vec<f32>>| {
+            values
+                .into_iter()
+                .enumerate()
+                .map(|(k, v)| (format!("{prefix}[{k}]"), v))
+                .collect::<Vec<_>>()
+        };
         match &self.motion {
-            Some(Motion::Waypoints(w)) => named.push((
-                "motion".into(),
-                w.iter().flat_map(|(t, p)| [*t, p[0], p[1], p[2]]).collect(),
+            Some(Motion::Waypoints(w)) => named.extend(items(
+                "motion",
+                w.iter().map(|(t, p)| vec![*t, p[0], p[1], p[2]]).collect(),
             )),
-            Some(Motion::Velocities(v)) => named.push((
-                "motion".into(),
-                v.iter().flat_map(|(_, u)| u.to_vec()).collect(),
-            )),
+            Some(Motion::Velocities(v)) => {
+                named.extend(items("motion", v.iter().map(|(_, u)| u.to_vec()).collect()))
+            }
             None => {}
         }
         if let Some(task) = &self.task {
-            let values: Vec<f32> = match &task.kind {
-                TaskKind::FixedTarget { position, .. } => position.to_vec(),
-                TaskKind::Path { waypoints, .. } => waypoints
-                    .iter()
-                    .flat_map(|(t, p)| [*t, p[0], p[1], p[2]])
-                    .collect(),
-                TaskKind::Sequence { targets, .. } => {
-                    targets.iter().flat_map(|(_, p)| p.to_vec()).collect()
+            match &task.kind {
+                TaskKind::FixedTarget { position, .. } => {
+                    named.push(("task.kind.position".into(), position.to_vec()))
                 }
-            };
-            named.push(("task.kind".into(), values));
+                TaskKind::Path { waypoints, .. } => named.extend(items(
+                    "task.kind.waypoints",
+                    waypoints
+                        .iter()
+                        .map(|(t, p)| vec![*t, p[0], p[1], p[2]])
+                        .collect(),
+                )),
+                TaskKind::Sequence { targets, .. } => named.extend(items(
+                    "task.kind.targets",
+                    targets.iter().map(|(_, p)| p.to_vec()).collect(),
+                )),
+            }
             named.push(("task.snapshots".into(), task.snapshots.clone()));
         }
-        match named.into_iter().find(|(_, v)| !vectors(v)) {
-            Some((field, _)) => Err((field, "every value must be a finite number".into())),
+        if let Some((field, _)) = named.iter().find(|(_, v)| !vectors(v)) {
+            return Err((field.clone(), "every value must be a finite number".into()));
+        }
+        let max = bounds::MAX_COORDINATE;
+        if let Some((field, v)) = named
+            .iter()
+            .find(|(f, v)| f != "dlo.direction" && v.iter().any(|x| x.abs() > max))
+        {
+            let worst = v.iter().fold(0.0f32, |a, x| a.max(x.abs()));
+            return Err((
+                field.clone(),
+                format!("{worst} exceeds the limit of {max} on any coordinate or time"),
+            ));
+        }
+        self.check_sizes()
+    }
+
+    /// Lengths and radii within [`bounds::MIN_SIZE`] and [`bounds::MAX_SIZE`].
+    fn check_sizes(&self) -> Result<(), (String, String)> {
+        use super::Obstacle as O;
+        let mut sizes: Vec<(String, f32)> = vec![
+            ("dlo.length".into(), self.dlo.length.get()),
+            ("dlo.radius".into(), self.dlo.radius.get()),
+        ];
+        for (i, o) in self.obstacles.iter().enumerate() {
+            let at = |f: &str| format!("obstacles[{i}].{f}");
+            match o {
+                O::Table {
+                    size, thickness, ..
+                } => {
+                    sizes.extend(size.iter().map(|v| (at("size"), v.get())));
+                    sizes.push((at("thickness"), thickness.get()));
+                }
+                O::Cylinder { radius, height, .. } => {
+                    sizes.push((at("radius"), radius.get()));
+                    sizes.push((at("height"), height.get()));
+                }
+                O::Ball { radius, .. } | O::Capsule { radius, .. } => {
+                    sizes.push((at("radius"), radius.get()))
+                }
+                O::Cuboid { half_extents, .. } => {
+                    sizes.extend(half_extents.iter().map(|v| (at("half_extents"), v.get())))
+                }
+            }
+        }
+        let (min, max) = (bounds::MIN_SIZE, bounds::MAX_SIZE);
+        match sizes.into_iter().find(|(_, v)| !(min..=max).contains(v)) {
+            Some((field, v)) => Err((field, format!("{v} m is outside {min}..={max} m"))),
             None => Ok(()),
         }
     }
@@ -220,6 +311,73 @@ impl Scene {
                 max,
             );
         }
+        let counts = [
+            (
+                "physics.substeps",
+                self.physics.substeps.get(),
+                bounds::MAX_SUBSTEPS,
+            ),
+            (
+                "physics.joint_iterations",
+                self.physics.joint_iterations.get(),
+                bounds::MAX_JOINT_ITERATIONS,
+            ),
+            (
+                "training.neurons",
+                self.training.neurons.get(),
+                bounds::MAX_NEURONS,
+            ),
+            (
+                "training.epochs",
+                self.training.epochs.get(),
+                bounds::MAX_EPOCHS,
+            ),
+            (
+                "training.batch",
+                self.training.batch.get(),
+                bounds::MAX_BATCH,
+            ),
+            (
+                "training.kmeans_samples",
+                self.training.kmeans_samples.get(),
+                bounds::MAX_KMEANS_SAMPLES,
+            ),
+            (
+                "training.kmeans_restarts",
+                self.training.kmeans_restarts.get(),
+                bounds::MAX_KMEANS_ROUNDS,
+            ),
+            (
+                "training.kmeans_iterations",
+                self.training.kmeans_iterations.get(),
+                bounds::MAX_KMEANS_ROUNDS,
+            ),
+        ];
+        for (field, got, max) in counts {
+            if got > max {
+                return too_big(field, "value", got as f64, max as f64);
+            }
+        }
+        let minutes = [
+            ("collect.minutes", self.collect.minutes.get()),
+            (
+                "task.model_minutes",
+                self.task.as_ref().map_or(0.0, |t| t.model_minutes.get()),
+            ),
+        ];
+        for (field, got) in minutes {
+            if got > bounds::MAX_MINUTES {
+                return too_big(field, "minutes", got as f64, bounds::MAX_MINUTES as f64);
+            }
+            let values = dataset_values(
+                got as f64,
+                self.collect.sample_rate_hz.get() as f64,
+                self.features.count.get(),
+            );
+            if values > bounds::MAX_DATASET_VALUES {
+                return too_big(field, "data set values", values, bounds::MAX_DATASET_VALUES);
+            }
+        }
         let seconds = [
             ("settle_seconds", self.settle_seconds.get()),
             ("duration", self.duration.get()),
@@ -235,6 +393,12 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+/// Numbers held by a data set of `minutes` sampled at `rate_hz` with `m` features: per row
+/// the time, episode, gripper position and velocity, and `3 m` positions and velocities.
+pub(crate) fn dataset_values(minutes: f64, rate_hz: f64, m: usize) -> f64 {
+    minutes * 60.0 * rate_hz * (8.0 + 6.0 * m as f64)
 }
 
 impl DloSpec {

@@ -121,12 +121,35 @@ impl fmt::Display for Count {
 
 impl<'de> Deserialize<'de> for Count {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let v = i64::deserialize(d)?;
-        if v >= 1 {
-            Ok(Count(v as usize))
-        } else {
-            Err(serde::de::Error::custom(ValueError::ZeroCount(v as i128)))
+        d.deserialize_any(CountVisitor)
+    }
+}
+
+/// Reads any number so that `20.5` or `-3` is refused for what it is, not as a syntax error.
+struct CountVisitor;
+
+impl serde::de::Visitor<'_> for CountVisitor {
+    type Value = Count;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a whole number of at least 1")
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Count, E> {
+        usize::try_from(v)
+            .map_err(|_| E::custom(format!("{v} is too large")))
+            .and_then(|v| Count::new(v).map_err(E::custom))
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Count, E> {
+        match u64::try_from(v) {
+            Ok(v) => self.visit_u64(v),
+            Err(_) => Err(E::custom(ValueError::ZeroCount(v as i128))),
         }
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Count, E> {
+        Err(E::custom(format!("must be a whole number, got {v}")))
     }
 }
 

@@ -9,11 +9,13 @@
 //! - [`FeatureTracker`]: feature arc lengths, positions, finite-difference velocities.
 //! - [`CommandLimits`]: speed limit, workspace box and locked axes of the gripper command.
 //! - [`DloStepper`]: the one stepping core (springs, features, limits, gripper velocity).
+//! - [`InvariantMonitor`]: joint and weld gaps, weld angle, nail drift, link speeds.
 //! - [`DloWorld`]: a headless world around the core, stepped at the control rate.
 //! - [`Script`]: open-loop gripper scripts.
 
 mod error;
 mod features;
+mod invariants;
 mod limits;
 mod obstacles;
 pub mod rod;
@@ -23,6 +25,7 @@ mod world;
 
 pub use error::SimError;
 pub use features::{FeatureTracker, feature_arc_lengths};
+pub use invariants::{InvariantMonitor, InvariantReading};
 pub use limits::CommandLimits;
 pub use obstacles::{add_obstacle, obstacle_collider};
 pub use rod::{DEFAULT_DLO_GROUP, Dlo, DloBuilder, DloError, NailId, RapierSets, RodConstants};

@@ -18,7 +18,8 @@
 //! Rapier integrates the joint springs on the joint's accumulated angular coordinates, which
 //! drift away from the true relative rotation once a joint has turned about several axes.
 //! [`Dlo::prepare_step`] re-centres each spring's rest value every step so the restoring torque
-//! is always `-k log(R)` of the actual relative rotation `R`.
+//! is always `-k log(R)` of the actual relative rotation `R`, and renormalises `R`, whose norm
+//! Rapier lets drift.
 
 use crate::scene::{DloSpec, InitialShape, Mass, SceneError, Stiffness, Vec3};
 use rapier3d::math::{Pose, Rotation, Vector};
@@ -370,6 +371,7 @@ impl Dlo {
             let Some(link) = mb.link_mut(j + 1) else {
                 return;
             };
+            renormalise_joint_rotation(&mut link.joint);
             let q = link.joint.coords();
             let log = link.joint.joint_rot().to_scaled_axis();
             let (k_twist, k_bend) = c.joint_stiffness(j);
@@ -439,6 +441,18 @@ impl Dlo {
         };
         let end = self.point_at(bodies, self.constants.length);
         (bodies[g].translation() - end).length()
+    }
+
+    /// Rotation between the gripper and the link it holds, radians (0 without a gripper). The
+    /// weld was made with both at the same orientation, so any angle is the weld giving way.
+    pub fn gripper_angle(&self, bodies: &RigidBodySet) -> f32 {
+        let Some((g, _)) = self.gripper else {
+            return 0.0;
+        };
+        let last = *self.links.last().expect("at least one link");
+        let relative = (bodies[g].rotation().inverse() * *bodies[last].rotation()).normalize();
+        // atan2 keeps small angles exact where acos of a dot product near 1 rounds them to 0.
+        2.0 * relative.xyz().length().atan2(relative.w.abs())
     }
 
     /// Largest distance between the end of a link and the start of the next one.
@@ -564,6 +578,23 @@ impl Dlo {
             .enumerate()
             .filter_map(|(i, n)| n.map(|_| NailId(i)))
     }
+}
+
+/// Rapier 0.36 integrates a spherical joint's rotation as `exp(w dt) * R` in `f32` and never
+/// renormalises it, so the quaternion's norm drifts (by about 1e-4 per simulated minute here)
+/// and every link pose computed from it is scaled by the square of that norm: over an hour the
+/// gripper weld gap triples. The joint's rotation has no public setter, so the joint is rebuilt
+/// from the normalised rotation (its accumulated coordinates restart at `log R`, which the
+/// springs are re-centred on anyway). Velocities live in the multibody, not the joint, and are
+/// untouched.
+fn renormalise_joint_rotation(joint: &mut MultibodyJoint) {
+    let rotation = joint.joint_rot();
+    if (rotation.length_squared() - 1.0).abs() <= 1e-6 {
+        return;
+    }
+    let mut fresh = MultibodyJoint::new(joint.data, joint.kinematic);
+    fresh.apply_displacement(&rotation.normalize().to_scaled_axis().to_array());
+    *joint = fresh;
 }
 
 fn v(a: Vec3) -> Vector {

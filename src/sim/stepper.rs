@@ -3,14 +3,15 @@
 //!
 //! [`DloStepper`] owns a [`Dlo`], its [`FeatureTracker`] and [`CommandLimits`], and the control
 //! clock (physics steps per control period, read from the world's integration parameters).
-//! Before every physics step it re-centres the rod's springs; once per control period it reads
-//! the features and applies a command (limited) to the gripper. [`super::DloWorld`] (a headless
+//! Before every physics step it re-centres the rod's springs; once per control period it checks
+//! the physical invariants ([`InvariantMonitor`]), reads the features and applies a command
+//! (limited) to the gripper. [`super::DloWorld`] (a headless
 //! world stepped at the control rate) and [`crate::plugin::DloPlugin`] (a DLO inside someone
 //! else's world) are both thin loops around it, so the two cannot drift apart.
 
-use super::{CommandLimits, Dlo, FeatureTracker, SimError, feature_arc_lengths};
+use super::{CommandLimits, Dlo, FeatureTracker, InvariantMonitor, SimError, feature_arc_lengths};
 use crate::common::steps_per_control;
-use crate::scene::FeatureSpec;
+use crate::scene::{FeatureSpec, InvariantSpec};
 use rapier3d::math::Vector;
 use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
 
@@ -20,6 +21,7 @@ pub struct DloStepper {
     dlo: Dlo,
     tracker: FeatureTracker,
     limits: CommandLimits,
+    monitor: InvariantMonitor,
     steps_per_control: usize,
     dt: f32,
     /// Physics steps prepared since the clock was last reset.
@@ -30,6 +32,8 @@ pub struct DloStepper {
 impl DloStepper {
     /// A core for `dlo` with features laid out by `features`, commands bounded by `limits`,
     /// and `control_rate_hz` control periods per second of the world stepped with `params`.
+    /// Invariants are checked against [`InvariantSpec::default`] until
+    /// [`DloStepper::with_invariants`] says otherwise.
     ///
     /// # Errors
     /// [`SimError::ControlRate`] unless a control period is a whole number of `params.dt`.
@@ -46,11 +50,18 @@ impl DloStepper {
             tracker: FeatureTracker::new(arc, features.smoothing.get()),
             dlo,
             limits,
+            monitor: InvariantMonitor::default(),
             steps_per_control,
             dt: params.dt,
             steps: 0,
             command: Vector::ZERO,
         })
+    }
+
+    /// The same core checking the invariants against `tolerances`.
+    pub fn with_invariants(mut self, tolerances: InvariantSpec) -> Self {
+        self.monitor = InvariantMonitor::new(tolerances);
+        self
     }
 
     /// Call before every physics step: re-centres the springs and counts the step. Returns the
@@ -64,13 +75,15 @@ impl DloStepper {
         opens.then_some(time)
     }
 
-    /// Reads the feature positions and updates their velocities over one control period.
+    /// Checks the invariants, then reads the feature positions and updates their velocities
+    /// over one control period.
     ///
     /// # Errors
     /// [`SimError::NonFinite`] when a DLO body was disabled by Rapier's non-finite quarantine
-    /// or a feature position is not finite.
+    /// or a feature position is not finite; [`SimError::Invariant`] when a joint or weld gap,
+    /// the weld angle, a nail's drift or a link's speed is beyond its tolerance.
     pub fn read_features(&mut self, bodies: &RigidBodySet) -> Result<(), SimError> {
-        self.check_health(bodies)?;
+        self.check_invariants(bodies)?;
         let dlo = &self.dlo;
         let period = self.control_period();
         self.tracker
@@ -98,6 +111,36 @@ impl DloStepper {
             Ok(())
         } else {
             Err(self.non_finite("DLO body state (quarantined by Rapier)"))
+        }
+    }
+
+    /// Checks Rapier's quarantine, then measures the invariants against their tolerances.
+    ///
+    /// # Errors
+    /// As [`DloStepper::read_features`], without the feature check.
+    pub fn check_invariants(&mut self, bodies: &RigidBodySet) -> Result<(), SimError> {
+        self.check_health(bodies)?;
+        let (step, time) = (self.steps, self.time());
+        self.monitor.check(&self.dlo, bodies, step, time)?;
+        Ok(())
+    }
+
+    /// The invariant monitor: tolerances and the maxima seen.
+    pub fn invariants(&self) -> &InvariantMonitor {
+        &self.monitor
+    }
+
+    /// The invariant monitor, mutably (to take a window's maxima).
+    pub fn invariants_mut(&mut self) -> &mut InvariantMonitor {
+        &mut self.monitor
+    }
+
+    /// The error for a panic inside the engine during the step just prepared.
+    pub(crate) fn engine_failure(&self, message: String) -> SimError {
+        SimError::Engine {
+            message,
+            step: self.steps,
+            time: self.time(),
         }
     }
 

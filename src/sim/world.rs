@@ -7,7 +7,9 @@
 //! [`crate::plugin::DloPlugin`] runs inside an app's own world; apps that want their own
 //! bodies in a headless run add them with a [`WorldSetup`].
 
-use super::{CommandLimits, Dlo, DloStepper, NailId, RapierSets, SimError, add_obstacle};
+use super::{
+    CommandLimits, Dlo, DloStepper, InvariantMonitor, NailId, RapierSets, SimError, add_obstacle,
+};
 use crate::common::Feature;
 use crate::scene::{PhysicsSpec, Scene};
 use rapier3d::math::Vector;
@@ -81,7 +83,7 @@ impl DloWorld {
     /// # Errors
     /// [`SimError::Scene`] for a scene that fails [`Scene::validate`] (one built or changed in
     /// code), [`SimError::NonFinite`] when settling blows up (the step and time are negative,
-    /// counted back from time 0).
+    /// counted back from time 0), [`SimError::Invariant`] when settling breaks an invariant.
     pub fn new(scene: &Scene) -> Result<Self, SimError> {
         DloWorld::with_setup(scene, NO_SETUP)
     }
@@ -121,7 +123,8 @@ impl DloWorld {
             limits,
             &params,
             scene.control_rate_hz.get(),
-        )?;
+        )?
+        .with_invariants(scene.invariants.clone());
         let mut world = DloWorld {
             gravity: Vector::from(scene.physics.gravity),
             params,
@@ -139,8 +142,12 @@ impl DloWorld {
         };
         let settle_steps = (scene.settle_seconds.get() / scene.physics.dt.get()).round() as i64;
         world.stepper.reset_clock(-settle_steps);
-        for _ in 0..settle_steps {
+        let per_control = world.stepper.steps_per_control() as i64;
+        for k in 1..=settle_steps {
             world.step_physics()?;
+            if k % per_control == 0 {
+                world.stepper.check_invariants(&world.bodies)?;
+            }
         }
         world.stepper.read_features(&world.bodies)?;
         Ok(world)
@@ -149,24 +156,37 @@ impl DloWorld {
     /// One physics step of `dt`, holding the current command.
     ///
     /// # Errors
-    /// [`SimError::NonFinite`] when the DLO's state went non-finite in this step.
+    /// [`SimError::NonFinite`] when the DLO's state went non-finite in this step,
+    /// [`SimError::Engine`] when Rapier or parry panicked (the world must not be stepped again).
     pub fn step_physics(&mut self) -> Result<(), SimError> {
         self.stepper.prepare_step(&mut self.multibody_joints);
-        self.pipeline.step(
-            self.gravity,
-            &self.params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd,
-            &(),
-            &(),
-        );
+        // A panic inside the engine (e.g. a degenerate contact query) becomes an error of this
+        // run rather than taking the caller's process down; the world is then unusable.
+        let stepped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            self.pipeline.step(
+                self.gravity,
+                &self.params,
+                &mut self.islands,
+                &mut self.broad_phase,
+                &mut self.narrow_phase,
+                &mut self.bodies,
+                &mut self.colliders,
+                &mut self.impulse_joints,
+                &mut self.multibody_joints,
+                &mut self.soft_bodies,
+                &mut self.ccd,
+                &(),
+                &(),
+            )
+        }));
+        if let Err(panic) = stepped {
+            let message = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            return Err(self.stepper.engine_failure(message));
+        }
         self.stepper.check_health(&self.bodies)
     }
 
@@ -174,7 +194,8 @@ impl DloWorld {
     /// physics, then reads features and updates their velocities. Returns the command applied.
     ///
     /// # Errors
-    /// [`SimError::NonFinite`] naming the physics step where the DLO blew up.
+    /// [`SimError::NonFinite`] naming the physics step where the DLO blew up,
+    /// [`SimError::Invariant`] when the physics broke an invariant by the end of the period.
     pub fn step_control(&mut self, command: Vector) -> Result<Vector, SimError> {
         let applied = self.stepper.apply_command(&mut self.bodies, command);
         for _ in 0..self.stepper.steps_per_control() {
@@ -278,6 +299,16 @@ impl DloWorld {
     /// Largest gap between consecutive links, m.
     pub fn max_joint_gap(&self) -> f32 {
         self.dlo().max_joint_gap(&self.bodies)
+    }
+
+    /// The invariant monitor: its tolerances and the maxima seen since the world was built.
+    pub fn invariants(&self) -> &InvariantMonitor {
+        self.stepper.invariants()
+    }
+
+    /// The invariant monitor, mutably (to take a window's maxima).
+    pub fn invariants_mut(&mut self) -> &mut InvariantMonitor {
+        self.stepper.invariants_mut()
     }
 
     /// Nails `feature` where it is now.

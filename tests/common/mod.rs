@@ -76,3 +76,11 @@ pub fn still_controller() -> impl Controller {
     }
     Still
 }
+
+/// A fresh directory for one test's files, under the system's temporary directory.
+pub fn tempdir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rapier-dlo-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}

@@ -329,7 +329,8 @@ pub struct RunRecord {
     pub steps: usize,
     /// Simulated seconds.
     pub sim_seconds: f64,
-    /// The blow-up that ended the run, if any.
+    /// The physics failure that ended the run, if any: a non-finite state or a broken
+    /// invariant (see [`crate::sim::InvariantMonitor`]).
     pub blow_up: Option<String>,
     /// The run was stopped as lost: the target got over 10 cm further from its goal than it
     /// started, or the controller commanded nothing for 2 s away from the goal.
@@ -359,6 +360,11 @@ pub fn run_benchmark(
     options: &RunOptions<'_>,
 ) -> Result<Vec<RunRecord>, BenchmarkError> {
     let needs_model = spec.controllers.iter().any(|c| c.uses_model());
+    // Every variant is measured against the model of the nominal rope: given models must be it.
+    let nominal = crate::scene::Provenance::of(&spec.scene);
+    for (_, model) in &spec.models {
+        model.check_provenance(&nominal, "the benchmark's nominal rope")?;
+    }
     let mut models: BTreeMap<u64, Rbfn> = spec
         .models
         .iter()

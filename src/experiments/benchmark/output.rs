@@ -37,7 +37,7 @@ pub struct Cell {
     pub rms_model_error: Option<f64>,
     /// Mean controller call, microseconds.
     pub step_us: f64,
-    /// Runs that blew up.
+    /// Runs stopped by a physics failure (non-finite state or broken invariant).
     pub blow_ups: usize,
 }
 

@@ -257,7 +257,7 @@ pub fn run_one(
         {
             match oracle_jacobian(&world, feature) {
                 Ok(j) => c.set_jacobian(j),
-                Err(e @ SimError::NonFinite { .. }) => {
+                Err(e) if e.is_physics_failure() => {
                     record.blow_up = Some(format!("oracle probe: {e}"));
                     break;
                 }
@@ -294,7 +294,7 @@ pub fn run_one(
         steps += 1;
         last_command = match world.step_control(Vec3::from_array(command)) {
             Ok(applied) => applied,
-            Err(e @ SimError::NonFinite { .. }) => {
+            Err(e) if e.is_physics_failure() => {
                 record.blow_up = Some(e.to_string());
                 break;
             }
