@@ -8,7 +8,7 @@
 
 use rapier_dlo::Scene;
 use rapier_dlo::experiments::scripted::run_scripted;
-use rapier_dlo::scene::{Count, NonNegative};
+use rapier_dlo::scene::{Count, NonNegative, Positive};
 use std::path::Path;
 
 struct Measured {
@@ -80,6 +80,11 @@ fn main() {
             let mut scene = Scene::load(dir.join(format!("{name}.ron"))).expect("shipped scene");
             scene.duration = NonNegative::new(duration).expect("a duration");
             scene.dlo.links = Count::new(links).expect("links");
+            // A link must be longer than the rope is thick: 50 links of 10 mm take a 4 mm radius.
+            let fits = 0.4 * scene.dlo.length.get() / links as f32;
+            if scene.dlo.radius.get() > fits {
+                scene.dlo.radius = Positive::new(fits).expect("a radius");
+            }
             let ours = measure(&scene, repeats);
             let mut prototype = scene.clone();
             prototype.physics.substeps = Count::new(4).expect("4");

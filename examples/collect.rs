@@ -51,17 +51,5 @@ fn main() -> anyhow::Result<()> {
         args.out.display(),
         clock.elapsed().as_secs_f64()
     );
-    let dropped = &data.meta.dropped_episodes;
-    anyhow::ensure!(
-        dropped.is_empty(),
-        "{} of {} episodes were dropped (physics failed; listed in the sidecar): {}",
-        dropped.len(),
-        data.meta.episodes,
-        dropped
-            .iter()
-            .map(|d| format!("episode {}: {}", d.episode, d.reason))
-            .collect::<Vec<_>>()
-            .join("; ")
-    );
-    Ok(())
+    support::ensure_no_dropped_episodes(&data)
 }

@@ -27,6 +27,7 @@ fn main() -> anyhow::Result<()> {
     let clock = std::time::Instant::now();
     let data = collect(&scene, minutes, &options)?;
     data.save(&out.join("data.csv"))?;
+    support::ensure_no_dropped_episodes(&data)?;
     println!(
         "    {} samples in {:.1} s -> {}",
         data.len(),

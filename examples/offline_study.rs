@@ -74,6 +74,7 @@ fn collect(
         "collected {minutes} min (seed {seed}) in {seconds:.1} s -> {}",
         path.display()
     );
+    support::ensure_no_dropped_episodes(&data)?;
     Ok((data, seconds))
 }
 

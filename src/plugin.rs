@@ -56,7 +56,7 @@
 use crate::common::Feature;
 use crate::control::{ControlError, Controller, Goal, Observation};
 use crate::scene::{FeatureSpec, InvariantSpec, Scene};
-use crate::sim::{CommandLimits, Dlo, DloStepper, SimError};
+use crate::sim::{CommandLimits, Dlo, DloStepper, InvariantMonitor, SimError};
 use rapier3d::math::Vector;
 use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
 
@@ -250,6 +250,11 @@ impl<C: Controller> DloPlugin<C> {
     /// The DLO, mutably (e.g. to nail it).
     pub fn dlo_mut(&mut self) -> &mut Dlo {
         self.stepper.dlo_mut()
+    }
+
+    /// The invariant monitor: tolerances and the worst values seen so far.
+    pub fn invariants(&self) -> &InvariantMonitor {
+        self.stepper.invariants()
     }
 
     /// The stepping core (clock, limits, features).

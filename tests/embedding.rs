@@ -223,3 +223,39 @@ fn a_blow_up_in_the_apps_world_is_an_error_naming_the_step() {
         other => panic!("the blow-up went unnoticed: {other:?}"),
     }
 }
+
+#[test]
+fn the_plugin_checks_the_invariants_in_the_apps_world() {
+    let scene = common::shipped_scene("task1_fixed_target.ron");
+    let mut app = App::new();
+    let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
+    let gripper = dlo.gripper().unwrap();
+    let params = integration_parameters(&scene.physics);
+    let mut plugin = DloPlugin::builder(dlo, common::still_controller())
+        .scene(&scene)
+        .build(&params)
+        .unwrap();
+    let mut outcome = Ok(None);
+    for step in 0..120 {
+        if step == 60 {
+            // The app moves the gripper 5 cm away from the rope's end, behind the solver's back.
+            let at = app.bodies[gripper].translation() + Vector::new(0.05, 0.0, 0.0);
+            app.bodies[gripper].set_translation(at, true);
+        }
+        outcome = plugin.pre_step(&mut app.bodies, &mut app.multibody_joints);
+        if outcome.is_err() {
+            break;
+        }
+        app.step(&params);
+    }
+    match outcome {
+        Err(PluginError::Sim(SimError::Invariant {
+            invariant, step, ..
+        })) => {
+            assert_eq!(invariant, "weld_gap");
+            assert!(step > 60, "step {step}");
+        }
+        other => panic!("the torn weld went unnoticed: {other:?}"),
+    }
+    assert!(plugin.invariants().run_maxima().weld_gap_m > 0.01);
+}

@@ -61,17 +61,27 @@ fn the_model_cache_is_keyed_by_the_rope() {
     let files = |d: &std::path::Path| std::fs::read_dir(d).unwrap().count();
     assert_eq!(files(&dir), 1);
 
-    // The same rope reuses the cached file; a changed rope gets a model of its own.
+    // The same rope reuses the cached file; a changed rope or recipe gets a model of its own.
     let again = model_cache::ensure_model(&scene, &RunOptions::default()).unwrap();
     assert_eq!(again, first);
     let other = heavier(&scene);
     let second = model_cache::ensure_model(&other, &RunOptions::default()).unwrap();
     assert_eq!(files(&dir), 2, "a second cache file for the heavier rope");
     assert_eq!(second.provenance, vec![Provenance::of(&other)]);
+    let mut longer = scene.clone();
+    longer.training.epochs = Count::new(4).unwrap();
+    model_cache::ensure_model(&longer, &RunOptions::default()).unwrap();
+    assert_eq!(
+        files(&dir),
+        3,
+        "a third cache file for the other training settings"
+    );
 
     // A cache file renamed to the other rope's key is caught.
     let path = |s: &Scene| {
-        model_cache::cache_path(s.task.as_ref().unwrap().model.as_ref(), &Provenance::of(s))
+        let task = s.task.as_ref().unwrap();
+        let recipe = model_cache::recipe(task, s);
+        model_cache::cache_path(task.model.as_ref(), &Provenance::of(s), &recipe)
     };
     std::fs::copy(path(&scene), path(&other)).unwrap();
     let err = model_cache::ensure_model(&other, &RunOptions::default()).unwrap_err();
@@ -87,9 +97,11 @@ fn a_model_of_another_rope_is_refused_unless_allowed_and_then_recorded() {
     let dir = common::tempdir("deploy");
     let scene = quick_task_scene(&dir);
     model_cache::ensure_model(&scene, &RunOptions::default()).unwrap();
+    let task = scene.task.as_ref().unwrap();
     let file = model_cache::cache_path(
-        scene.task.as_ref().unwrap().model.as_ref(),
+        task.model.as_ref(),
         &Provenance::of(&scene),
+        &model_cache::recipe(task, &scene),
     );
     let other = heavier(&scene);
     let err = model_cache::load_model(&other, &file, false).unwrap_err();

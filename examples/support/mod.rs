@@ -136,3 +136,21 @@ pub fn ensure_no_failed_runs<'a>(
     );
     Ok(())
 }
+
+/// Fails (so the program exits non-zero) when the collection dropped episodes whose physics
+/// failed; the data set, already saved, lists them in its sidecar.
+pub fn ensure_no_dropped_episodes(data: &rapier_dlo::learn::Dataset) -> anyhow::Result<()> {
+    let dropped = &data.meta.dropped_episodes;
+    anyhow::ensure!(
+        dropped.is_empty(),
+        "{} of {} collection episodes were dropped (the physics failed; listed in the sidecar): {}",
+        dropped.len(),
+        data.meta.episodes,
+        dropped
+            .iter()
+            .map(|d| format!("episode {}: {}", d.episode, d.reason))
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
+    Ok(())
+}

@@ -1,6 +1,6 @@
 //! Task models: made (collected, trained) on first use and cached under a name keyed by the
-//! provenance of the rope and features they are made for, or loaded from a file the user names
-//! and checked against the rope they are deployed on.
+//! provenance of the rope and features they are made for and by how they are made, or loaded
+//! from a file the user names and checked against the rope they are deployed on.
 
 use super::RunOptions;
 use super::collect::{CollectError, collect};
@@ -42,7 +42,8 @@ pub struct TaskModel {
 }
 
 /// The task's model from the cache: the file `task.model` with the provenance key of the rope
-/// it is made on (the scene's, or `task.model_from`'s) inserted; when that file is missing,
+/// it is made on (the scene's, or `task.model_from`'s) and the key of its [`recipe`] inserted
+/// (see [`cache_path`]); when that file is missing,
 /// collects `task.model_minutes` of data with that scene's `collect` settings, trains with its
 /// `training` settings and caches the model there (logged at `info` level). Either way the
 /// model's provenance and dimensions are checked.
@@ -53,7 +54,7 @@ pub fn ensure_model(scene: &Scene, options: &RunOptions<'_>) -> Result<Rbfn, Mod
     let task = scene.task.as_ref().ok_or(ModelCacheError::NoTask)?;
     let source = model_source(task, scene)?;
     let expected = Provenance::of(&source);
-    let path = cache_path(Path::new(&task.model), &expected);
+    let path = cache_path(Path::new(&task.model), &expected, &recipe(task, &source));
     let model = if path.exists() {
         Rbfn::load(&path)?
     } else {
@@ -124,20 +125,39 @@ fn check_fits(model: &Rbfn, scene: &Scene, task: &TaskSpec) -> Result<(), ModelC
     Ok(())
 }
 
-/// `dir/name.ext` becomes `dir/name-KEY.ext`, KEY the provenance key.
+/// How a cached model is made, as text: the minutes of data and the `collect` and `training`
+/// settings of the scene it is made on. A change to any of them makes a new cache file.
+pub fn recipe(task: &TaskSpec, source: &Scene) -> String {
+    format!(
+        "{}/{}/{}",
+        task.model_minutes,
+        ron::to_string(&source.collect).expect("collection settings serialise"),
+        ron::to_string(&source.training).expect("training settings serialise")
+    )
+}
+
+/// `dir/name.ext` becomes `dir/name-KEY-RECIPE.ext`: KEY the provenance key of the rope and
+/// features, RECIPE 8 hex digits of the FNV-1a hash of `recipe` (see [`recipe`]).
 ///
 /// ```
 /// use rapier_dlo::experiments::model_cache::cache_path;
 /// use rapier_dlo::scene::{Provenance, Scene};
-/// let key = Provenance::of(&Scene::default()).key();
-/// let path = cache_path("models/task1.ron".as_ref(), &Provenance::of(&Scene::default()));
-/// assert_eq!(path, std::path::PathBuf::from(format!("models/task1-{key}.ron")));
+/// let provenance = Provenance::of(&Scene::default());
+/// let path = cache_path("models/task1.ron".as_ref(), &provenance, "5 min");
+/// let name = path.file_name().unwrap().to_str().unwrap();
+/// assert!(name.starts_with(&format!("task1-{}-", provenance.key())) && name.ends_with(".ron"));
+/// assert_ne!(path, cache_path("models/task1.ron".as_ref(), &provenance, "60 min"));
 /// ```
-pub fn cache_path(base: &Path, provenance: &Provenance) -> PathBuf {
+pub fn cache_path(base: &Path, provenance: &Provenance, recipe: &str) -> PathBuf {
     let stem = base.file_stem().unwrap_or_default().to_string_lossy();
+    let key = format!(
+        "{}-{:08x}",
+        provenance.key(),
+        crate::common::hash::fnv1a(recipe.as_bytes()) >> 32
+    );
     let name = match base.extension() {
-        Some(ext) => format!("{stem}-{}.{}", provenance.key(), ext.to_string_lossy()),
-        None => format!("{stem}-{}", provenance.key()),
+        Some(ext) => format!("{stem}-{key}.{}", ext.to_string_lossy()),
+        None => format!("{stem}-{key}"),
     };
     base.with_file_name(name)
 }

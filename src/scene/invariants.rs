@@ -7,9 +7,10 @@ use serde::{Deserialize, Serialize};
 /// (scripted runs, tasks, data collection, the benchmark, the plugin). A run that breaks one
 /// stops with [`crate::sim::SimError::Invariant`] instead of finishing "ok".
 ///
-/// The defaults sit well above what the shipped scenes reach (their worst joint gap is below a
-/// micrometre, their worst weld gap below 0.3 mm) and well below what broken physics shows
-/// (gaps of centimetres, a weld twisted by tens of degrees).
+/// The defaults sit well above what the shipped scenes reach (joint gaps below 0.1 µm, weld
+/// gaps up to 2.4 mm and weld angles up to 1.9° while the rope is dragged over a table or
+/// around a cylinder, nail drift 0.6 mm, links under 0.5 m/s) and well below what broken
+/// physics shows (gaps of centimetres, a weld twisted by tens of degrees).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct InvariantSpec {

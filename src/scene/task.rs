@@ -87,11 +87,11 @@ pub struct TaskSpec {
     /// What to achieve.
     pub kind: TaskKind,
     /// Where the offline model is cached, relative to the scene file. The file used is this
-    /// name with the provenance key of the rope and features it is made for inserted
-    /// (`task1_5min.ron` becomes `task1_5min-1a2b3c4d.ron`), so a changed rope never reuses a
-    /// stale model. When that file is missing, it is made: `model_minutes` of data collected
-    /// with the `collect` settings of this scene (or of `model_from`), trained with its
-    /// `training` settings, and cached there.
+    /// name with two keys inserted, of the rope and features the model is made for and of how
+    /// it is made (`task1_5min.ron` becomes `task1_5min-1a2b3c4d-5e6f7a8b.ron`), so a changed
+    /// rope or recipe never reuses a stale model. When that file is missing, it is made:
+    /// `model_minutes` of data collected with the `collect` settings of this scene (or of
+    /// `model_from`), trained with its `training` settings, and cached there.
     pub model: String,
     /// Another scene file (relative to this one) whose rope the model is made on: a model
     /// trained on rope A deployed on this scene's rope B. Default: this scene.

@@ -288,19 +288,6 @@ impl Scene {
                 format!("{what} {got} exceeds the limit of {max}"),
             ))
         };
-        if self.dlo.links.get() > bounds::MAX_LINKS {
-            let got = self.dlo.links.get() as f64;
-            return too_big("dlo.links", "links", got, bounds::MAX_LINKS as f64);
-        }
-        if self.features.count.get() > bounds::MAX_FEATURES {
-            let got = self.features.count.get() as f64;
-            return too_big(
-                "features.count",
-                "features",
-                got,
-                bounds::MAX_FEATURES as f64,
-            );
-        }
         let per_control = 1.0 / (self.control_rate_hz.get() * self.physics.dt.get());
         if per_control > bounds::MAX_STEPS_PER_CONTROL {
             let max = bounds::MAX_STEPS_PER_CONTROL as f64;
@@ -311,51 +298,57 @@ impl Scene {
                 max,
             );
         }
+        let t = &self.training;
         let counts = [
+            ("dlo.links", "links", self.dlo.links, bounds::MAX_LINKS),
+            (
+                "features.count",
+                "features",
+                self.features.count,
+                bounds::MAX_FEATURES,
+            ),
             (
                 "physics.substeps",
-                self.physics.substeps.get(),
+                "substeps",
+                self.physics.substeps,
                 bounds::MAX_SUBSTEPS,
             ),
             (
                 "physics.joint_iterations",
-                self.physics.joint_iterations.get(),
+                "iterations",
+                self.physics.joint_iterations,
                 bounds::MAX_JOINT_ITERATIONS,
             ),
             (
                 "training.neurons",
-                self.training.neurons.get(),
+                "neurons",
+                t.neurons,
                 bounds::MAX_NEURONS,
             ),
-            (
-                "training.epochs",
-                self.training.epochs.get(),
-                bounds::MAX_EPOCHS,
-            ),
-            (
-                "training.batch",
-                self.training.batch.get(),
-                bounds::MAX_BATCH,
-            ),
+            ("training.epochs", "epochs", t.epochs, bounds::MAX_EPOCHS),
+            ("training.batch", "batch", t.batch, bounds::MAX_BATCH),
             (
                 "training.kmeans_samples",
-                self.training.kmeans_samples.get(),
+                "samples",
+                t.kmeans_samples,
                 bounds::MAX_KMEANS_SAMPLES,
             ),
             (
                 "training.kmeans_restarts",
-                self.training.kmeans_restarts.get(),
+                "restarts",
+                t.kmeans_restarts,
                 bounds::MAX_KMEANS_ROUNDS,
             ),
             (
                 "training.kmeans_iterations",
-                self.training.kmeans_iterations.get(),
+                "iterations",
+                t.kmeans_iterations,
                 bounds::MAX_KMEANS_ROUNDS,
             ),
         ];
-        for (field, got, max) in counts {
-            if got > max {
-                return too_big(field, "value", got as f64, max as f64);
+        for (field, what, got, max) in counts {
+            if got.get() > max {
+                return too_big(field, what, got.get() as f64, max as f64);
             }
         }
         let minutes = [
