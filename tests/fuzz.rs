@@ -137,10 +137,15 @@ fn try_world(mut scene: Scene) -> bool {
     true
 }
 
-/// Predicts with a loaded model, as a controller would.
+/// Predicts with a loaded model, as a controller would: an accepted model predicts finite
+/// Jacobians.
 fn use_model(m: &Rbfn) {
     let mut out = vec![0.0f32; m.output_dim()];
     m.jacobians(&vec![0.1; m.input_dim()], &mut out);
+    assert!(
+        out.iter().all(|v| v.is_finite()),
+        "an accepted model predicts non-finite Jacobians"
+    );
 }
 
 /// One to three random edits: a number replaced by an extreme one, a span deleted, a

@@ -143,7 +143,8 @@ fn dataset_round_trips_and_corrupt_rows_are_refused_by_line() {
 fn absurd_dimensions_and_widths_in_files_are_refused_before_allocation() {
     let (train_set, _, model) = fixture();
     let dir = common::tempdir("absurd");
-    // A model claiming a huge n with no weights, and one whose width squares to zero.
+    // A model claiming a huge n with no weights, widths that square to zero or are negative,
+    // and scales that overflow.
     for (edit, expect) in [
         (
             Box::new(|m: &mut Rbfn| {
@@ -154,6 +155,14 @@ fn absurd_dimensions_and_widths_in_files_are_refused_before_allocation() {
         ),
         (Box::new(|m: &mut Rbfn| m.sigma[3] = 1e-30), "sigma[3]"),
         (Box::new(|m: &mut Rbfn| m.sigma[0] = -1.0), "sigma[0]"),
+        // Finite scales whose ratio overflows: every Jacobian would be infinite.
+        (
+            Box::new(|m: &mut Rbfn| {
+                m.normalisation.xdot_scale = 1e30;
+                m.normalisation.rdot_scale = 1e-30;
+            }),
+            "xdot_scale / rdot_scale",
+        ),
     ] {
         let mut broken = model.clone();
         edit(&mut broken);

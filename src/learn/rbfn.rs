@@ -349,6 +349,16 @@ impl Rbfn {
         if nrm.phi_scale <= 0.0 || nrm.xdot_scale <= 0.0 || nrm.rdot_scale <= 0.0 {
             return Err(format("normalisation scales must be positive".into()));
         }
+        // Jacobians are weights times theta (at most 1 each, q of them) times this scale: both
+        // must stay finite, or a loaded model predicts infinities.
+        let scale = model.jacobian_scale();
+        let largest = model.w.iter().fold(0.0f32, |a, w| a.max(w.abs()));
+        if !(scale.is_normal() && (largest * scale * model.q as f32).is_finite()) {
+            return Err(format(format!(
+                "normalisation.xdot_scale / rdot_scale = {scale}: with weights up to {largest} \
+                 the Jacobians would not be finite"
+            )));
+        }
         if let Some((k, s)) =
             model.sigma.iter().enumerate().find(|(_, s)| {
                 !(**s > 0.0 && (*s * *s).is_normal() && (1.0 / (*s * *s)).is_finite())
