@@ -1,0 +1,55 @@
+//! Trajectory convergence: the shipped 60 s free-motion scene at several time steps, each
+//! compared with a fine run (dt 1/600 s, 4 substeps) by the RMS distance of every feature at
+//! every control step. `cargo bench --bench convergence` (about 2 minutes).
+
+use rapier_dlo::Scene;
+use rapier_dlo::experiments::{RunOptions, scripted::run_scripted};
+use rapier_dlo::scene::{Count, Positive};
+use std::path::Path;
+
+/// Feature positions at every control step of the scene at `dt` with `substeps`.
+fn trajectory(scene: &Scene, dt: f32, substeps: usize) -> Vec<Vec<f32>> {
+    let mut scene = scene.clone();
+    scene.physics.dt = Positive::new(dt).expect("a step");
+    scene.physics.substeps = Count::new(substeps).expect("substeps");
+    let mut features = Vec::new();
+    run_scripted(&scene, &RunOptions::default(), |w| {
+        features.push(w.flat_features().to_vec())
+    })
+    .expect("the scene runs");
+    features
+}
+
+/// RMS distance between the features of two trajectories, m.
+fn rms_distance(a: &[Vec<f32>], b: &[Vec<f32>]) -> f64 {
+    let (mut sum, mut count) = (0.0f64, 0usize);
+    for (x, y) in a.iter().zip(b) {
+        for (p, q) in x.chunks_exact(3).zip(y.chunks_exact(3)) {
+            sum += p
+                .iter()
+                .zip(q)
+                .map(|(u, v)| ((u - v) as f64).powi(2))
+                .sum::<f64>();
+            count += 1;
+        }
+    }
+    (sum / count.max(1) as f64).sqrt()
+}
+
+fn main() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let scene = Scene::load(dir.join("free_motion.ron")).expect("shipped scene");
+    let reference = trajectory(&scene, 1.0 / 600.0, 4);
+    println!("free_motion, 60 s: feature RMS distance from dt 1/600 s x 4 substeps");
+    println!("{:>10} {:>9} {:>12}", "dt", "substeps", "RMS mm");
+    for (steps_per_second, substeps) in [(30, 1), (60, 1), (120, 1), (600, 1), (2000, 1), (2000, 2)]
+    {
+        let run = trajectory(&scene, 1.0 / steps_per_second as f32, substeps);
+        println!(
+            "{:>10} {:>9} {:>12.3}",
+            format!("1/{steps_per_second}"),
+            substeps,
+            1e3 * rms_distance(&run, &reference)
+        );
+    }
+}
