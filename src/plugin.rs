@@ -187,7 +187,8 @@ impl<C: Controller> DloPlugin<C> {
     ///
     /// # Errors
     /// [`PluginError::Sim`] when the DLO blew up (a body quarantined by Rapier or a
-    /// non-finite feature) or broke an invariant, [`PluginError::Control`] when the controller refuses the step.
+    /// non-finite feature) or broke an invariant, [`PluginError::Control`] when the controller
+    /// refuses the step.
     pub fn pre_step(
         &mut self,
         bodies: &mut RigidBodySet,

@@ -68,9 +68,10 @@ pub enum CollectError {
 /// shorter.
 ///
 /// # Errors
-/// [`CollectError::NoGripper`], [`CollectError::SampleRate`], [`CollectError::TooMuch`] beyond the documented bounds (a NaN
-/// or negative `minutes` too), [`CollectError::Sim`] naming the episode that could not run
-/// (an invalid scene fails in episode 0), [`CollectError::AllEpisodesFailed`].
+/// [`CollectError::NoGripper`], [`CollectError::SampleRate`], [`CollectError::TooMuch`]
+/// beyond the documented bounds (a NaN or negative `minutes` too), [`CollectError::Sim`]
+/// naming the episode that could not run (an invalid scene fails in episode 0),
+/// [`CollectError::AllEpisodesFailed`].
 pub fn collect(
     scene: &Scene,
     minutes: f64,

@@ -5,9 +5,9 @@
 //! clock (physics steps per control period, read from the world's integration parameters).
 //! Before every physics step it re-centres the rod's springs; once per control period it checks
 //! the physical invariants ([`InvariantMonitor`]), reads the features and applies a command
-//! (limited) to the gripper. [`super::DloWorld`] (a headless
-//! world stepped at the control rate) and [`crate::plugin::DloPlugin`] (a DLO inside someone
-//! else's world) are both thin loops around it, so the two cannot drift apart.
+//! (limited) to the gripper. [`super::DloWorld`] (a headless world stepped at the control rate)
+//! and [`crate::plugin::DloPlugin`] (a DLO inside someone else's world) are both thin loops
+//! around it, so the two cannot drift apart.
 
 use super::{CommandLimits, Dlo, FeatureTracker, InvariantMonitor, SimError, feature_arc_lengths};
 use crate::common::steps_per_control;
