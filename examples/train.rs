@@ -29,6 +29,9 @@ struct Args {
     /// Output model file.
     #[arg(long)]
     out: PathBuf,
+    /// Also write the model as JSON to this file (for Python and other tools).
+    #[arg(long)]
+    json: Option<PathBuf>,
     /// Train on data sets from different ropes or feature layouts together.
     #[arg(long)]
     mix_ropes: bool,
@@ -75,6 +78,9 @@ fn main() -> anyhow::Result<()> {
     let (model, report) = train(&refs, &scene.training, &|p| reporter.report(p))?;
     model.check_dimensions(scene.features.count.get(), 3, 3, "the scene")?;
     model.save(&args.out)?;
+    if let Some(json) = &args.json {
+        model.save_json(json)?;
+    }
     println!(
         "trained on {} samples: k-means {:.1} s, {} epochs {:.1} s, final loss {:.5}; wrote {}",
         report.samples,

@@ -227,3 +227,58 @@ fn a_torn_csv_and_sidecar_pair_is_refused_and_failed_writes_leave_nothing() {
         .collect();
     assert!(leftovers.is_empty(), "left behind: {leftovers:?}");
 }
+
+/// The JSON export carries everything a Python user needs: the README's numpy recipe, written
+/// here in plain Rust on the parsed JSON, predicts the model's own Jacobians.
+#[test]
+fn json_export_reproduces_the_models_jacobians_by_the_readme_recipe() {
+    let (_, test_set, model) = fixture();
+    let dir = common::tempdir("json");
+    let path = dir.join("model.json");
+    model.save_json(&path).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let values = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let dim = |k: &str| json[k].as_u64().unwrap() as usize;
+    let (m, l, n, q) = (dim("m"), dim("l"), dim("n"), dim("q"));
+    let (mu, sigma, w) = (
+        values(&json["mu"]),
+        values(&json["sigma"]),
+        values(&json["w"]),
+    );
+    let nrm = &json["normalisation"];
+    let mean = values(&nrm["phi_mean"]);
+    let scale = |k: &str| nrm[k].as_f64().unwrap();
+    let d = m * l;
+    let mut ours = vec![0.0f32; m * l * n];
+    for t in (0..test_set.len()).step_by(50) {
+        let phi = test_set.shape(t);
+        // x = (phi - phi_mean) / phi_scale; theta_k = exp(-|x - mu_k|^2 / sigma_k^2)
+        let x: Vec<f64> = (0..d)
+            .map(|j| (phi[j] as f64 - mean[j]) / scale("phi_scale"))
+            .collect();
+        let theta: Vec<f64> = (0..q)
+            .map(|k| {
+                let dist2: f64 = (0..d).map(|j| (x[j] - mu[k * d + j]).powi(2)).sum();
+                (-dist2 / sigma[k].powi(2)).exp()
+            })
+            .collect();
+        // J = xdot_scale / rdot_scale * w @ theta; entry (i, c, j) is J_i[j][c].
+        model.jacobians(phi, &mut ours);
+        for (r, o) in ours.iter().enumerate() {
+            let row = &w[r * q..(r + 1) * q];
+            let j = scale("xdot_scale") / scale("rdot_scale")
+                * row.iter().zip(&theta).map(|(a, b)| a * b).sum::<f64>();
+            assert!(
+                (j - *o as f64).abs() <= 1e-4 * (1.0 + j.abs()),
+                "{j} vs {o}"
+            );
+        }
+    }
+}

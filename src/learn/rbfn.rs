@@ -285,6 +285,17 @@ impl Rbfn {
             .map_err(|WriteError { file, source }| ModelError::Io { file, source })
     }
 
+    /// Writes the model as JSON, atomically, for tools without a RON parser (the same fields;
+    /// the README shows the prediction in a few lines of numpy). Only RON files are read back.
+    ///
+    /// # Errors
+    /// [`ModelError::Io`] naming the file.
+    pub fn save_json(&self, path: &Path) -> Result<(), ModelError> {
+        let text = serde_json::to_string(self).expect("model serialises");
+        write_atomically(path, text.as_bytes())
+            .map_err(|WriteError { file, source }| ModelError::Io { file, source })
+    }
+
     /// Reads a model and checks that it is complete and consistent.
     ///
     /// # Errors
