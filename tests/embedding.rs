@@ -193,22 +193,32 @@ fn the_collision_group_is_the_apps_choice() {
     }
 }
 
-#[test]
-fn a_blow_up_in_the_apps_world_is_an_error_naming_the_step() {
+/// Steps a still plugin in the app's world for `steps` physics steps, calling `meddle` at
+/// `at` (what the app does behind the solver's back); returns the first plugin error, or the
+/// last outcome, and the plugin.
+fn run_still_plugin(
+    steps: usize,
+    at: usize,
+    meddle: impl FnOnce(&mut App, &Dlo),
+) -> (
+    Result<Option<Vector>, PluginError>,
+    DloPlugin<impl rapier_dlo::control::Controller>,
+) {
     let scene = common::shipped_scene("task1_fixed_target.ron");
     let mut app = App::new();
     let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
-    let link = dlo.links()[7];
     let params = integration_parameters(&scene.physics);
     let mut plugin = DloPlugin::builder(dlo, common::still_controller())
         .scene(&scene)
         .build(&params)
         .unwrap();
+    let mut meddle = Some(meddle);
     let mut outcome = Ok(None);
-    for step in 0..60 {
-        if step == 20 {
-            // Poison one link, as a broken force or joint would.
-            app.bodies[link].set_linvel(Vector::new(f32::NAN, 0.0, 0.0), true);
+    for step in 0..steps {
+        if step == at
+            && let Some(meddle) = meddle.take()
+        {
+            meddle(&mut app, plugin.dlo());
         }
         outcome = plugin.pre_step(&mut app.bodies, &mut app.multibody_joints);
         if outcome.is_err() {
@@ -216,6 +226,15 @@ fn a_blow_up_in_the_apps_world_is_an_error_naming_the_step() {
         }
         app.step(&params);
     }
+    (outcome, plugin)
+}
+
+#[test]
+fn a_blow_up_in_the_apps_world_is_an_error_naming_the_step() {
+    // Poison one link, as a broken force or joint would.
+    let (outcome, _) = run_still_plugin(60, 20, |app, dlo| {
+        app.bodies[dlo.links()[7]].set_linvel(Vector::new(f32::NAN, 0.0, 0.0), true);
+    });
     match outcome {
         Err(PluginError::Sim(e @ SimError::NonFinite { .. })) => {
             assert!(e.to_string().contains("physics step"), "{e}")
@@ -226,28 +245,12 @@ fn a_blow_up_in_the_apps_world_is_an_error_naming_the_step() {
 
 #[test]
 fn the_plugin_checks_the_invariants_in_the_apps_world() {
-    let scene = common::shipped_scene("task1_fixed_target.ron");
-    let mut app = App::new();
-    let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
-    let gripper = dlo.gripper().unwrap();
-    let params = integration_parameters(&scene.physics);
-    let mut plugin = DloPlugin::builder(dlo, common::still_controller())
-        .scene(&scene)
-        .build(&params)
-        .unwrap();
-    let mut outcome = Ok(None);
-    for step in 0..120 {
-        if step == 60 {
-            // The app moves the gripper 5 cm away from the rope's end, behind the solver's back.
-            let at = app.bodies[gripper].translation() + Vector::new(0.05, 0.0, 0.0);
-            app.bodies[gripper].set_translation(at, true);
-        }
-        outcome = plugin.pre_step(&mut app.bodies, &mut app.multibody_joints);
-        if outcome.is_err() {
-            break;
-        }
-        app.step(&params);
-    }
+    // The app moves the gripper 5 cm away from the rope's end, behind the solver's back.
+    let (outcome, plugin) = run_still_plugin(120, 60, |app, dlo| {
+        let gripper = dlo.gripper().unwrap();
+        let at = app.bodies[gripper].translation() + Vector::new(0.05, 0.0, 0.0);
+        app.bodies[gripper].set_translation(at, true);
+    });
     match outcome {
         Err(PluginError::Sim(SimError::Invariant {
             invariant, step, ..
