@@ -78,11 +78,7 @@ fn the_model_cache_is_keyed_by_the_rope() {
     );
 
     // A cache file renamed to the other rope's key is caught.
-    let path = |s: &Scene| {
-        let task = s.task.as_ref().unwrap();
-        let recipe = model_cache::recipe(task, s);
-        model_cache::cache_path(task.model.as_ref(), &Provenance::of(s), &recipe)
-    };
+    let path = |s: &Scene| model_cache::cache_file(s).unwrap();
     std::fs::copy(path(&scene), path(&other)).unwrap();
     let err = model_cache::ensure_model(&other, &RunOptions::default()).unwrap_err();
     assert!(
@@ -97,12 +93,7 @@ fn a_model_of_another_rope_is_refused_unless_allowed_and_then_recorded() {
     let dir = common::tempdir("deploy");
     let scene = quick_task_scene(&dir);
     model_cache::ensure_model(&scene, &RunOptions::default()).unwrap();
-    let task = scene.task.as_ref().unwrap();
-    let file = model_cache::cache_path(
-        task.model.as_ref(),
-        &Provenance::of(&scene),
-        &model_cache::recipe(task, &scene),
-    );
+    let file = model_cache::cache_file(&scene).unwrap();
     let other = heavier(&scene);
     let err = model_cache::load_model(&other, &file, false).unwrap_err();
     assert!(err.to_string().contains("differs in the rope"), "{err}");

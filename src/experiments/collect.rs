@@ -91,11 +91,7 @@ pub fn collect(
         }
         Ok(_) => {}
     }
-    let values = dataset_values(
-        minutes,
-        scene.collect.sample_rate_hz.get() as f64,
-        scene.features.count.get(),
-    );
+    let values = dataset_values(minutes, rate as f64, scene.features.count.get());
     if !(minutes > 0.0
         && minutes <= bounds::MAX_MINUTES as f64
         && values <= bounds::MAX_DATASET_VALUES)

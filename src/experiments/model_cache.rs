@@ -54,7 +54,7 @@ pub fn ensure_model(scene: &Scene, options: &RunOptions<'_>) -> Result<Rbfn, Mod
     let task = scene.task.as_ref().ok_or(ModelCacheError::NoTask)?;
     let source = model_source(task, scene)?;
     let expected = Provenance::of(&source);
-    let path = cache_path(Path::new(&task.model), &expected, &recipe(task, &source));
+    let path = cache_file_of(task, &source);
     let model = if path.exists() {
         Rbfn::load(&path)?
     } else {
@@ -105,6 +105,23 @@ pub fn load_model(
         path: path.to_path_buf(),
         mismatch,
     })
+}
+
+/// The cache file [`ensure_model`] reads or makes for the task of `scene`.
+///
+/// # Errors
+/// [`ModelCacheError::NoTask`], [`ModelCacheError::ModelFrom`].
+pub fn cache_file(scene: &Scene) -> Result<PathBuf, ModelCacheError> {
+    let task = scene.task.as_ref().ok_or(ModelCacheError::NoTask)?;
+    Ok(cache_file_of(task, &model_source(task, scene)?))
+}
+
+fn cache_file_of(task: &TaskSpec, source: &Scene) -> PathBuf {
+    cache_path(
+        Path::new(&task.model),
+        &Provenance::of(source),
+        &recipe(task, source),
+    )
 }
 
 /// The scene whose rope the model is made on.

@@ -235,9 +235,11 @@ impl Dataset {
     /// Unless `mix_ropes`, [`DatasetError::Mismatch`] when two sets come from different ropes
     /// or feature layouts, or one set's provenance is unknown and another's is not.
     pub fn sources(sets: &[&Dataset], mix_ropes: bool) -> Result<Vec<Provenance>, DatasetError> {
+        let Some(first) = sets.first().map(|s| &s.meta.provenance) else {
+            return Ok(Vec::new());
+        };
         let mut sources: Vec<Provenance> = Vec::new();
         for (i, s) in sets.iter().enumerate() {
-            let first = &sets[0].meta.provenance;
             let this = &s.meta.provenance;
             if !mix_ropes && this != first {
                 let what = match (first, this) {
