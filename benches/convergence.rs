@@ -3,7 +3,8 @@
 //! every control step. `cargo bench --bench convergence` (about 2 minutes).
 
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::{RunOptions, scripted::run_scripted};
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::scripted::{feature_rms_distance, run_scripted};
 use rapier_dlo::scene::{Count, Positive};
 use std::path::Path;
 
@@ -20,22 +21,6 @@ fn trajectory(scene: &Scene, dt: f32, substeps: usize) -> Vec<Vec<f32>> {
     features
 }
 
-/// RMS distance between the features of two trajectories, m.
-fn rms_distance(a: &[Vec<f32>], b: &[Vec<f32>]) -> f64 {
-    let (mut sum, mut count) = (0.0f64, 0usize);
-    for (x, y) in a.iter().zip(b) {
-        for (p, q) in x.chunks_exact(3).zip(y.chunks_exact(3)) {
-            sum += p
-                .iter()
-                .zip(q)
-                .map(|(u, v)| ((u - v) as f64).powi(2))
-                .sum::<f64>();
-            count += 1;
-        }
-    }
-    (sum / count.max(1) as f64).sqrt()
-}
-
 fn main() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
     let scene = Scene::load(dir.join("free_motion.ron")).expect("shipped scene");
@@ -49,7 +34,7 @@ fn main() {
             "{:>10} {:>9} {:>12.3}",
             format!("1/{steps_per_second}"),
             substeps,
-            1e3 * rms_distance(&run, &reference)
+            1e3 * feature_rms_distance(&run, &reference).expect("same control periods")
         );
     }
 }

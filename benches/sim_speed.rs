@@ -1,118 +1,360 @@
-//! Simulation speed: simulated seconds per wall second for the shipped rope scenes at 20 and
-//! 50 links, with and without obstacles, against the first prototype's solver settings
-//! (dt 1/60 s, 4 substeps, 1 joint iteration) run in the same process.
+//! Simulation speed at equal accuracy, from 20 to 200 links.
 //!
-//! `cargo bench --bench sim_speed` (add `-- --quick` for a shorter run). With
-//! `-- --mujoco PYTHON` (a Python with `mujoco<4`), it also runs the same 60 s free-motion scene
-//! in MuJoCo's cable model (`benches/reference/mujoco_cable.py`, dt 1/500) and prints the ratio.
+//! The free-motion scene (the first seconds of its 3D gripper path) at 20, 50, 100 and 200
+//! links, for each engine at several time steps. Every run's error is the RMS distance of its
+//! 10 features over every control period from that engine's own converged run, beside the
+//! gripper weld's largest position gap and angle. It prints the cost at the README's settings,
+//! the cheapest setting within 1 mm and 5 mm of the converged run, and the cost per physics
+//! step against the link count, and writes them to `--json FILE` and a log-log PNG.
+//!
+//! `cargo bench --bench sim_speed` (about 10 minutes; `-- --quick` for 20 and 50 links in
+//! about a minute). Options: `--out DIR` (default `out/sim_speed`), `--json FILE`, and
+//! `--mujoco PYTHON` (a Python with `mujoco<4`) to run MuJoCo's cable
+//! (`benches/reference/mujoco_cable.py`) beside it at 20 and 50 links.
+//!
+//! The converged run is one multibody at dt 1/600 s for up to 100 links. A 200-link single
+//! multibody at that step would take most of an hour, so at 200 links it is the rope in
+//! pieces (`physics.multibody_links: 20`) at dt 1/600 s with four times the joint iterations,
+//! and only pieces are run; the 50- and 100-link rows measure what pieces cost in accuracy
+//! against a true single multibody.
 
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::scripted::run_scripted;
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::plot::{Mark, Panel, Series, colors, draw_grid};
+use rapier_dlo::experiments::scripted::{feature_rms_distance, run_scripted};
 use rapier_dlo::scene::{Count, NonNegative, Positive};
-use std::path::Path;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
 
-struct Measured {
-    real_time_factor: f64,
-    max_gripper_gap_mm: f32,
+/// One measured setting: a row of the JSON.
+#[derive(Clone, Debug, Serialize)]
+struct Row {
+    engine: String,
+    links: usize,
+    dt: f64,
+    substeps: usize,
+    /// Multibody pieces (rapier-dlo) or 1.
+    pieces: usize,
+    /// Constraint iterations per substep and piece (rapier-dlo; 0 for MuJoCo).
+    iterations: usize,
+    /// `reference`, `default` (the README's settings: one multibody, dt 1/60 s), `pieces`
+    /// (multibodies of 20 links, dt 1/60 s) or `ladder` (other time steps).
+    role: String,
+    x_real_time: f64,
     us_per_step: f64,
+    traj_rms_m: f64,
+    weld_gap_m: f64,
+    weld_angle_deg: f64,
+    /// What ended the run early, if anything (its trajectory error is then not measured).
+    blow_up: Option<String>,
 }
 
-fn measure(scene: &Scene, repeats: usize) -> Measured {
-    // Best of several runs: the machine is shared, the minimum is the least disturbed.
-    let mut best: Option<Measured> = None;
-    for _ in 0..repeats {
-        let s = run_scripted(scene, &Default::default(), |_| {}).expect("scene runs");
-        assert!(!s.nan_detected, "scene blew up");
-        let m = Measured {
-            real_time_factor: s.real_time_factor,
-            max_gripper_gap_mm: s.invariants.weld_gap_m * 1e3,
-            us_per_step: s.wall_seconds * 1e6 / s.steps as f64,
-        };
-        if best
-            .as_ref()
-            .is_none_or(|b| m.real_time_factor > b.real_time_factor)
-        {
-            best = Some(m);
-        }
+struct Run {
+    row: Row,
+    features: Vec<Vec<f32>>,
+}
+
+/// The free-motion scene with `links` links (thinner when a link would be shorter than the
+/// rope is thick), cut to `seconds` of motion.
+fn scene(base: &Scene, links: usize, seconds: f32) -> Scene {
+    let mut scene = base.clone();
+    scene.duration = NonNegative::new(seconds).expect("a duration");
+    scene.dlo.links = Count::new(links).expect("links");
+    let fits = 0.4 * scene.dlo.length.get() / links as f32;
+    if scene.dlo.radius.get() > fits {
+        scene.dlo.radius = Positive::new(fits).expect("a radius");
     }
-    best.unwrap()
+    scene
 }
 
-fn compare_with_mujoco(python: &str, dir: &Path) {
-    let script = dir.join("../benches/reference/mujoco_cable.py");
+fn rapier(scene: &Scene, dt: f32, multibody_links: usize, iterations: usize, role: &str) -> Run {
+    let mut scene = scene.clone();
+    scene.physics.dt = Positive::new(dt).expect("a step");
+    scene.physics.multibody_links = Count::new(multibody_links).expect("links");
+    scene.physics.joint_iterations = Count::new(iterations).expect("iterations");
+    let mut features = Vec::new();
+    let s = run_scripted(&scene, &RunOptions::default(), |w| {
+        features.push(w.flat_features().to_vec())
+    })
+    .expect("the scene runs");
+    let links = scene.dlo.links.get();
+    let row = Row {
+        engine: "rapier-dlo".into(),
+        links,
+        dt: dt as f64,
+        substeps: scene.physics.substeps.get(),
+        pieces: rapier_dlo::scene::multibody_pieces(links, multibody_links),
+        iterations,
+        role: role.into(),
+        x_real_time: s.real_time_factor,
+        us_per_step: s.wall_seconds * 1e6 / s.steps.max(1) as f64,
+        traj_rms_m: f64::NAN,
+        weld_gap_m: s.invariants.weld_gap_m as f64,
+        weld_angle_deg: s.invariants.weld_angle_deg as f64,
+        blow_up: s.blow_up,
+    };
+    Run { row, features }
+}
+
+fn mujoco(python: &str, links: usize, dt: f64, seconds: f32, role: &str) -> Option<Run> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/reference/mujoco_cable.py");
     let out = std::process::Command::new(python)
         .arg(&script)
-        .args(["--seconds", "60"])
-        .output();
-    let parsed = out
+        .args(["--dt", &dt.to_string(), "--seconds", &seconds.to_string()])
+        .args(["--links", &links.to_string(), "--features"])
+        .output()
         .ok()
-        .filter(|o| o.status.success())
-        .and_then(|o| serde_json::from_slice::<serde_json::Value>(&o.stdout).ok());
-    let Some(mj) = parsed else {
-        println!("MuJoCo reference did not run (needs `pip install \"mujoco<4\"` for {python})");
-        return;
+        .filter(|o| o.status.success())?;
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).ok()?;
+    let features: Vec<Vec<f32>> = serde_json::from_value(v["features"].clone()).ok()?;
+    let x_real_time = v["real_time_factor"].as_f64()?;
+    let blown = v["nan"].as_bool().unwrap_or(true);
+    Some(Run {
+        row: Row {
+            engine: format!("MuJoCo {}", v["mujoco"].as_str().unwrap_or("?")),
+            links,
+            dt,
+            substeps: 1,
+            pieces: 1,
+            iterations: 0,
+            role: role.into(),
+            x_real_time,
+            us_per_step: 1e6 * dt / x_real_time,
+            traj_rms_m: f64::NAN,
+            weld_gap_m: v["max_weld_gap_m"].as_f64()?,
+            weld_angle_deg: v["max_weld_angle_deg"].as_f64()?,
+            blow_up: blown.then(|| "non-finite state".to_string()),
+        },
+        features,
+    })
+}
+
+/// Fills in each run's error against the reference (the first run) and returns the rows.
+fn against_reference(runs: Vec<Run>) -> Vec<Row> {
+    let Some(reference) = runs.first().map(|r| r.features.clone()) else {
+        return Vec::new();
     };
-    let scene = Scene::load(dir.join("free_motion.ron")).expect("shipped scene");
-    let ours = measure(&scene, 1);
-    let mj_rtf = mj["real_time_factor"].as_f64().unwrap_or(f64::NAN);
+    runs.into_iter()
+        .map(|mut r| {
+            if r.row.blow_up.is_none() {
+                r.row.traj_rms_m =
+                    feature_rms_distance(&r.features, &reference).unwrap_or(f64::NAN);
+            }
+            r.row
+        })
+        .collect()
+}
+
+fn print_row(r: &Row) {
     println!(
-        "\n60 s free motion, 20 links: rapier-dlo {:.1}x real time (weld gap {:.3} mm); \
-         MuJoCo {} cable {:.1}x (weld gap {:.3} mm, dt 1/500, weld solref 2 dt); ratio {:.2}x",
-        ours.real_time_factor,
-        ours.max_gripper_gap_mm,
-        mj["mujoco"].as_str().unwrap_or("?"),
-        mj_rtf,
-        mj["max_weld_gap_m"].as_f64().unwrap_or(f64::NAN) * 1e3,
-        ours.real_time_factor / mj_rtf
+        "{:<14} {:>5} {:>9} {:>6} {:>5} {:<9} {:>10.1} {:>10.0} {:>9.3} {:>9.3} {:>9.3}{}",
+        r.engine,
+        r.links,
+        format!("1/{:.0}", 1.0 / r.dt),
+        r.pieces,
+        r.iterations,
+        r.role,
+        r.x_real_time,
+        r.us_per_step,
+        1e3 * r.traj_rms_m,
+        1e3 * r.weld_gap_m,
+        r.weld_angle_deg,
+        r.blow_up
+            .as_deref()
+            .map_or(String::new(), |b| format!("  (stopped: {b})"))
     );
+}
+
+/// The fastest non-reference row of `engine` at `links` within `tolerance` of its reference.
+fn cheapest<'a>(rows: &'a [Row], engine: &str, links: usize, tolerance: f64) -> Option<&'a Row> {
+    rows.iter()
+        .filter(|r| r.engine.starts_with(engine) && r.links == links && r.role != "reference")
+        .filter(|r| r.traj_rms_m <= tolerance)
+        .max_by(|a, b| a.x_real_time.total_cmp(&b.x_real_time))
+}
+
+fn arg(args: &[String], name: &str) -> Option<String> {
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1).cloned())
 }
 
 fn main() {
-    let quick = std::env::args().any(|a| a == "--quick");
-    let (duration, repeats) = if quick { (10.0, 1) } else { (30.0, 3) };
+    let args: Vec<String> = std::env::args().collect();
+    let quick = args.iter().any(|a| a == "--quick");
+    let out = PathBuf::from(arg(&args, "--out").unwrap_or_else(|| "out/sim_speed".into()));
+    let python = arg(&args, "--mujoco");
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let base = Scene::load(dir.join("free_motion.ron")).expect("shipped scene");
+    let iterations = base.physics.joint_iterations.get();
+    let (link_counts, seconds): (&[usize], f32) = if quick {
+        (&[20, 50], 4.0)
+    } else {
+        (&[20, 50, 100, 200], 10.0)
+    };
     println!(
-        "{:<12} {:>5} {:<26} {:>9} {:>9} {:>11}",
-        "scene", "links", "solver", "x realtime", "us/step", "weld gap mm"
+        "free_motion, {seconds} s of motion; error = feature RMS from each engine's converged run\n\
+         {:<14} {:>5} {:>9} {:>6} {:>5} {:<9} {:>10} {:>10} {:>9} {:>9} {:>9}",
+        "engine",
+        "links",
+        "dt",
+        "pieces",
+        "iter",
+        "role",
+        "x realtime",
+        "us/step",
+        "traj mm",
+        "gap mm",
+        "angle deg"
     );
-    for name in ["free_motion", "obstacles"] {
-        for links in [20, 50] {
-            let mut scene = Scene::load(dir.join(format!("{name}.ron"))).expect("shipped scene");
-            scene.duration = NonNegative::new(duration).expect("a duration");
-            scene.dlo.links = Count::new(links).expect("links");
-            // A link must be longer than the rope is thick: 50 links of 10 mm take a 4 mm radius.
-            let fits = 0.4 * scene.dlo.length.get() / links as f32;
-            if scene.dlo.radius.get() > fits {
-                scene.dlo.radius = Positive::new(fits).expect("a radius");
+    let mut rows = Vec::new();
+    for &links in link_counts {
+        let scene = scene(&base, links, seconds);
+        let pieces_links = 20;
+        let mut runs = vec![if links <= 100 {
+            rapier(&scene, 1.0 / 600.0, links, iterations, "reference")
+        } else {
+            rapier(
+                &scene,
+                1.0 / 600.0,
+                pieces_links,
+                4 * iterations,
+                "reference",
+            )
+        }];
+        // The default (one multibody) where it costs less than the converged run itself.
+        if links <= 100 {
+            for steps_per_second in [30.0, 60.0, 120.0] {
+                let role = if steps_per_second == 60.0 {
+                    "default"
+                } else {
+                    "ladder"
+                };
+                runs.push(rapier(
+                    &scene,
+                    1.0 / steps_per_second,
+                    links,
+                    iterations,
+                    role,
+                ));
             }
-            let ours = measure(&scene, repeats);
-            let mut prototype = scene.clone();
-            prototype.physics.substeps = Count::new(4).expect("4");
-            prototype.physics.joint_iterations = Count::new(1).expect("1");
-            let base = measure(&prototype, repeats);
-            for (label, m) in [
-                ("dt 1/60, 1 substep, 16 it", &ours),
-                ("prototype: 4 substeps, 1 it", &base),
+        }
+        if links > pieces_links {
+            for (steps_per_second, its, role) in [
+                (30.0, iterations, "ladder"),
+                (60.0, iterations, "pieces"),
+                (120.0, iterations, "ladder"),
+                (60.0, 4 * iterations, "ladder"),
             ] {
-                println!(
-                    "{:<12} {:>5} {:<26} {:>9.1} {:>9.0} {:>11.3}",
-                    name, links, label, m.real_time_factor, m.us_per_step, m.max_gripper_gap_mm
-                );
+                runs.push(rapier(
+                    &scene,
+                    1.0 / steps_per_second,
+                    pieces_links,
+                    its,
+                    role,
+                ));
             }
-            println!(
-                "{:<12} {:>5} speed-up vs prototype: {:.2}x",
-                "",
-                links,
-                ours.real_time_factor / base.real_time_factor
-            );
+        }
+        let measured = against_reference(runs);
+        measured.iter().for_each(print_row);
+        rows.extend(measured);
+        if let Some(python) = python.as_deref().filter(|_| links <= 50) {
+            let mut runs = Vec::new();
+            for (dt, role) in [
+                (2e-4, "reference"),
+                (1.0 / 500.0, "default"),
+                (1.0 / 1000.0, "ladder"),
+                (1.0 / 2000.0, "ladder"),
+            ] {
+                match mujoco(python, links, dt, seconds, role) {
+                    Some(run) => runs.push(run),
+                    None => println!("MuJoCo did not run at {links} links, dt {dt}"),
+                }
+            }
+            let measured = against_reference(runs);
+            measured.iter().for_each(print_row);
+            rows.extend(measured);
         }
     }
-    let args: Vec<String> = std::env::args().collect();
-    if let Some(python) = args
-        .iter()
-        .position(|a| a == "--mujoco")
-        .and_then(|i| args.get(i + 1))
-    {
-        compare_with_mujoco(python, &dir);
+    println!("\nequal accuracy: the fastest setting within the error of its own converged run");
+    for &links in link_counts {
+        for engine in ["rapier-dlo", "MuJoCo"] {
+            for tolerance in [1e-3, 5e-3] {
+                if let Some(r) = cheapest(&rows, engine, links, tolerance) {
+                    println!(
+                        "  {engine:<10} {links:>4} links, within {:.0} mm: {:>7.1}x real time \
+                         (dt 1/{:.0}, traj {:.3} mm)",
+                        tolerance * 1e3,
+                        r.x_real_time,
+                        1.0 / r.dt,
+                        1e3 * r.traj_rms_m
+                    );
+                } else if let Some(best) = rows
+                    .iter()
+                    .filter(|r| r.engine.starts_with(engine) && r.links == links)
+                    .filter(|r| r.role != "reference" && r.traj_rms_m.is_finite())
+                    .min_by(|a, b| a.traj_rms_m.total_cmp(&b.traj_rms_m))
+                {
+                    println!(
+                        "  {engine:<10} {links:>4} links, within {:.0} mm: none of the settings \
+                         tried (closest: {:.3} mm at dt 1/{:.0}, {:.1}x real time)",
+                        tolerance * 1e3,
+                        1e3 * best.traj_rms_m,
+                        1.0 / best.dt,
+                        best.x_real_time
+                    );
+                }
+            }
+        }
+    }
+    let series = |engine: &str, role: &str, label: &str, color| {
+        let points = rows
+            .iter()
+            .filter(|r| r.engine.starts_with(engine))
+            // A rope of 20 links is one piece.
+            .filter(|r| {
+                r.role == role || (role == "pieces" && r.role == "default" && r.links <= 20)
+            })
+            .map(|r| (r.links as f64, r.us_per_step))
+            .collect();
+        Series::line(label, color, points).with_mark(Mark::Line)
+    };
+    let panel = Panel {
+        title: "cost per physics step at each engine's default step".into(),
+        x_label: "links".into(),
+        y_label: "wall us per step".into(),
+        series: vec![
+            series(
+                "rapier-dlo",
+                "default",
+                "rapier-dlo, one multibody (dt 1/60)",
+                colors::FIRST,
+            ),
+            series(
+                "rapier-dlo",
+                "pieces",
+                "rapier-dlo, pieces of 20 links (dt 1/60)",
+                colors::SECOND,
+            ),
+            series(
+                "MuJoCo",
+                "default",
+                "MuJoCo cable (dt 1/500)",
+                colors::MEASURED,
+            ),
+        ],
+        log_axes: true,
+        ..Panel::default()
+    };
+    let png = out.join("cost_per_step.png");
+    match draw_grid(&png, "free motion", &[panel], 1, (760, 520)) {
+        Ok(()) => println!("\nwrote {}", png.display()),
+        Err(e) => println!("\nno figure: {e}"),
+    }
+    if let Some(json) = arg(&args, "--json") {
+        let text = serde_json::to_string_pretty(&serde_json::json!({ "rows": rows }))
+            .expect("rows serialise");
+        std::fs::write(&json, text).expect("the JSON file is writable");
+        println!("wrote {json}");
     }
 }

@@ -2,8 +2,8 @@
 //! estimators, on ropes its offline model was not trained on.
 //!
 //! ```text
-//! cargo run --release --example benchmark -- --out out/benchmark           # full (~15 min)
-//! cargo run --release --example benchmark -- --out out/quick --quick       # < 1 min
+//! cargo run --release --example benchmark -- --out out/benchmark           # full (~7 min)
+//! cargo run --release --example benchmark -- --out out/quick --quick       # ~35 s
 //! cargo run --release --example benchmark -- --out out/s1 --shard 1/4      # one slice
 //! cargo run --release --example benchmark -- merge out/s1 out/s2 out/s3 out/s4 --out out/all
 //! ```

@@ -64,7 +64,7 @@ fn main() -> anyhow::Result<()> {
         impulse_joints: &mut impulse_joints,
         multibody_joints: &mut multibody_joints,
     })?;
-    let params = integration_parameters(&scene.physics);
+    let params = integration_parameters(&scene);
     let controller = AdaptiveController::new(model, tasks::adaptive_params(&scene, true)?);
     let mut plugin = DloPlugin::builder(dlo, controller)
         .scene(&scene)

@@ -230,6 +230,7 @@ fn plot(
                     y_label: "m/s".into(),
                     series,
                     equal_aspect: false,
+                    log_axes: false,
                 }
             })
             .collect();

@@ -34,7 +34,7 @@
 //!     impulse_joints: &mut impulse_joints,
 //!     multibody_joints: &mut multibody_joints,
 //! })?;
-//! let params = integration_parameters(&scene.physics);
+//! let params = integration_parameters(&scene);
 //! let mut plugin = DloPlugin::builder(dlo, Still).scene(&scene).build(&params)?;
 //! plugin.set_goal(Goal::point(Feature::new(5).unwrap(), Vector::new(0.2, 0.0, 0.25)));
 //!

@@ -123,6 +123,11 @@ fn absurd_sizes_are_refused_before_anything_is_built() {
         ("(features: (count: 100000000000))", "features.count"),
         ("(settle_seconds: 100000000)", "settle_seconds"),
         ("(physics: (dt: 1e-8))", "physics.dt"),
+        // 16 iterations per piece, 500 pieces of one link each.
+        (
+            "(physics: (multibody_links: 1), dlo: (links: 500, length: 5.0, radius: 0.001))",
+            "physics.joint_iterations",
+        ),
     ] {
         let err = refuse(text);
         assert_eq!(err.field(), Some(field), "{text}: {err}");

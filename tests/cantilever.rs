@@ -50,13 +50,22 @@ fn elastica_tip_deflection(l: f64, w: f64, ei: f64) -> f64 {
     shoot(0.5 * (lo + hi)).1
 }
 
-/// Settles a cantilever of the given rigidity and returns (simulated, reference) tip drop.
-fn cantilever(bending: f64, mass: f64, settle: f64) -> (f64, f64) {
+/// Settles a cantilever of `links` links (in multibodies of at most `multibody_links`) and the
+/// given rigidity, and returns (simulated, reference) tip drop.
+fn cantilever(
+    links: usize,
+    multibody_links: usize,
+    bending: f64,
+    mass: f64,
+    settle: f64,
+) -> (f64, f64) {
     let length = 0.5;
+    // A link must stay longer than the rope is thick.
+    let radius = (0.4 * length / links as f64).min(0.005);
     let scene = common::inline_scene(&format!(
         "(
-            physics: (dt: 0.016666668),
-            dlo: (links: 20, length: {length}, radius: 0.005, mass: Total({mass}),
+            physics: (dt: 0.016666668, multibody_links: {multibody_links}),
+            dlo: (links: {links}, length: {length}, radius: {radius}, mass: Total({mass}),
                   stiffness: Rigidities(bending: {bending}, twisting: {bending}),
                   damping_time: 0.4, fixed_end: (0, 0, 1), direction: (1, 0, 0),
                   shape: Straight),
@@ -83,33 +92,63 @@ fn elastica_reference_matches_linear_theory_for_small_loads() {
     );
 }
 
+/// Tip drop within 1% of `reference` at 20, 50 and 100 links, in multibodies of at most
+/// `multibody_links` links (`None`: one multibody).
+fn assert_tip_drop(
+    bending: f64,
+    settle: f64,
+    multibody_links: Option<usize>,
+    name: &str,
+    reference: f64,
+) {
+    for links in [20, 50, 100] {
+        let per_body = multibody_links.unwrap_or(links);
+        let pieces = links.div_ceil(per_body);
+        let (simulated, _) = cantilever(links, per_body, bending, 0.047, settle);
+        let err = (simulated - reference).abs() / reference;
+        println!(
+            "{links} links in {pieces} multibodies: tip drop {simulated:.5} m, {name} \
+             {reference:.5} m ({:.2}%)",
+            100.0 * err
+        );
+        assert!(
+            err < 0.01,
+            "{links} links in {pieces} multibodies: tip drop {simulated:.5} m vs {name} \
+             {reference:.5} m ({:.2}%)",
+            100.0 * err
+        );
+    }
+}
+
 #[test]
 fn stiff_rod_matches_linear_beam_theory() {
-    let (bending, mass) = (0.29, 0.047);
-    let (simulated, _) = cantilever(bending, mass, 3.0);
-    let w = mass * 9.81 / 0.5;
-    let linear = w * 0.5f64.powi(4) / (8.0 * bending);
-    let err = (simulated - linear).abs() / linear;
-    println!("stiff rod tip drop {simulated:.4} m, beam theory {linear:.4} m");
-    assert!(
-        err < 0.10,
-        "tip drop {simulated:.4} m vs w L^4/8EI = {linear:.4} m ({:.1}%)",
-        err * 100.0
+    let bending = 0.29;
+    let w = 0.047 * 9.81 / 0.5;
+    assert_tip_drop(
+        bending,
+        3.0,
+        None,
+        "w L^4 / 8 EI",
+        w * 0.5f64.powi(4) / (8.0 * bending),
     );
 }
 
 #[test]
 fn soft_rod_matches_large_deflection_elastica() {
-    let (simulated, reference) = cantilever(5e-3, 0.047, 4.0);
+    let bending = 5e-3;
+    let reference = elastica_tip_deflection(0.5, 0.047 * 9.81 / 0.5, bending);
     assert!(
         (reference - 0.424).abs() < 0.005,
         "reference elastica {reference}"
     );
-    let err = (simulated - reference).abs() / reference;
-    println!("soft rod tip drop {simulated:.4} m, elastica {reference:.4} m");
-    assert!(
-        err < 0.10,
-        "tip drop {simulated:.4} m vs elastica {reference:.4} m ({:.1}%)",
-        err * 100.0
-    );
+    assert_tip_drop(bending, 4.0, None, "elastica", reference);
+}
+
+/// A soft rope cut into multibodies of 20 links bends as one multibody does. (A stiff rod in
+/// pieces does not yet: the README's speed section says why.)
+#[test]
+fn soft_rod_in_pieces_matches_large_deflection_elastica() {
+    let bending = 5e-3;
+    let reference = elastica_tip_deflection(0.5, 0.047 * 9.81 / 0.5, bending);
+    assert_tip_drop(bending, 4.0, Some(20), "elastica", reference);
 }

@@ -89,7 +89,7 @@ fn plugin_reaches_the_goal_in_a_foreign_world() {
     let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
     let links = dlo.links().to_vec();
     let controller = AdaptiveController::new(model, tasks::adaptive_params(&scene, true).unwrap());
-    let params = integration_parameters(&scene.physics);
+    let params = integration_parameters(&scene);
     let mut plugin = DloPlugin::builder(dlo, controller)
         .scene(&scene)
         .build(&params)
@@ -165,7 +165,7 @@ fn plugin_refuses_a_control_rate_that_is_not_a_whole_number_of_steps() {
     let scene = common::shipped_scene("task1_fixed_target.ron");
     let mut app = App::new();
     let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
-    let params = integration_parameters(&scene.physics); // dt = 1/60 s
+    let params = integration_parameters(&scene); // dt = 1/60 s
     let controller = common::still_controller();
     let err = DloPlugin::builder(dlo, controller)
         .control_rate_hz(7.0)
@@ -207,7 +207,7 @@ fn run_still_plugin(
     let scene = common::shipped_scene("task1_fixed_target.ron");
     let mut app = App::new();
     let dlo = Dlo::builder(&scene.dlo).build(app.sets()).unwrap();
-    let params = integration_parameters(&scene.physics);
+    let params = integration_parameters(&scene);
     let mut plugin = DloPlugin::builder(dlo, common::still_controller())
         .scene(&scene)
         .build(&params)

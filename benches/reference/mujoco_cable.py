@@ -3,11 +3,13 @@
 The shipped free-motion scene in MuJoCo's cable model (elasticity.cable plugin): a 0.5 m,
 20-segment cable of radius 5 mm and 47 g with the same bending and twisting rigidities
 (EI = 0.01, GJ = 0.008 N m^2), clamped at one end; the other end welded to a mocap gripper that
-follows the scene's waypoints. Prints one JSON line: simulated seconds per wall second and the
-largest weld gap (m), sampled at 10 Hz like rapier-dlo's summary.
+follows the scene's waypoints. Prints one JSON line: simulated seconds per wall second, the
+largest weld gap (m) and weld angle (degrees), and with --features the positions of 10 points
+evenly spaced along the cable (ends included) at 10 Hz, as rapier-dlo's features, for the
+trajectory error against a converged run.
 
-Run by hand: python mujoco_cable.py --dt 0.002 --seconds 60 (needs `pip install "mujoco<4"`:
-MuJoCo 4 no longer has the composite cable).
+Run by hand: python mujoco_cable.py --dt 0.002 --seconds 60 --links 20 (needs
+`pip install "mujoco<4"`: MuJoCo 4 no longer has the composite cable).
 """
 import argparse
 import json
@@ -72,28 +74,50 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--dt", type=float, default=0.002)
     ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--links", type=int, default=20)
+    ap.add_argument("--features", action="store_true")
     a = ap.parse_args()
-    model = mujoco.MjModel.from_xml_string(model_xml(a.dt))
+    model = mujoco.MjModel.from_xml_string(model_xml(a.dt, links=a.links, radius=min(0.005, 0.2 / a.links)))
     data = mujoco.MjData(model)
-    last = model.body("rB_last").id
-    # The weld holds the gripper at the far end of the last segment (its body frame sits at
-    # the segment's start, one segment length back along its x axis).
-    segment = 0.5 / 20
+    names = ["rB_first"] + [f"rB_{i}" for i in range(1, a.links - 1)] + ["rB_last"]
+    bodies = [model.body(n).id for n in names]
+    last = bodies[-1]
+    # A segment's body frame sits at its start; the weld holds the gripper at the far end of
+    # the last one, one segment length along its x axis.
+    segment = 0.5 / a.links
     mocap = model.body("gripper").mocapid[0]
     start = data.mocap_pos[mocap].copy()
     steps = int(round(a.seconds / a.dt))
     sample_every = max(1, int(round(0.1 / a.dt)))
-    gap = 0.0
+    gap, angle, features = 0.0, 0.0, []
+
+    def point(s):
+        i = min(int(s / segment), a.links - 1)
+        b = bodies[i]
+        return data.xpos[b] + data.xmat[b].reshape(3, 3) @ np.array([s - i * segment, 0.0, 0.0])
+
+    mujoco.mj_forward(model, data)
+    # The weld holds the relative pose the gripper and the last segment start in.
+    held = data.xquat[last].copy()
     clock = time.perf_counter()
     for k in range(steps):
         data.mocap_pos[mocap] = target(k * a.dt, start)
         mujoco.mj_step(model, data)
-        if k % sample_every == 0:
-            tip = data.xpos[last] + data.xmat[last].reshape(3, 3) @ np.array([segment, 0.0, 0.0])
+        if (k + 1) % sample_every == 0:
+            tip = point(0.5)
             gap = max(gap, float(np.linalg.norm(tip - data.mocap_pos[mocap])))
+            q = np.zeros(4)
+            mujoco.mju_mulQuat(q, data.xquat[last], np.array([held[0], *-held[1:]]))
+            angle = max(angle, math.degrees(2 * math.atan2(np.linalg.norm(q[1:]), abs(q[0]))))
+            if a.features:
+                features.append([float(c) for s in np.linspace(0, 0.5, 10) for c in point(s)])
     wall = time.perf_counter() - clock
-    print(json.dumps({"real_time_factor": a.seconds / wall, "max_weld_gap_m": gap,
-                      "nan": bool(np.isnan(data.qpos).any()), "mujoco": mujoco.__version__}))
+    out = {"real_time_factor": a.seconds / wall, "max_weld_gap_m": gap,
+           "max_weld_angle_deg": angle, "nan": bool(np.isnan(data.qpos).any()),
+           "mujoco": mujoco.__version__}
+    if a.features:
+        out["features"] = features
+    print(json.dumps(out))
 
 
 if __name__ == "__main__":

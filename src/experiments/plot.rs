@@ -3,6 +3,7 @@
 //! Owns drawing only; callers hand it plain `(x, y)` series. Text uses the DejaVu Sans font
 //! shipped in `assets/` (its licence is beside it), so no system font library is needed.
 
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -72,6 +73,8 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Same scale on both axes (for drawings in space).
     pub equal_aspect: bool,
+    /// Logarithmic axes (points that are not positive are left out).
+    pub log_axes: bool,
 }
 
 /// Colours used across the crate's figures.
@@ -97,12 +100,41 @@ fn register_font() {
     });
 }
 
+/// Whether a point can be drawn on the panel's axes.
+fn drawable(panel: &Panel, p: &(f64, f64)) -> bool {
+    p.0.is_finite() && p.1.is_finite() && (!panel.log_axes || (p.0 > 0.0 && p.1 > 0.0))
+}
+
 fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    if panel.log_axes {
+        // Pad by a factor in log space, then map back.
+        let log = Panel {
+            series: panel
+                .series
+                .iter()
+                .map(|s| Series {
+                    points: s
+                        .points
+                        .iter()
+                        .filter(|p| drawable(panel, p))
+                        .map(|p| (p.0.log10(), p.1.log10()))
+                        .collect(),
+                    ..s.clone()
+                })
+                .collect(),
+            log_axes: false,
+            equal_aspect: false,
+            ..Panel::default()
+        };
+        let ((x0, x1), (y0, y1)) = bounds(&log);
+        let exp = |v: f64| 10f64.powf(v);
+        return ((exp(x0), exp(x1)), (exp(y0), exp(y1)));
+    }
     let pts = panel
         .series
         .iter()
         .flat_map(|s| s.points.iter())
-        .filter(|p| p.0.is_finite() && p.1.is_finite());
+        .filter(|p| drawable(panel, p));
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for &(x, y) in pts {
         x0 = x0.min(x);
@@ -164,12 +196,28 @@ fn draw_panel(
     panel: &Panel,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let ((x0, x1), (y0, y1)) = bounds(panel);
-    let mut chart = ChartBuilder::on(area)
+    let mut builder = ChartBuilder::on(area);
+    builder
         .caption(&panel.title, ("sans-serif", 16))
         .margin(8)
         .x_label_area_size(34)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)?;
+        .y_label_area_size(60);
+    if panel.log_axes {
+        let chart = builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        draw_series(chart, panel)
+    } else {
+        draw_series(builder.build_cartesian_2d(x0..x1, y0..y1)?, panel)
+    }
+}
+
+fn draw_series<'a, X, Y>(
+    mut chart: ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>,
+    panel: &Panel,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
     chart
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
@@ -180,11 +228,7 @@ fn draw_panel(
     let mut legend = false;
     for s in &panel.series {
         let color = RGBColor(s.color.0, s.color.1, s.color.2);
-        let pts = s
-            .points
-            .iter()
-            .copied()
-            .filter(|p| p.0.is_finite() && p.1.is_finite());
+        let pts = s.points.iter().copied().filter(|p| drawable(panel, p));
         let drawn = match s.mark {
             Mark::Line => chart.draw_series(LineSeries::new(pts, color.stroke_width(2)))?,
             Mark::Dots => chart.draw_series(pts.map(|p| Circle::new(p, 2, color.filled())))?,

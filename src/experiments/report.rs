@@ -116,6 +116,7 @@ pub fn write_task_outputs(
             })
             .collect(),
         equal_aspect: false,
+        log_axes: false,
     };
     let error_panels: Vec<Panel> = match &task.kind {
         TaskKind::Sequence { targets, .. } => (0..targets.len())
@@ -260,6 +261,7 @@ fn projection_panel(
         y_label: ["x", "y", "z"][b].to_string() + " [m]",
         series,
         equal_aspect: true,
+        log_axes: false,
     }
 }
 

@@ -115,6 +115,35 @@ pub fn run_scripted(
     Ok(summary)
 }
 
+/// The RMS distance between the feature points of two runs sampled at the same control
+/// periods (flat `x, y, z` per feature, as [`DloWorld::flat_features`]), m; `None` when the
+/// runs have different lengths (e.g. one stopped early).
+///
+/// ```
+/// use rapier_dlo::experiments::scripted::feature_rms_distance;
+/// let a = vec![vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0]];
+/// let b = vec![vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.002]];
+/// let rms = feature_rms_distance(&a, &b).unwrap();
+/// assert!((rms - 0.002 / 2f64.sqrt()).abs() < 1e-9);
+/// ```
+pub fn feature_rms_distance(a: &[Vec<f32>], b: &[Vec<f32>]) -> Option<f64> {
+    if a.len() != b.len() {
+        return None;
+    }
+    let (mut sum, mut count) = (0.0f64, 0usize);
+    for (x, y) in a.iter().zip(b) {
+        for (p, q) in x.chunks_exact(3).zip(y.chunks_exact(3)) {
+            sum += p
+                .iter()
+                .zip(q)
+                .map(|(u, v)| ((u - v) as f64).powi(2))
+                .sum::<f64>();
+            count += 1;
+        }
+    }
+    (count > 0).then(|| (sum / count as f64).sqrt())
+}
+
 /// Header of `trajectory.csv` for `m` features.
 pub fn trajectory_header(m: usize) -> String {
     let mut h = String::from("t,r_x,r_y,r_z");

@@ -3,6 +3,22 @@
 use super::{Count, Positive, Vec3};
 use serde::{Deserialize, Serialize};
 
+/// The default of `multibody_links`: the whole rope is one multibody (as many links as a rope
+/// may have, `bounds::MAX_LINKS`).
+pub const DEFAULT_MULTIBODY_LINKS: usize = 1_000;
+
+/// How many multibodies a rope of `links` links is cut into with at most `multibody_links`
+/// links each.
+///
+/// ```
+/// use rapier_dlo::scene::multibody_pieces;
+/// assert_eq!(multibody_pieces(20, 20), 1);
+/// assert_eq!(multibody_pieces(50, 20), 3);
+/// ```
+pub fn multibody_pieces(links: usize, multibody_links: usize) -> usize {
+    links.div_ceil(multibody_links.max(1)).max(1)
+}
+
 /// Solver settings.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -12,9 +28,17 @@ pub struct PhysicsSpec {
     /// Solver substeps per step (Rapier's `num_solver_iterations`). Each substep rebuilds the
     /// multibody mass matrix, the dominant cost, so prefer more joint iterations to more substeps.
     pub substeps: Count,
-    /// Constraint iterations per substep (Rapier's `num_internal_pgs_iterations`). These hold
-    /// the gripper weld and the nails tight and cost little next to a substep.
+    /// Constraint iterations per substep and per multibody piece of the rope (Rapier's
+    /// `num_internal_pgs_iterations` is this times the number of pieces). These hold the
+    /// gripper weld, the nails and the joints between pieces tight and cost little next to a
+    /// substep.
     pub joint_iterations: Count,
+    /// The most links one Rapier multibody holds (default: all, one multibody). A longer
+    /// rope is cut into pieces of at most this many links, joined by impulse joints with the
+    /// same springs. A multibody's step costs about the cube of its links, so pieces make a
+    /// long rope's cost linear in its length, at a cost in accuracy the README's speed section
+    /// states (the joints between pieces are softer than the springs inside a multibody).
+    pub multibody_links: Count,
     /// Gravity in m/s^2.
     pub gravity: Vec3,
 }
@@ -25,6 +49,7 @@ impl Default for PhysicsSpec {
             dt: Positive::lit(1.0 / 60.0),
             substeps: Count::lit(1),
             joint_iterations: Count::lit(16),
+            multibody_links: Count::lit(DEFAULT_MULTIBODY_LINKS),
             gravity: [0.0, 0.0, -9.81],
         }
     }

@@ -125,7 +125,7 @@ pub mod bounds {
     pub const MAX_SECONDS: f32 = 86_400.0;
     /// Solver substeps per physics step.
     pub const MAX_SUBSTEPS: usize = 100;
-    /// Constraint iterations per substep.
+    /// Constraint iterations per substep and rope piece, and in all (times the pieces).
     pub const MAX_JOINT_ITERATIONS: usize = 1_000;
     /// Simulated minutes of data collection (also for a task's model), one day.
     pub const MAX_MINUTES: f32 = 1_440.0;
@@ -350,6 +350,17 @@ impl Scene {
             if got.get() > max {
                 return too_big(field, what, got.get() as f64, max as f64);
             }
+        }
+        let pieces =
+            super::multibody_pieces(self.dlo.links.get(), self.physics.multibody_links.get());
+        let iterations = self.physics.joint_iterations.get() * pieces;
+        if iterations > bounds::MAX_JOINT_ITERATIONS {
+            return too_big(
+                "physics.joint_iterations",
+                &format!("iterations in all ({pieces} rope pieces)"),
+                iterations as f64,
+                bounds::MAX_JOINT_ITERATIONS as f64,
+            );
         }
         let minutes = [
             ("collect.minutes", self.collect.minutes.get()),

@@ -20,8 +20,18 @@
 //! [`Dlo::prepare_step`] re-centres each spring's rest value every step so the restoring torque
 //! is always `-k log(R)` of the actual relative rotation `R`, and renormalises `R`, whose norm
 //! Rapier lets drift.
+//!
+//! # Pieces
+//! A rod may be cut into several multibodies ([`DloBuilder::multibody_links`]): each piece
+//! after the first has a free root, joined to the previous piece's last link by a spherical
+//! impulse joint whose angular motors are the joint's spring and damper. Off by default: the
+//! joints between pieces are solved iteratively and hold a stiff rod less well than one
+//! multibody does (the README's speed section has the measurements).
 
-use crate::scene::{DloSpec, InitialShape, Mass, SceneError, Stiffness, Vec3};
+use crate::scene::{
+    DEFAULT_MULTIBODY_LINKS, DloSpec, InitialShape, Mass, SceneError, Stiffness, Vec3,
+    multibody_pieces,
+};
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
@@ -156,6 +166,7 @@ pub struct DloBuilder {
     spec: DloSpec,
     gripper: bool,
     group: Group,
+    multibody_links: usize,
 }
 
 impl DloBuilder {
@@ -174,6 +185,18 @@ impl DloBuilder {
         self
     }
 
+    /// The most links one Rapier multibody holds (default [`crate::scene::DEFAULT_MULTIBODY_LINKS`]). A
+    /// longer rod is cut into [`multibody_pieces`] multibodies, joined by spherical impulse
+    /// joints whose angular motors are the same springs and dampers as the multibody joints:
+    /// a multibody's step costs about the cube of its links, so a long rod in pieces costs
+    /// far less. The joints between pieces are solved by Rapier's iterations: give the
+    /// pipeline's `num_internal_pgs_iterations` a multiple of the pieces (the scenes use
+    /// `16 x pieces`; see the README's speed section for what that holds).
+    pub fn multibody_links(mut self, links: usize) -> Self {
+        self.multibody_links = links.max(1);
+        self
+    }
+
     /// Adds the DLO to the given sets and returns the handles of what it created there.
     ///
     /// The DLO starts in the shape of its spec's `shape` with its joints at the corresponding
@@ -187,7 +210,13 @@ impl DloBuilder {
         self.spec
             .validate(self.gripper)
             .map_err(|e| DloError::Spec(Box::new(e)))?;
-        Dlo::build(&self.spec, self.gripper, self.group, sets)
+        Dlo::build(
+            &self.spec,
+            self.gripper,
+            self.group,
+            self.multibody_links,
+            sets,
+        )
     }
 }
 
@@ -221,6 +250,8 @@ pub struct Dlo {
     /// The fixed body nails attach to, made on the first nail.
     nail_base: Option<RigidBodyHandle>,
     nails: Vec<Option<Nail>>,
+    /// First link of each multibody, from the fixed end; the first is 0.
+    segment_starts: Vec<usize>,
 }
 
 impl Dlo {
@@ -231,6 +262,7 @@ impl Dlo {
             spec: spec.clone(),
             gripper: true,
             group: DEFAULT_DLO_GROUP,
+            multibody_links: DEFAULT_MULTIBODY_LINKS,
         }
     }
 
@@ -238,6 +270,7 @@ impl Dlo {
         spec: &DloSpec,
         with_gripper: bool,
         group: Group,
+        multibody_links: usize,
         sets: RapierSets<'_>,
     ) -> Result<Dlo, DloError> {
         let c = RodConstants::from_spec(spec);
@@ -259,6 +292,11 @@ impl Dlo {
         );
         let groups = InteractionGroups::new(group, !group, InteractionTestMode::And);
 
+        let segment_starts: Vec<usize> = (0..c.links).step_by(multibody_links.max(1)).collect();
+        debug_assert_eq!(
+            segment_starts.len(),
+            multibody_pieces(c.links, multibody_links)
+        );
         let mut links = Vec::with_capacity(c.links);
         let mut parent = anchor;
         for i in 0..c.links {
@@ -287,9 +325,38 @@ impl Dlo {
                 .local_anchor1(anchor1)
                 .local_anchor2(Vector::new(-h, 0.0, 0.0))
                 .contacts_enabled(false);
-            sets.multibody_joints
-                .insert(parent, body, joint, true)
-                .ok_or(DloError::JointRefused { link: i })?;
+            if let Some(piece) = segment_starts.iter().position(|&s| s == i && i > 0) {
+                // Rapier's motors on a joint that touches a multibody measure each angle as
+                // the quaternion component sin(angle / 2) (the rigid-body path uses the angle
+                // itself), so there twice the stiffness gives the rod's torque `k * angle`.
+                // A piece is a multibody unless it is one link after the first piece.
+                let piece_len = |k: usize| {
+                    segment_starts.get(k + 1).copied().unwrap_or(c.links) - segment_starts[k]
+                };
+                let multibody = |k: usize| k == 0 || piece_len(k) > 1;
+                let scale = if multibody(piece - 1) || multibody(piece) {
+                    2.0
+                } else {
+                    1.0
+                };
+                let (k_twist, k_bend) = c.joint_stiffness(i);
+                let (k_twist, k_bend) = (scale * k_twist, scale * k_bend);
+                let mut junction = joint.build();
+                for (axis, k) in [
+                    (JointAxis::AngX, k_twist),
+                    (JointAxis::AngY, k_bend),
+                    (JointAxis::AngZ, k_bend),
+                ] {
+                    junction
+                        .set_motor_model(axis, MotorModel::ForceBased)
+                        .set_motor_position(axis, 0.0, k, c.damping_time * k / scale);
+                }
+                sets.impulse_joints.insert(parent, body, junction, true);
+            } else {
+                sets.multibody_joints
+                    .insert(parent, body, joint, true)
+                    .ok_or(DloError::JointRefused { link: i })?;
+            }
             links.push(body);
             parent = body;
         }
@@ -301,8 +368,9 @@ impl Dlo {
             gripper: None,
             nail_base: None,
             nails: Vec::new(),
+            segment_starts,
         };
-        dlo.configure_multibody(sets.multibody_joints, sets.bodies, per_joint_turn);
+        dlo.configure_multibodies(sets.multibody_joints, sets.bodies, per_joint_turn);
 
         if with_gripper {
             let last = &sets.bodies[*dlo.links.last().expect("at least one link")];
@@ -323,67 +391,118 @@ impl Dlo {
         Ok(dlo)
     }
 
-    /// Sets the initial joint angles, springs and damping, and places the links.
-    fn configure_multibody(
+    /// Sets the initial joint angles, springs and damping, and places the links, one
+    /// multibody after the other so each starts where the one before it ends.
+    fn configure_multibodies(
         &self,
         multibodies: &mut MultibodyJointSet,
         bodies: &mut RigidBodySet,
         per_joint_turn: f32,
     ) {
         let c = self.constants;
-        let (mb, _) = multibodies
-            .get_mut(MultibodyJointHandle(self.links[0].0))
-            .expect("link 0 is in a multibody");
-        mb.set_self_contacts_enabled(false);
-        // Collapses the fixed root's DoFs so the generalised indices below are final.
-        mb.forward_kinematics(bodies, true);
-        for j in 0..c.links {
-            let link = mb.link_mut(j + 1).expect("one multibody link per DLO link");
-            let turn = if j == 0 { 0.5 } else { 1.0 } * per_joint_turn;
-            link.joint.apply_displacement(&[0.0, 0.0, turn]);
-            let (k_twist, k_bend) = c.joint_stiffness(j);
-            link.joint.set_spring(3, k_twist, 0.0);
-            link.joint.set_spring(4, k_bend, 0.0);
-            link.joint.set_spring(5, k_bend, 0.0);
+        let h = 0.5 * c.link_length;
+        for (k, range) in self.segments().enumerate() {
+            if k > 0 {
+                // The root continues the rod from the previous link's end, turned like a joint.
+                let previous = *bodies[self.links[range.start - 1]].position();
+                let root = previous
+                    * Pose::from_translation(Vector::new(h, 0.0, 0.0))
+                    * Pose::from_parts(Vector::ZERO, Rotation::from_rotation_z(per_joint_turn))
+                    * Pose::from_translation(Vector::new(h, 0.0, 0.0));
+                bodies[self.links[range.start]].set_position(root, true);
+            }
+            let Some((mb, _)) =
+                multibodies.get_mut(MultibodyJointHandle(self.links[range.start].0))
+            else {
+                // A one-link piece is a free body, not a multibody.
+                continue;
+            };
+            mb.set_self_contacts_enabled(false);
+            // Collapses the fixed root's DoFs (or frees a dynamic one, placed where it now
+            // is) so the generalised indices below are final.
+            mb.forward_kinematics(bodies, true);
+            let first_id = if k == 0 { 1 } else { 0 };
+            let jointed = range.clone().skip(usize::from(k > 0));
+            for j in jointed.clone() {
+                let link = mb
+                    .link_mut(j - range.start + first_id)
+                    .expect("one multibody link per DLO link");
+                let turn = if j == 0 { 0.5 } else { 1.0 } * per_joint_turn;
+                link.joint.apply_displacement(&[0.0, 0.0, turn]);
+                let (k_twist, k_bend) = c.joint_stiffness(j);
+                link.joint.set_spring(3, k_twist, 0.0);
+                link.joint.set_spring(4, k_bend, 0.0);
+                link.joint.set_spring(5, k_bend, 0.0);
+            }
+            mb.forward_kinematics(bodies, true);
+            mb.update_rigid_bodies(bodies, true);
+            let ids: Vec<usize> = jointed
+                .clone()
+                .map(|j| mb.link(j - range.start + first_id).unwrap().assembly_id())
+                .collect();
+            let damping = mb.damping_mut();
+            // Rapier gives every new angular DoF a damping of 0.1 N m s/rad; on a piece's free
+            // root that is a drag against the world that holds a light rope back.
+            if k > 0 {
+                damping.rows_mut(0, 6).fill(0.0);
+            }
+            for (j, &id) in jointed.zip(&ids) {
+                let (k_twist, k_bend) = c.joint_stiffness(j);
+                damping[id] = c.damping_time * k_twist;
+                damping[id + 1] = c.damping_time * k_bend;
+                damping[id + 2] = c.damping_time * k_bend;
+            }
         }
-        mb.forward_kinematics(bodies, true);
-        mb.update_rigid_bodies(bodies, true);
-        let ids: Vec<usize> = (1..=c.links)
-            .map(|j| mb.link(j).unwrap().assembly_id())
-            .collect();
-        let damping = mb.damping_mut();
-        for (j, &id) in ids.iter().enumerate() {
-            let (k_twist, k_bend) = c.joint_stiffness(j);
-            damping[id] = c.damping_time * k_twist;
-            damping[id + 1] = c.damping_time * k_bend;
-            damping[id + 2] = c.damping_time * k_bend;
-        }
+    }
+
+    /// The links of each multibody, from the fixed end.
+    fn segments(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let n = self.links.len();
+        self.segment_starts
+            .iter()
+            .enumerate()
+            .map(move |(k, &start)| start..self.segment_starts.get(k + 1).copied().unwrap_or(n))
     }
 
     /// Call once before every physics step: re-centres the joint springs on the true relative
     /// rotations (see the module docs). Allocates nothing.
     pub fn prepare_step(&self, multibodies: &mut MultibodyJointSet) {
-        let Some((mb, _)) = multibodies.get_mut(MultibodyJointHandle(self.links[0].0)) else {
-            return;
-        };
         let c = self.constants;
-        for j in 0..c.links {
-            let Some(link) = mb.link_mut(j + 1) else {
-                return;
+        for (k, range) in self.segments().enumerate() {
+            let Some((mb, _)) =
+                multibodies.get_mut(MultibodyJointHandle(self.links[range.start].0))
+            else {
+                continue;
             };
-            renormalise_joint_rotation(&mut link.joint);
-            let q = link.joint.coords();
-            let log = link.joint.joint_rot().to_scaled_axis();
-            let (k_twist, k_bend) = c.joint_stiffness(j);
-            link.joint.set_spring(3, k_twist, q[3] - log.x);
-            link.joint.set_spring(4, k_bend, q[4] - log.y);
-            link.joint.set_spring(5, k_bend, q[5] - log.z);
+            let first_id = if k == 0 { 1 } else { 0 };
+            if k > 0
+                && let Some(root) = mb.link_mut(0)
+            {
+                renormalise_joint_rotation(&mut root.joint);
+            }
+            for j in range.clone().skip(usize::from(k > 0)) {
+                let Some(link) = mb.link_mut(j - range.start + first_id) else {
+                    return;
+                };
+                renormalise_joint_rotation(&mut link.joint);
+                let q = link.joint.coords();
+                let log = link.joint.joint_rot().to_scaled_axis();
+                let (k_twist, k_bend) = c.joint_stiffness(j);
+                link.joint.set_spring(3, k_twist, q[3] - log.x);
+                link.joint.set_spring(4, k_bend, q[4] - log.y);
+                link.joint.set_spring(5, k_bend, q[5] - log.z);
+            }
         }
     }
 
     /// The rod constants.
     pub fn constants(&self) -> &RodConstants {
         &self.constants
+    }
+
+    /// How many Rapier multibodies the rod is cut into (see [`DloBuilder::multibody_links`]).
+    pub fn multibody_pieces(&self) -> usize {
+        self.segment_starts.len()
     }
 
     /// Handles of the links, from the fixed end to the gripper.
@@ -592,8 +711,20 @@ fn renormalise_joint_rotation(joint: &mut MultibodyJoint) {
     if (rotation.length_squared() - 1.0).abs() <= 1e-6 {
         return;
     }
+    // Free linear coordinates (a free root's position) are kept; locked ones are not coordinates.
+    let locked = joint.data.locked_axes.bits();
+    let mut displacement = [0.0; 6];
+    let mut n = 0;
+    for axis in 0..3 {
+        if locked & (1 << axis) == 0 {
+            displacement[n] = joint.coords()[axis];
+            n += 1;
+        }
+    }
+    let rotation = rotation.normalize().to_scaled_axis();
+    displacement[n..n + 3].copy_from_slice(&rotation.to_array());
     let mut fresh = MultibodyJoint::new(joint.data, joint.kinematic);
-    fresh.apply_displacement(&rotation.normalize().to_scaled_axis().to_array());
+    fresh.apply_displacement(&displacement[..n + 3]);
     *joint = fresh;
 }
 

@@ -11,7 +11,7 @@ use super::{
     CommandLimits, Dlo, DloStepper, InvariantMonitor, NailId, RapierSets, SimError, add_obstacle,
 };
 use crate::common::Feature;
-use crate::scene::{PhysicsSpec, Scene};
+use crate::scene::{Scene, multibody_pieces};
 use rapier3d::math::Vector;
 use rapier3d::prelude::*;
 
@@ -44,12 +44,15 @@ impl<F: Fn(&mut RapierSets<'_>) + Sync> WorldSetup for F {
 pub const NO_SETUP: &dyn WorldSetup = &|_: &mut RapierSets<'_>| {};
 
 /// Rapier's integration parameters for a scene's physics settings: its dt, substeps and joint
-/// iterations, and a 10 cm length unit so contact tolerances suit a millimetre-thin DLO.
-pub fn integration_parameters(physics: &PhysicsSpec) -> IntegrationParameters {
+/// iterations (per multibody piece of the rope, see [`multibody_pieces`]), and a 10 cm length
+/// unit so contact tolerances suit a millimetre-thin DLO.
+pub fn integration_parameters(scene: &Scene) -> IntegrationParameters {
+    let physics = &scene.physics;
+    let pieces = multibody_pieces(scene.dlo.links.get(), physics.multibody_links.get());
     IntegrationParameters {
         dt: physics.dt.get(),
         num_solver_iterations: physics.substeps.get(),
-        num_internal_pgs_iterations: physics.joint_iterations.get(),
+        num_internal_pgs_iterations: physics.joint_iterations.get() * pieces,
         length_unit: 0.1,
         ..IntegrationParameters::default()
     }
@@ -106,12 +109,13 @@ impl DloWorld {
         };
         let dlo = Dlo::builder(&scene.dlo)
             .gripper(scene.gripper.is_some())
+            .multibody_links(scene.physics.multibody_links.get())
             .build(sets.reborrow())?;
         for obstacle in &scene.obstacles {
             add_obstacle(sets.colliders, obstacle);
         }
         setup.add_to(&mut sets);
-        let params = integration_parameters(&scene.physics);
+        let params = integration_parameters(scene);
         let limits = scene
             .gripper
             .as_ref()

@@ -331,6 +331,7 @@ pub fn write_outputs(dir: &Path, records: &[RunRecord]) -> Result<Vec<PathBuf>, 
                     })
                     .collect(),
                 equal_aspect: false,
+                log_axes: false,
             })
             .collect();
         let path = dir.join(file);
