@@ -343,7 +343,8 @@ fn main() {
                 colors::MEASURED,
             ),
         ],
-        log_axes: true,
+        log_x: true,
+        log_y: true,
         ..Panel::default()
     };
     let png = out.join("cost_per_step.png");

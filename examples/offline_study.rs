@@ -230,7 +230,8 @@ fn plot(
                     y_label: "m/s".into(),
                     series,
                     equal_aspect: false,
-                    log_axes: false,
+                    log_x: false,
+                    log_y: false,
                 }
             })
             .collect();

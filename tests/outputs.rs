@@ -1,5 +1,5 @@
-//! The files a run writes: `trajectory.csv` and `summary.json` of a scripted scene, with the
-//! columns and fields users read.
+//! The files a run writes: `trajectory.csv`, `links.csv` and `summary.json` of a scripted
+//! scene, with the columns and fields users read.
 
 mod common;
 
@@ -48,4 +48,48 @@ fn scripted_run_writes_trajectory_and_summary() {
     assert_eq!(json["nan_detected"], serde_json::Value::Bool(false));
     assert!(json["blow_up"].is_null(), "{json}");
     assert!(json["invariants"]["weld_gap_m"].as_f64().unwrap() > 0.0);
+
+    // links.csv replays the rope: unit quaternions, and each link's far end is where the next
+    // one starts (a link's local x axis runs along the rope).
+    let links = std::fs::read_to_string(dir.join("links.csv")).unwrap();
+    let mut lines = links.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 1 + 7 * 20);
+    assert_eq!(
+        &header[1..8],
+        [
+            "link1_x", "link1_y", "link1_z", "link1_qx", "link1_qy", "link1_qz", "link1_qw"
+        ]
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 31, "the same control steps as trajectory.csv");
+    let half = 0.5 * 0.5 / 20.0;
+    let end = |pose: &[f64], sign: f64| {
+        let (c, q) = (
+            glam::DVec3::new(pose[0], pose[1], pose[2]),
+            glam::DQuat::from_xyzw(pose[3], pose[4], pose[5], pose[6]),
+        );
+        assert!((q.length() - 1.0).abs() < 1e-5, "{q}");
+        c + q * glam::DVec3::new(sign * half, 0.0, 0.0)
+    };
+    for row in &rows {
+        for i in 0..19 {
+            let a = end(&row[1 + 7 * i..8 + 7 * i], 1.0);
+            let b = end(&row[8 + 7 * i..15 + 7 * i], -1.0);
+            assert!(
+                (a - b).length() < 1e-4,
+                "links {} and {} are {} m apart",
+                i + 1,
+                i + 2,
+                (a - b).length()
+            );
+        }
+        let fixed = end(&row[1..8], -1.0);
+        assert!(
+            (fixed - glam::DVec3::new(0.0, 0.0, 0.3)).length() < 1e-4,
+            "{fixed}"
+        );
+    }
 }

@@ -73,8 +73,10 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Same scale on both axes (for drawings in space).
     pub equal_aspect: bool,
-    /// Logarithmic axes (points that are not positive are left out).
-    pub log_axes: bool,
+    /// A logarithmic horizontal axis (points at x <= 0 are left out).
+    pub log_x: bool,
+    /// A logarithmic vertical axis (points at y <= 0 are left out).
+    pub log_y: bool,
 }
 
 /// Colours used across the crate's figures.
@@ -102,12 +104,16 @@ fn register_font() {
 
 /// Whether a point can be drawn on the panel's axes.
 fn drawable(panel: &Panel, p: &(f64, f64)) -> bool {
-    p.0.is_finite() && p.1.is_finite() && (!panel.log_axes || (p.0 > 0.0 && p.1 > 0.0))
+    p.0.is_finite() && p.1.is_finite() && (!panel.log_x || p.0 > 0.0) && (!panel.log_y || p.1 > 0.0)
 }
 
 fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
-    if panel.log_axes {
-        // Pad by a factor in log space, then map back.
+    if panel.log_x || panel.log_y {
+        // Pad by a factor on a log axis: bound the logarithms, then map back.
+        let (fx, fy) = (
+            |v: f64, log: bool| if log { v.log10() } else { v },
+            |v: f64, log: bool| if log { 10f64.powf(v) } else { v },
+        );
         let log = Panel {
             series: panel
                 .series
@@ -117,18 +123,17 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
                         .points
                         .iter()
                         .filter(|p| drawable(panel, p))
-                        .map(|p| (p.0.log10(), p.1.log10()))
+                        .map(|p| (fx(p.0, panel.log_x), fx(p.1, panel.log_y)))
                         .collect(),
                     ..s.clone()
                 })
                 .collect(),
-            log_axes: false,
             equal_aspect: false,
             ..Panel::default()
         };
         let ((x0, x1), (y0, y1)) = bounds(&log);
-        let exp = |v: f64| 10f64.powf(v);
-        return ((exp(x0), exp(x1)), (exp(y0), exp(y1)));
+        let (x, y) = (panel.log_x, panel.log_y);
+        return ((fy(x0, x), fy(x1, x)), (fy(y0, y), fy(y1, y)));
     }
     let pts = panel
         .series
@@ -202,11 +207,20 @@ fn draw_panel(
         .margin(8)
         .x_label_area_size(34)
         .y_label_area_size(60);
-    if panel.log_axes {
-        let chart = builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
-        draw_series(chart, panel)
-    } else {
-        draw_series(builder.build_cartesian_2d(x0..x1, y0..y1)?, panel)
+    match (panel.log_x, panel.log_y) {
+        (true, true) => draw_series(
+            builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?,
+            panel,
+        ),
+        (true, false) => draw_series(
+            builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?,
+            panel,
+        ),
+        (false, true) => draw_series(
+            builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?,
+            panel,
+        ),
+        (false, false) => draw_series(builder.build_cartesian_2d(x0..x1, y0..y1)?, panel),
     }
 }
 

@@ -1,10 +1,10 @@
-//! Task outputs: per-run CSV logs, `summary.json`, error and path plots, and snapshots of the
-//! scene drawn as top (x-y) and side (x-z) projections.
+//! Task outputs: per-run CSV logs and link poses, `summary.json`, error and path plots, and
+//! snapshots of the scene drawn as top (x-y) and side (x-z) projections.
 //!
 //! Reads finished [`TaskRun`]s and the scene; writes files; changes nothing else.
 
 use super::plot::{Mark, Panel, PlotError, Series, colors, draw_grid};
-use super::task_log::write_log;
+use super::task_log::{write_link_poses, write_log};
 use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of};
 use crate::scene::{Obstacle, Scene, TaskKind};
 use glam::Vec3;
@@ -82,6 +82,12 @@ pub fn write_task_outputs(
             source: e.source,
         })?;
         written.push(path);
+        let path = dir.join(format!("links_{}.csv", run_slug(run)));
+        write_link_poses(&path, run, scene.dlo.links.get()).map_err(|e| ReportError::Io {
+            file: e.file,
+            source: e.source,
+        })?;
+        written.push(path);
     }
     let summary = TaskSummary {
         task: &task.name,
@@ -97,46 +103,98 @@ pub fn write_task_outputs(
 
     let run_colors = [colors::FIRST, colors::SECOND];
     let path = dir.join("error.png");
-    // ||dy|| over time of both runs, for the log rows `keep` selects.
-    let error_panel = |title: String, keep: &dyn Fn(&LogRow) -> bool| Panel {
-        title,
-        x_label: "t [s]".into(),
-        y_label: "||dy|| [m]".into(),
-        series: runs
-            .iter()
-            .zip(run_colors)
-            .map(|(r, c)| {
-                let pts = r
+    let tolerance = task.tolerance.get() as f64;
+    // ||dy|| over time of both runs on a log axis, for the log rows `keep` selects, with the
+    // tolerance as a line, the nails (`nail`: which of a run's nail times this panel shows)
+    // and a run's blow-up marked.
+    let error_panel =
+        |title: String, keep: &dyn Fn(&LogRow) -> bool, nail: Option<usize>| -> Panel {
+            let mut series = Vec::new();
+            let (mut t0, mut t1) = (f64::MAX, f64::MIN);
+            let (mut nails, mut blow_ups) = (Vec::new(), Vec::new());
+            for (r, c) in runs.iter().zip(run_colors) {
+                let pts: Vec<(f64, f64)> = r
                     .log
                     .iter()
                     .filter(|row| keep(row))
                     .map(|row| (row.t, row.dy.as_dvec3().length()))
                     .collect();
-                Series::line(run_label(r), c, pts)
-            })
-            .collect(),
-        equal_aspect: false,
-        log_axes: false,
-    };
-    let error_panels: Vec<Panel> = match &task.kind {
+                if let (Some(first), Some(last)) = (pts.first(), pts.last()) {
+                    t0 = t0.min(first.0);
+                    t1 = t1.max(last.0);
+                    if r.summary.blow_up.is_some() {
+                        blow_ups.push(*last);
+                    }
+                }
+                if let Some(t) = nail.and_then(|k| r.summary.nail_times_s.get(k)) {
+                    let at = pts
+                        .iter()
+                        .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()));
+                    nails.extend(at.copied());
+                }
+                series.push(Series::line(run_label(r), c, pts));
+            }
+            if t0 <= t1 {
+                series.push(Series::line(
+                    &format!("tolerance {:.0} mm", tolerance * 1e3),
+                    colors::GREY,
+                    vec![(t0, tolerance), (t1, tolerance)],
+                ));
+            }
+            if !nails.is_empty() {
+                series.push(Series::line("nailed", colors::ORANGE, nails).with_mark(Mark::BigDots));
+            }
+            if !blow_ups.is_empty() {
+                series.push(
+                    Series::line("blew up (run stopped)", colors::MEASURED, blow_ups)
+                        .with_mark(Mark::BigDots),
+                );
+            }
+            Panel {
+                title,
+                x_label: "t [s]".into(),
+                y_label: "||dy|| [m], log scale".into(),
+                series,
+                log_y: true,
+                ..Panel::default()
+            }
+        };
+    let mut panels: Vec<Panel> = match &task.kind {
         TaskKind::Sequence { targets, .. } => (0..targets.len())
             .map(|k| {
                 error_panel(
-                    format!("target {} (feature {})", k + 1, targets[k].0),
+                    format!("target {} ({})", k + 1, targets[k].0),
                     &|row| row.target == k,
+                    Some(k),
                 )
             })
             .collect(),
         _ => vec![error_panel(
             "distance of the target point to its desired position".into(),
             &|_| true,
+            None,
         )],
     };
-    let columns = error_panels.len().min(3);
+    let columns = panels.len().min(3);
+    panels.push(Panel {
+        title: "model error ||e_w|| = ||J u - ydot|| of the target".into(),
+        x_label: "t [s]".into(),
+        y_label: "||e_w|| [m/s], log scale".into(),
+        series: runs
+            .iter()
+            .zip(run_colors)
+            .map(|(r, c)| {
+                let pts = r.log.iter().map(|row| (row.t, row.model_error)).collect();
+                Series::line(run_label(r), c, pts)
+            })
+            .collect(),
+        log_y: true,
+        ..Panel::default()
+    });
     draw_grid(
         &path,
-        &format!("{}: task error", task.name),
-        &error_panels,
+        &format!("{}: task and model error", task.name),
+        &panels,
         columns,
         (620, 380),
     )?;
@@ -261,7 +319,8 @@ fn projection_panel(
         y_label: ["x", "y", "z"][b].to_string() + " [m]",
         series,
         equal_aspect: true,
-        log_axes: false,
+        log_x: false,
+        log_y: false,
     }
 }
 

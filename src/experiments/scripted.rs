@@ -144,6 +144,18 @@ pub fn feature_rms_distance(a: &[Vec<f32>], b: &[Vec<f32>]) -> Option<f64> {
     (count > 0).then(|| (sum / count as f64).sqrt())
 }
 
+/// Header of `links.csv` for `n` links: time, then each link's centre and orientation
+/// quaternion (`link1_x, link1_y, link1_z, link1_qx, link1_qy, link1_qz, link1_qw, ...`).
+pub fn link_poses_header(n: usize) -> String {
+    let mut h = String::from("t");
+    for i in 1..=n {
+        for a in ["x", "y", "z", "qx", "qy", "qz", "qw"] {
+            h.push_str(&format!(",link{i}_{a}"));
+        }
+    }
+    h
+}
+
 /// Header of `trajectory.csv` for `m` features.
 pub fn trajectory_header(m: usize) -> String {
     let mut h = String::from("t,r_x,r_y,r_z");
@@ -155,7 +167,8 @@ pub fn trajectory_header(m: usize) -> String {
     h
 }
 
-/// Runs a scripted scene and writes `dir/trajectory.csv` and `dir/summary.json`.
+/// Runs a scripted scene and writes `dir/trajectory.csv`, `dir/links.csv` (every link's pose)
+/// and `dir/summary.json`.
 ///
 /// # Errors
 /// [`RunError::Sim`] as [`run_scripted`], [`RunError::Io`] naming a file that could not be
@@ -174,11 +187,17 @@ pub fn run_to_dir(
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
     let csv_path = dir.join("trajectory.csv");
-    let file = std::fs::File::create(&csv_path).map_err(io(&csv_path))?;
-    let mut csv = std::io::BufWriter::new(file);
+    let links_path = dir.join("links.csv");
+    let create = |path: &Path| {
+        std::fs::File::create(path)
+            .map(std::io::BufWriter::new)
+            .map_err(io(path))
+    };
+    let (mut csv, mut links_csv) = (create(&csv_path)?, create(&links_path)?);
     writeln!(csv, "{}", trajectory_header(scene.features.count.get())).map_err(io(&csv_path))?;
+    writeln!(links_csv, "{}", link_poses_header(scene.dlo.links.get())).map_err(io(&links_path))?;
     let mut write_error = None;
-    let mut line = String::new();
+    let (mut line, mut links_line) = (String::new(), String::new());
     let summary = run_scripted(scene, options, |w| {
         use std::fmt::Write as _;
         line.clear();
@@ -187,16 +206,27 @@ pub fn run_to_dir(
         for p in w.features() {
             let _ = write!(line, ",{},{},{}", p.x, p.y, p.z);
         }
-        if let Err(e) = writeln!(csv, "{line}")
-            && write_error.is_none()
-        {
-            write_error = Some(e);
+        links_line.clear();
+        let _ = write!(links_line, "{:.4}", w.time());
+        for v in w.link_poses() {
+            let _ = write!(links_line, ",{v}");
+        }
+        for (file, path, text) in [
+            (&mut csv, &csv_path, &line),
+            (&mut links_csv, &links_path, &links_line),
+        ] {
+            if let Err(e) = writeln!(file, "{text}")
+                && write_error.is_none()
+            {
+                write_error = Some((path.clone(), e));
+            }
         }
     })?;
-    if let Some(e) = write_error {
-        return Err(io(&csv_path)(e));
+    if let Some((path, e)) = write_error {
+        return Err(io(&path)(e));
     }
     csv.flush().map_err(io(&csv_path))?;
+    links_csv.flush().map_err(io(&links_path))?;
     let json_path = dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
     std::fs::write(&json_path, json).map_err(io(&json_path))?;

@@ -18,6 +18,24 @@ pub fn log_header(m: usize) -> String {
     h
 }
 
+/// Writes every link's pose at each control step of a run as CSV (atomically), with the
+/// header of [`super::scripted::link_poses_header`].
+///
+/// # Errors
+/// [`WriteError`] naming the file.
+pub fn write_link_poses(path: &Path, run: &TaskRun, links: usize) -> Result<(), WriteError> {
+    let mut text = super::scripted::link_poses_header(links);
+    text.push('\n');
+    for r in &run.log {
+        let _ = write!(text, "{:.4}", r.t);
+        for v in &r.link_poses {
+            let _ = write!(text, ",{v}");
+        }
+        text.push('\n');
+    }
+    write_atomically(path, text.as_bytes())
+}
+
 /// Writes a run's log as CSV (atomically).
 ///
 /// # Errors

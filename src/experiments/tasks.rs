@@ -99,6 +99,8 @@ pub struct LogRow {
     pub gripper: Vec3,
     /// Feature positions, `3 m` values.
     pub features: Vec<f32>,
+    /// Every link's pose, 7 values per link (see [`crate::sim::Dlo::link_poses`]).
+    pub link_poses: Vec<f32>,
     /// `||e_w||` seen by the controller.
     pub model_error: f64,
 }
@@ -339,6 +341,7 @@ pub fn run_task(
             command: last_command,
             gripper: world.gripper_position().unwrap_or(Vec3::ZERO),
             features,
+            link_poses: world.link_poses(),
             model_error,
         });
     }

@@ -520,6 +520,17 @@ impl Dlo {
         self.gripper.map(|g| g.0)
     }
 
+    /// Every link's pose, from the fixed end, appended to `out` as 7 numbers per link: the
+    /// position of its centre and its orientation as a unit quaternion `x, y, z, w` (the link's
+    /// local x axis runs along the rope).
+    pub fn link_poses(&self, bodies: &RigidBodySet, out: &mut Vec<f32>) {
+        for h in &self.links {
+            let pose = bodies[*h].position();
+            let (t, q) = (pose.translation, pose.rotation);
+            out.extend_from_slice(&[t.x, t.y, t.z, q.x, q.y, q.z, q.w]);
+        }
+    }
+
     /// World position of the point at arc length `s` (clamped to the DLO).
     pub fn point_at(&self, bodies: &RigidBodySet, s: f32) -> Vector {
         let (link, local) = self.locate(s);

@@ -275,6 +275,13 @@ impl DloWorld {
         self.stepper.features().flat_positions()
     }
 
+    /// Every link's pose now, 7 numbers per link (see [`Dlo::link_poses`]).
+    pub fn link_poses(&self) -> Vec<f32> {
+        let mut out = Vec::with_capacity(7 * self.dlo().links().len());
+        self.dlo().link_poses(&self.bodies, &mut out);
+        out
+    }
+
     /// Feature velocities as one flat `3 m` array.
     pub fn flat_feature_velocities(&self) -> &[f32] {
         self.stepper.features().flat_velocities()

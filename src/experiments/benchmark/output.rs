@@ -331,7 +331,8 @@ pub fn write_outputs(dir: &Path, records: &[RunRecord]) -> Result<Vec<PathBuf>, 
                     })
                     .collect(),
                 equal_aspect: false,
-                log_axes: false,
+                log_x: false,
+                log_y: false,
             })
             .collect();
         let path = dir.join(file);
