@@ -91,6 +91,8 @@ pub mod colors {
     pub const GREY: (u8, u8, u8) = (110, 110, 110);
     /// Highlights (targets).
     pub const ORANGE: (u8, u8, u8) = (255, 127, 14);
+    /// Obstacles (tables, cylinders, balls, boxes, capsules).
+    pub const OBSTACLE: (u8, u8, u8) = (140, 86, 75);
 }
 
 fn register_font() {

@@ -250,12 +250,59 @@ pub fn write_task_outputs(
     Ok(written)
 }
 
-/// Outlines of the obstacles in the projection onto axes (a, b). A table is drawn only in
-/// side views, as its top edge over `span` (the horizontal extent of what else is drawn).
+/// A circle of radius `r` about `c` in the projection onto axes (a, b), as 3D points.
+fn circle(c: [f64; 3], r: f64, a: usize, b: usize) -> Vec<[f64; 3]> {
+    (0..=48)
+        .map(|k| {
+            let phi = std::f64::consts::TAU * k as f64 / 48.0;
+            let mut p = c;
+            p[a] += r * phi.cos();
+            p[b] += r * phi.sin();
+            p
+        })
+        .collect()
+}
+
+/// The outline of the axis-aligned box `lo..hi` projected onto axes (a, b).
+fn rectangle(lo: [f64; 3], hi: [f64; 3], a: usize, b: usize) -> Vec<[f64; 3]> {
+    [(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)]
+        .iter()
+        .map(|&(i, j)| {
+            let mut p = lo;
+            p[a] = if i == 0 { lo[a] } else { hi[a] };
+            p[b] = if j == 0 { lo[b] } else { hi[b] };
+            p
+        })
+        .collect()
+}
+
+/// Outlines of every obstacle in the projection onto axes (a, b), each labelled with its kind.
+/// A table is drawn over its full size in the top view and, in side views, as its slab over
+/// `span` widened by a tenth (the horizontal extent of what else is drawn) when its size
+/// would dwarf the rope.
 fn obstacle_outlines(scene: &Scene, a: usize, b: usize, span: (f64, f64)) -> Vec<Series> {
+    let f = |v: [f32; 3]| v.map(|x| x as f64);
     let mut out = Vec::new();
     for o in &scene.obstacles {
-        let outline: Vec<[f64; 3]> = match *o {
+        let (kind, outlines): (&str, Vec<Vec<[f64; 3]>>) = match *o {
+            Obstacle::Table {
+                center,
+                top,
+                size,
+                thickness,
+                ..
+            } => {
+                let half = [size[0].get() as f64 / 2.0, size[1].get() as f64 / 2.0];
+                let (c, top) = ([center[0] as f64, center[1] as f64], top as f64);
+                let mut lo = [c[0] - half[0], c[1] - half[1], top - thickness.get() as f64];
+                let mut hi = [c[0] + half[0], c[1] + half[1], top];
+                if b == 2 {
+                    let pad = 0.1 * (span.1 - span.0);
+                    lo[a] = lo[a].max(span.0 - pad);
+                    hi[a] = hi[a].min(span.1 + pad);
+                }
+                ("table", vec![rectangle(lo, hi, a, b)])
+            }
             Obstacle::Cylinder {
                 center,
                 base,
@@ -263,43 +310,46 @@ fn obstacle_outlines(scene: &Scene, a: usize, b: usize, span: (f64, f64)) -> Vec
                 height,
                 ..
             } => {
-                if (a, b) == (0, 1) {
-                    (0..=48)
-                        .map(|k| {
-                            let phi = std::f64::consts::TAU * k as f64 / 48.0;
-                            [
-                                center[0] as f64 + radius.get() as f64 * phi.cos(),
-                                center[1] as f64 + radius.get() as f64 * phi.sin(),
-                                0.0,
-                            ]
-                        })
-                        .collect()
+                let (r, c) = (radius.get() as f64, [center[0] as f64, center[1] as f64]);
+                let (z0, z1) = (base as f64, (base + height.get()) as f64);
+                let outline = if b == 2 {
+                    rectangle([c[0] - r, c[1] - r, z0], [c[0] + r, c[1] + r, z1], a, b)
                 } else {
-                    let (r, c) = (radius.get() as f64, [center[0] as f64, center[1] as f64]);
-                    let (z0, z1) = (base as f64, (base + height.get()) as f64);
-                    vec![
-                        [c[0] - r, c[1] - r, z0],
-                        [c[0] + r, c[1] + r, z0],
-                        [c[0] + r, c[1] + r, z1],
-                        [c[0] - r, c[1] - r, z1],
-                        [c[0] - r, c[1] - r, z0],
-                    ]
-                }
+                    circle([c[0], c[1], z1], r, a, b)
+                };
+                ("cylinder", vec![outline])
             }
-            Obstacle::Table { top, .. } if b == 2 => {
-                let pad = 0.1 * (span.1 - span.0);
-                vec![
-                    [span.0 - pad, span.0 - pad, top as f64],
-                    [span.1 + pad, span.1 + pad, top as f64],
-                ]
+            Obstacle::Ball { center, radius, .. } => {
+                ("ball", vec![circle(f(center), radius.get() as f64, a, b)])
             }
-            _ => continue,
+            Obstacle::Cuboid {
+                center,
+                half_extents,
+                ..
+            } => {
+                let (c, h) = (f(center), half_extents.map(|h| h.get() as f64));
+                let lo = [c[0] - h[0], c[1] - h[1], c[2] - h[2]];
+                let hi = [c[0] + h[0], c[1] + h[1], c[2] + h[2]];
+                ("box", vec![rectangle(lo, hi, a, b)])
+            }
+            Obstacle::Capsule {
+                a: p, b: q, radius, ..
+            } => {
+                // The two end caps and the segment between them.
+                let (p, q, r) = (f(p), f(q), radius.get() as f64);
+                (
+                    "capsule",
+                    vec![circle(p, r, a, b), circle(q, r, a, b), vec![p, q]],
+                )
+            }
         };
-        out.push(Series::line(
-            "",
-            colors::GREY,
-            outline.iter().map(|p| (p[a], p[b])).collect(),
-        ));
+        for (k, outline) in outlines.into_iter().enumerate() {
+            out.push(Series::line(
+                if k == 0 { kind } else { "" },
+                colors::OBSTACLE,
+                outline.iter().map(|p| (p[a], p[b])).collect(),
+            ));
+        }
     }
     out
 }
@@ -380,4 +430,44 @@ fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Res
         2,
         (560, 520),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every obstacle kind is drawn, labelled, in the top and the side view.
+    #[test]
+    fn every_obstacle_kind_is_outlined_in_both_views() {
+        let scene = Scene::from_ron_str(
+            "obstacles.ron",
+            "(obstacles: [
+                Table(center: (0.2, 0.0), top: 0.0, size: (1.0, 1.0), thickness: 0.05, friction: 0.5),
+                Cylinder(center: (0.2, -0.1), base: 0.0, radius: 0.03, height: 0.15, friction: 0.5),
+                Ball(center: (0.3, 0.1, 0.1), radius: 0.02, friction: 0.5),
+                Cuboid(center: (0.1, 0.1, 0.05), half_extents: (0.02, 0.03, 0.05), friction: 0.5),
+                Capsule(a: (0.3, -0.2, 0.05), b: (0.4, -0.2, 0.05), radius: 0.01, friction: 0.5),
+            ])",
+        )
+        .unwrap();
+        for (a, b) in [(0, 1), (0, 2)] {
+            let outlines = obstacle_outlines(&scene, a, b, (0.0, 0.5));
+            let labels: Vec<&str> = outlines
+                .iter()
+                .map(|s| s.label.as_str())
+                .filter(|l| !l.is_empty())
+                .collect();
+            assert_eq!(labels, ["table", "cylinder", "ball", "box", "capsule"]);
+            assert!(outlines.iter().all(|s| s.points.len() >= 2
+                && s.points.iter().all(|p| p.0.is_finite() && p.1.is_finite())));
+        }
+        // The ball's outline is its radius around its centre in the side view.
+        let side = obstacle_outlines(&scene, 0, 2, (0.0, 0.5));
+        let ball = side.iter().find(|s| s.label == "ball").unwrap();
+        assert!(
+            ball.points
+                .iter()
+                .all(|p| ((p.0 - 0.3).hypot(p.1 - 0.1) - 0.02).abs() < 1e-6)
+        );
+    }
 }
