@@ -48,7 +48,7 @@ fn main() -> anyhow::Result<()> {
         let summary = scripted::run_to_dir(&scene, &args.out, &options).with_context(context)?;
         println!("{}", serde_json::to_string_pretty(&summary)?);
         println!(
-            "wrote {}/trajectory.csv and summary.json",
+            "wrote {}/trajectory.csv, links.csv, summary.json and shape_sequence.png",
             args.out.display()
         );
         if let Some(failure) = &summary.blow_up {

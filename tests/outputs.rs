@@ -1,5 +1,5 @@
-//! The files a run writes: `trajectory.csv`, `links.csv` and `summary.json` of a scripted
-//! scene, with the columns and fields users read.
+//! The files a run writes: `trajectory.csv`, `links.csv`, `summary.json` and
+//! `shape_sequence.png` of a scripted scene, with the columns and fields users read.
 
 mod common;
 
@@ -48,6 +48,13 @@ fn scripted_run_writes_trajectory_and_summary() {
     assert_eq!(json["nan_detected"], serde_json::Value::Bool(false));
     assert!(json["blow_up"].is_null(), "{json}");
     assert!(json["invariants"]["weld_gap_m"].as_f64().unwrap() > 0.0);
+
+    let figure = std::fs::metadata(dir.join("shape_sequence.png")).unwrap();
+    assert!(
+        figure.len() > 10_000,
+        "shape_sequence.png is {} bytes",
+        figure.len()
+    );
 
     // links.csv replays the rope: unit quaternions, and each link's far end is where the next
     // one starts (a link's local x axis runs along the rope).

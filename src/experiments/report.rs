@@ -432,6 +432,54 @@ fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Res
     )
 }
 
+/// Draws the rope's shapes at several times overlaid, with the gripper's path and the scene's
+/// obstacles, in a top and a side view (scripted runs' `shape_sequence.png`). Earlier shapes
+/// are paler.
+///
+/// # Errors
+/// [`PlotError`] naming the file.
+pub fn draw_shape_sequence(
+    path: &Path,
+    scene: &Scene,
+    title: &str,
+    shapes: &[(f64, Vec<Vec3>)],
+    gripper: &[Vec3],
+) -> Result<(), PlotError> {
+    let panels: Vec<Panel> = [
+        (0usize, 1usize, "top view (x-y)"),
+        (0, 2, "side view (x-z)"),
+    ]
+    .iter()
+    .map(|&(a, b, view)| {
+        let pick = |p: &Vec3| (p[a] as f64, p[b] as f64);
+        let mut series: Vec<Series> = shapes
+            .iter()
+            .enumerate()
+            .map(|(k, (t, line))| {
+                // From pale to the rope's full colour.
+                let w = (k + 1) as f64 / shapes.len() as f64;
+                let shade = |c: u8| (255.0 - w * (255.0 - c as f64)) as u8;
+                let (r, g, bl) = colors::FIRST;
+                Series::line(
+                    &format!("t = {t:.1} s"),
+                    (shade(r), shade(g), shade(bl)),
+                    line.iter().map(pick).collect(),
+                )
+            })
+            .collect();
+        if !gripper.is_empty() {
+            series.push(Series::line(
+                "gripper path",
+                colors::ORANGE,
+                gripper.iter().map(pick).collect(),
+            ));
+        }
+        projection_panel(scene, view, (a, b), series)
+    })
+    .collect();
+    draw_grid(path, title, &panels, 2, (560, 520))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

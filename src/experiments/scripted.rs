@@ -5,6 +5,8 @@
 //! public API only.
 
 use super::RunOptions;
+use super::report::draw_shape_sequence;
+use super::task_log::link_poses_header;
 use crate::scene::Scene;
 use crate::sim::{DloWorld, InvariantReading, Script, SimError};
 use rapier3d::math::Vector;
@@ -27,6 +29,9 @@ pub enum RunError {
         /// What the operating system said.
         source: std::io::Error,
     },
+    /// The shape-sequence figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] super::plot::PlotError),
 }
 
 /// What a run measured, written as `summary.json`.
@@ -144,16 +149,17 @@ pub fn feature_rms_distance(a: &[Vec<f32>], b: &[Vec<f32>]) -> Option<f64> {
     (count > 0).then(|| (sum / count as f64).sqrt())
 }
 
-/// Header of `links.csv` for `n` links: time, then each link's centre and orientation
-/// quaternion (`link1_x, link1_y, link1_z, link1_qx, link1_qy, link1_qz, link1_qw, ...`).
-pub fn link_poses_header(n: usize) -> String {
-    let mut h = String::from("t");
-    for i in 1..=n {
-        for a in ["x", "y", "z", "qx", "qy", "qz", "qw"] {
-            h.push_str(&format!(",link{i}_{a}"));
-        }
-    }
-    h
+/// The rope's centre line now: the start of every link and the end of the last.
+fn centre_line(world: &DloWorld) -> Vec<glam::Vec3> {
+    let half = 0.5 * world.dlo().constants().link_length;
+    let poses = world.link_poses();
+    let end = |p: &[f32], sign: f32| {
+        let q = glam::Quat::from_xyzw(p[3], p[4], p[5], p[6]);
+        glam::Vec3::new(p[0], p[1], p[2]) + q * glam::Vec3::new(sign * half, 0.0, 0.0)
+    };
+    let mut line: Vec<glam::Vec3> = poses.chunks_exact(7).map(|p| end(p, -1.0)).collect();
+    line.extend(poses.chunks_exact(7).last().map(|p| end(p, 1.0)));
+    line
 }
 
 /// Header of `trajectory.csv` for `m` features.
@@ -167,8 +173,9 @@ pub fn trajectory_header(m: usize) -> String {
     h
 }
 
-/// Runs a scripted scene and writes `dir/trajectory.csv`, `dir/links.csv` (every link's pose)
-/// and `dir/summary.json`.
+/// Runs a scripted scene and writes `dir/trajectory.csv`, `dir/links.csv` (every link's pose),
+/// `dir/summary.json` and `dir/shape_sequence.png` (the rope at six times, the gripper's path
+/// and the obstacles).
 ///
 /// # Errors
 /// [`RunError::Sim`] as [`run_scripted`], [`RunError::Io`] naming a file that could not be
@@ -198,7 +205,18 @@ pub fn run_to_dir(
     writeln!(links_csv, "{}", link_poses_header(scene.dlo.links.get())).map_err(io(&links_path))?;
     let mut write_error = None;
     let (mut line, mut links_line) = (String::new(), String::new());
+    // Six shapes over the run for the sequence figure, and the gripper's whole path.
+    let periods = (scene.duration.get() * scene.control_rate_hz.get()).round() as u64;
+    let every = (periods / 5).max(1);
+    let (mut shapes, mut gripper, mut sample) = (Vec::new(), Vec::new(), 0u64);
     let summary = run_scripted(scene, options, |w| {
+        if sample.is_multiple_of(every) || sample == periods {
+            shapes.push((w.time(), centre_line(w)));
+        }
+        sample += 1;
+        if let Some(g) = w.gripper_position() {
+            gripper.push(glam::Vec3::new(g.x, g.y, g.z));
+        }
         use std::fmt::Write as _;
         line.clear();
         let r = w.gripper_position().unwrap_or(Vector::ZERO);
@@ -227,6 +245,17 @@ pub fn run_to_dir(
     }
     csv.flush().map_err(io(&csv_path))?;
     links_csv.flush().map_err(io(&links_path))?;
+    let name = dir
+        .file_name()
+        .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into());
+    let title = format!("{name}: the rope over the run");
+    draw_shape_sequence(
+        &dir.join("shape_sequence.png"),
+        scene,
+        &title,
+        &shapes,
+        &gripper,
+    )?;
     let json_path = dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
     std::fs::write(&json_path, json).map_err(io(&json_path))?;

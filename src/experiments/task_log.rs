@@ -18,13 +18,25 @@ pub fn log_header(m: usize) -> String {
     h
 }
 
+/// Header of the link-pose CSVs (`links.csv`, `links_*.csv`) for `n` links: time, then each
+/// link's centre and orientation quaternion (`link1_x, link1_y, link1_z, link1_qx, ...`).
+pub fn link_poses_header(n: usize) -> String {
+    let mut h = String::from("t");
+    for i in 1..=n {
+        for a in ["x", "y", "z", "qx", "qy", "qz", "qw"] {
+            h.push_str(&format!(",link{i}_{a}"));
+        }
+    }
+    h
+}
+
 /// Writes every link's pose at each control step of a run as CSV (atomically), with the
-/// header of [`super::scripted::link_poses_header`].
+/// header of [`link_poses_header`].
 ///
 /// # Errors
 /// [`WriteError`] naming the file.
 pub fn write_link_poses(path: &Path, run: &TaskRun, links: usize) -> Result<(), WriteError> {
-    let mut text = super::scripted::link_poses_header(links);
+    let mut text = link_poses_header(links);
     text.push('\n');
     for r in &run.log {
         let _ = write!(text, "{:.4}", r.t);
