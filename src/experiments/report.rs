@@ -202,12 +202,7 @@ pub fn write_task_outputs(
 
     if let TaskKind::Path { waypoints, .. } = &task.kind {
         let path = dir.join("path.png");
-        let panels: Vec<Panel> = [
-            (0usize, 1usize, "top view (x-y)"),
-            (0, 2, "side view (x-z)"),
-        ]
-        .iter()
-        .map(|&(a, b, title)| {
+        let panels = two_views(scene, |a, b| {
             let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
             let desired: Vec<(f64, f64)> = (0..=200)
                 .map(|k| {
@@ -227,9 +222,8 @@ pub fn write_task_outputs(
                     .collect();
                 series.push(Series::line(&format!("actual, {}", run_label(r)), c, pts));
             }
-            projection_panel(scene, title, (a, b), series)
-        })
-        .collect();
+            series
+        });
         draw_grid(
             &path,
             &format!("{}: desired and actual path", task.name),
@@ -374,6 +368,18 @@ fn projection_panel(
     }
 }
 
+/// The top (x-y) and side (x-z) views of the scene, each with `series(a, b)` (the points
+/// projected onto axes a, b) and the obstacles.
+fn two_views(scene: &Scene, series: impl Fn(usize, usize) -> Vec<Series>) -> Vec<Panel> {
+    [
+        (0usize, 1usize, "top view (x-y)"),
+        (0, 2, "side view (x-z)"),
+    ]
+    .iter()
+    .map(|&(a, b, title)| projection_panel(scene, title, (a, b), series(a, b)))
+    .collect()
+}
+
 fn horizontal_span(series: &[Series]) -> (f64, f64) {
     series
         .iter()
@@ -382,12 +388,7 @@ fn horizontal_span(series: &[Series]) -> (f64, f64) {
 }
 
 fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Result<(), PlotError> {
-    let panels: Vec<Panel> = [
-        (0usize, 1usize, "top view (x-y)"),
-        (0, 2, "side view (x-z)"),
-    ]
-    .iter()
-    .map(|&(a, b, title)| {
+    let panels = two_views(scene, |a, b| {
         let pick = |p: &Vec3| (p[a] as f64, p[b] as f64);
         let mut series = vec![
             Series::line(
@@ -420,9 +421,8 @@ fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Res
                     .with_mark(Mark::BigDots),
             );
         }
-        projection_panel(scene, title, (a, b), series)
-    })
-    .collect();
+        series
+    });
     draw_grid(
         path,
         &format!("{name}, t = {:.1} s", snap.t),
@@ -445,12 +445,7 @@ pub fn draw_shape_sequence(
     shapes: &[(f64, Vec<Vec3>)],
     gripper: &[Vec3],
 ) -> Result<(), PlotError> {
-    let panels: Vec<Panel> = [
-        (0usize, 1usize, "top view (x-y)"),
-        (0, 2, "side view (x-z)"),
-    ]
-    .iter()
-    .map(|&(a, b, view)| {
+    let panels = two_views(scene, |a, b| {
         let pick = |p: &Vec3| (p[a] as f64, p[b] as f64);
         let mut series: Vec<Series> = shapes
             .iter()
@@ -474,9 +469,8 @@ pub fn draw_shape_sequence(
                 gripper.iter().map(pick).collect(),
             ));
         }
-        projection_panel(scene, view, (a, b), series)
-    })
-    .collect();
+        series
+    });
     draw_grid(path, title, &panels, 2, (560, 520))
 }
 
