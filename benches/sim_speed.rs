@@ -12,17 +12,18 @@
 //! `--mujoco PYTHON` (a Python with `mujoco<4`) to run MuJoCo's cable
 //! (`benches/reference/mujoco_cable.py`) beside it at 20 and 50 links.
 //!
-//! The converged run is one multibody at dt 1/600 s for up to 100 links. A 200-link single
-//! multibody at that step would take most of an hour, so at 200 links it is the rope in
-//! pieces (`physics.multibody_links: 20`) at dt 1/600 s with four times the joint iterations,
-//! and only pieces are run; the 50- and 100-link rows measure what pieces cost in accuracy
-//! against a true single multibody.
+//! rapier-dlo runs one multibody with the dense solver (Rapier's own, the default) and with
+//! the articulated one (`physics.multibody_solver: Articulated`), and the rope in pieces of 20
+//! links (`physics.multibody_links: 20`). Its converged run is one dense multibody at dt
+//! 1/600 s up to 100 links; at 200 links, where that run would take a quarter of an hour, it is
+//! one articulated multibody at dt 1/600 s (the articulated run at dt 1/600 s is measured
+//! against the dense one up to 100 links), and the dense solver is not run.
 
 use rapier_dlo::Scene;
 use rapier_dlo::experiments::RunOptions;
 use rapier_dlo::experiments::plot::{Mark, Panel, Series, colors, draw_grid};
 use rapier_dlo::experiments::scripted::{feature_rms_distance, run_scripted};
-use rapier_dlo::scene::{Count, NonNegative, Positive};
+use rapier_dlo::scene::{Count, MultibodySolver, NonNegative, Positive};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -31,14 +32,17 @@ use std::path::{Path, PathBuf};
 struct Row {
     engine: String,
     links: usize,
+    /// rapier-dlo's `multibody_solver` (`Dense` or `Articulated`); empty for MuJoCo.
+    solver: String,
     dt: f64,
     substeps: usize,
     /// Multibody pieces (rapier-dlo) or 1.
     pieces: usize,
     /// Constraint iterations per substep and piece (rapier-dlo; 0 for MuJoCo).
     iterations: usize,
-    /// `reference`, `default` (the README's settings: one multibody, dt 1/60 s), `pieces`
-    /// (multibodies of 20 links, dt 1/60 s) or `ladder` (other time steps).
+    /// `reference`, `default` (the README's settings: one dense multibody, dt 1/60 s),
+    /// `articulated` (one articulated multibody, dt 1/60 s), `pieces` (dense multibodies of 20
+    /// links, dt 1/60 s) or `ladder` (other time steps).
     role: String,
     x_real_time: f64,
     us_per_step: f64,
@@ -67,9 +71,26 @@ fn scene(base: &Scene, links: usize, seconds: f32) -> Scene {
     scene
 }
 
-fn rapier(scene: &Scene, dt: f32, multibody_links: usize, iterations: usize, role: &str) -> Run {
+/// How a rapier-dlo run is set up.
+#[derive(Clone, Copy)]
+struct Setting {
+    steps_per_second: f32,
+    solver: MultibodySolver,
+    multibody_links: usize,
+    iterations: usize,
+}
+
+fn rapier(scene: &Scene, setting: Setting, role: &str) -> Run {
+    let Setting {
+        steps_per_second,
+        solver,
+        multibody_links,
+        iterations,
+    } = setting;
+    let dt = 1.0 / steps_per_second;
     let mut scene = scene.clone();
     scene.physics.dt = Positive::new(dt).expect("a step");
+    scene.physics.multibody_solver = solver;
     scene.physics.multibody_links = Count::new(multibody_links).expect("links");
     scene.physics.joint_iterations = Count::new(iterations).expect("iterations");
     let mut features = Vec::new();
@@ -81,6 +102,7 @@ fn rapier(scene: &Scene, dt: f32, multibody_links: usize, iterations: usize, rol
     let row = Row {
         engine: "rapier-dlo".into(),
         links,
+        solver: format!("{solver:?}"),
         dt: dt as f64,
         substeps: scene.physics.substeps.get(),
         pieces: rapier_dlo::scene::multibody_pieces(links, multibody_links),
@@ -113,6 +135,7 @@ fn mujoco(python: &str, links: usize, dt: f64, seconds: f32, role: &str) -> Opti
         row: Row {
             engine: format!("MuJoCo {}", v["mujoco"].as_str().unwrap_or("?")),
             links,
+            solver: String::new(),
             dt,
             substeps: 1,
             pieces: 1,
@@ -147,8 +170,9 @@ fn against_reference(runs: Vec<Run>) -> Vec<Row> {
 
 fn print_row(r: &Row) {
     println!(
-        "{:<14} {:>5} {:>9} {:>6} {:>5} {:<9} {:>10.1} {:>10.0} {:>9.3} {:>9.3} {:>9.3}{}",
+        "{:<14} {:<11} {:>5} {:>9} {:>6} {:>5} {:<11} {:>10.1} {:>10.0} {:>9.3} {:>9.3} {:>9.3}{}",
         r.engine,
+        r.solver,
         r.links,
         format!("1/{:.0}", 1.0 / r.dt),
         r.pieces,
@@ -194,8 +218,9 @@ fn main() {
     };
     println!(
         "free_motion, {seconds} s of motion; error = feature RMS from each engine's converged run\n\
-         {:<14} {:>5} {:>9} {:>6} {:>5} {:<9} {:>10} {:>10} {:>9} {:>9} {:>9}",
+         {:<14} {:<11} {:>5} {:>9} {:>6} {:>5} {:<11} {:>10} {:>10} {:>9} {:>9} {:>9}",
         "engine",
+        "solver",
         "links",
         "dt",
         "pieces",
@@ -210,51 +235,46 @@ fn main() {
     let mut rows = Vec::new();
     for &links in link_counts {
         let scene = scene(&base, links, seconds);
-        let pieces_links = 20;
-        let mut runs = vec![if links <= 100 {
-            rapier(&scene, 1.0 / 600.0, links, iterations, "reference")
-        } else {
-            rapier(
-                &scene,
-                1.0 / 600.0,
-                pieces_links,
-                4 * iterations,
-                "reference",
-            )
-        }];
-        // The default (one multibody) where it costs less than the converged run itself.
+        let one = |steps_per_second, solver| Setting {
+            steps_per_second,
+            solver,
+            multibody_links: links,
+            iterations,
+        };
+        let (dense, articulated) = (MultibodySolver::Dense, MultibodySolver::Articulated);
+        let mut plan = vec![(
+            one(600.0, if links <= 100 { dense } else { articulated }),
+            "reference",
+        )];
         if links <= 100 {
-            for steps_per_second in [30.0, 60.0, 120.0] {
-                let role = if steps_per_second == 60.0 {
-                    "default"
-                } else {
-                    "ladder"
-                };
-                runs.push(rapier(
-                    &scene,
-                    1.0 / steps_per_second,
-                    links,
-                    iterations,
-                    role,
-                ));
-            }
+            plan.extend([
+                (one(30.0, dense), "ladder"),
+                (one(60.0, dense), "default"),
+                (one(120.0, dense), "ladder"),
+            ]);
         }
-        if links > pieces_links {
-            for (steps_per_second, its, role) in [
-                (30.0, iterations, "ladder"),
-                (60.0, iterations, "pieces"),
-                (120.0, iterations, "ladder"),
-                (60.0, 4 * iterations, "ladder"),
-            ] {
-                runs.push(rapier(
-                    &scene,
-                    1.0 / steps_per_second,
-                    pieces_links,
-                    its,
-                    role,
-                ));
-            }
+        plan.extend([
+            (one(30.0, articulated), "ladder"),
+            (one(60.0, articulated), "articulated"),
+            (one(120.0, articulated), "ladder"),
+        ]);
+        if links <= 100 {
+            // How far the articulated solver's converged run is from the dense one's.
+            plan.push((one(600.0, articulated), "ladder"));
         }
+        if links > 20 {
+            plan.push((
+                Setting {
+                    multibody_links: 20,
+                    ..one(60.0, dense)
+                },
+                "pieces",
+            ));
+        }
+        let runs = plan
+            .into_iter()
+            .map(|(setting, role)| rapier(&scene, setting, role))
+            .collect();
         let measured = against_reference(runs);
         measured.iter().for_each(print_row);
         rows.extend(measured);
@@ -283,9 +303,10 @@ fn main() {
                 if let Some(r) = cheapest(&rows, engine, links, tolerance) {
                     println!(
                         "  {engine:<10} {links:>4} links, within {:.0} mm: {:>7.1}x real time \
-                         (dt 1/{:.0}, traj {:.3} mm)",
+                         ({} dt 1/{:.0}, traj {:.3} mm)",
                         tolerance * 1e3,
                         r.x_real_time,
+                        r.solver,
                         1.0 / r.dt,
                         1e3 * r.traj_rms_m
                     );
@@ -327,14 +348,20 @@ fn main() {
             series(
                 "rapier-dlo",
                 "default",
-                "rapier-dlo, one multibody (dt 1/60)",
+                "rapier-dlo, one dense multibody (dt 1/60)",
                 colors::FIRST,
             ),
             series(
                 "rapier-dlo",
-                "pieces",
-                "rapier-dlo, pieces of 20 links (dt 1/60)",
+                "articulated",
+                "rapier-dlo, one articulated multibody (dt 1/60)",
                 colors::SECOND,
+            ),
+            series(
+                "rapier-dlo",
+                "pieces",
+                "rapier-dlo, dense pieces of 20 links (dt 1/60)",
+                colors::ORANGE,
             ),
             series(
                 "MuJoCo",

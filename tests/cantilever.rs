@@ -50,11 +50,12 @@ fn elastica_tip_deflection(l: f64, w: f64, ei: f64) -> f64 {
     shoot(0.5 * (lo + hi)).1
 }
 
-/// Settles a cantilever of `links` links (in multibodies of at most `multibody_links`) and the
-/// given rigidity, and returns (simulated, reference) tip drop.
+/// Settles a cantilever of `links` links (in multibodies of at most `multibody_links`, each
+/// factorised by `solver`) and the given rigidity, and returns (simulated, reference) tip drop.
 fn cantilever(
     links: usize,
     multibody_links: usize,
+    solver: &str,
     bending: f64,
     mass: f64,
     settle: f64,
@@ -64,7 +65,8 @@ fn cantilever(
     let radius = (0.4 * length / links as f64).min(0.005);
     let scene = common::inline_scene(&format!(
         "(
-            physics: (dt: 0.016666668, multibody_links: {multibody_links}),
+            physics: (dt: 0.016666668, multibody_links: {multibody_links},
+                      multibody_solver: {solver}),
             dlo: (links: {links}, length: {length}, radius: {radius}, mass: Total({mass}),
                   stiffness: Rigidities(bending: {bending}, twisting: {bending}),
                   damping_time: 0.4, fixed_end: (0, 0, 1), direction: (1, 0, 0),
@@ -93,7 +95,8 @@ fn elastica_reference_matches_linear_theory_for_small_loads() {
 }
 
 /// Tip drop within 1% of `reference` at 20, 50 and 100 links, in multibodies of at most
-/// `multibody_links` links (`None`: one multibody).
+/// `multibody_links` links (`None`: one multibody), with the dense and the articulated
+/// solver (one multibody) or the dense one (pieces).
 fn assert_tip_drop(
     bending: f64,
     settle: f64,
@@ -101,19 +104,26 @@ fn assert_tip_drop(
     name: &str,
     reference: f64,
 ) {
-    for links in [20, 50, 100] {
+    let solvers: &[&str] = match multibody_links {
+        None => &["Dense", "Articulated"],
+        Some(_) => &["Dense"],
+    };
+    for (links, solver) in [20, 50, 100]
+        .into_iter()
+        .flat_map(|links| solvers.iter().map(move |&solver| (links, solver)))
+    {
         let per_body = multibody_links.unwrap_or(links);
         let pieces = links.div_ceil(per_body);
-        let (simulated, _) = cantilever(links, per_body, bending, 0.047, settle);
+        let (simulated, _) = cantilever(links, per_body, solver, bending, 0.047, settle);
         let err = (simulated - reference).abs() / reference;
         println!(
-            "{links} links in {pieces} multibodies: tip drop {simulated:.5} m, {name} \
+            "{links} links in {pieces} multibodies ({solver}): tip drop {simulated:.5} m, {name} \
              {reference:.5} m ({:.2}%)",
             100.0 * err
         );
         assert!(
             err < 0.01,
-            "{links} links in {pieces} multibodies: tip drop {simulated:.5} m vs {name} \
+            "{links} links in {pieces} multibodies ({solver}): tip drop {simulated:.5} m vs {name} \
              {reference:.5} m ({:.2}%)",
             100.0 * err
         );

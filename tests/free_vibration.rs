@@ -17,12 +17,19 @@ fn euler_bernoulli_first_hz() -> f64 {
 }
 
 /// Releases a weightless cantilever from a slight uniform bend and records its tip's
-/// deflection at every control step of 1 ms for `seconds`.
-fn released_tip(dt: f64, substeps: usize, damping_time: f64, seconds: f64) -> Vec<(f64, f64)> {
+/// deflection at every control step of 1 ms for `seconds`, with the given `multibody_solver`.
+fn released_tip(
+    dt: f64,
+    substeps: usize,
+    damping_time: f64,
+    seconds: f64,
+    solver: &str,
+) -> Vec<(f64, f64)> {
     let rate = (1.0 / dt).round().min(1000.0);
     let scene = common::inline_scene(&format!(
         "(
-            physics: (dt: {dt}, substeps: {substeps}, gravity: (0, 0, 0)),
+            physics: (dt: {dt}, substeps: {substeps}, gravity: (0, 0, 0),
+                      multibody_solver: {solver}),
             dlo: (links: 20, length: {LENGTH}, radius: 0.005, mass: Total({MASS}),
                   stiffness: Rigidities(bending: {BENDING}, twisting: {BENDING}),
                   damping_time: {damping_time}, fixed_end: (0, 0, 1), direction: (1, 0, 0),
@@ -67,11 +74,17 @@ fn period_and_decay(tip: &[(f64, f64)]) -> (f64, f64) {
 
 #[test]
 fn first_bending_frequency_matches_euler_bernoulli_at_a_fine_step() {
-    let (period, decay) = period_and_decay(&released_tip(0.00025, 1, 0.0, 4.0));
+    for solver in ["Dense", "Articulated"] {
+        assert_euler_bernoulli_frequency(solver);
+    }
+}
+
+fn assert_euler_bernoulli_frequency(solver: &str) {
+    let (period, decay) = period_and_decay(&released_tip(0.00025, 1, 0.0, 4.0, solver));
     let (simulated, reference) = (1.0 / period, euler_bernoulli_first_hz());
     let err = (simulated - reference).abs() / reference;
     println!(
-        "dt 1/4000: {simulated:.4} Hz, Euler-Bernoulli {reference:.4} Hz, amplitude kept per cycle {decay:.3}"
+        "{solver}, dt 1/4000: {simulated:.4} Hz, Euler-Bernoulli {reference:.4} Hz, amplitude kept per cycle {decay:.3}"
     );
     assert!(
         err < 0.02,
@@ -87,14 +100,21 @@ fn first_bending_frequency_matches_euler_bernoulli_at_a_fine_step() {
 /// cycle and vibrates ~7% slow. Substeps or a smaller dt restore the dynamics.
 #[test]
 fn the_default_step_damps_vibration_as_documented() {
+    for solver in ["Dense", "Articulated"] {
+        assert_default_step_damping(solver);
+    }
+}
+
+fn assert_default_step_damping(solver: &str) {
     let reference = euler_bernoulli_first_hz();
-    let run = |dt: f64, substeps: usize| period_and_decay(&released_tip(dt, substeps, 0.0, 4.0));
+    let run =
+        |dt: f64, substeps: usize| period_and_decay(&released_tip(dt, substeps, 0.0, 4.0, solver));
     let (period, decay) = run(1.0 / 60.0, 1);
     // omega dt / 2 with omega = 2 pi / period.
     let zeta = std::f64::consts::PI / period / 60.0;
     let expected = (-2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
     println!(
-        "dt 1/60: {:.3} Hz ({:+.1}%), amplitude kept per cycle {decay:.3} (omega dt / 2 predicts {expected:.3})",
+        "{solver}, dt 1/60: {:.3} Hz ({:+.1}%), amplitude kept per cycle {decay:.3} (omega dt / 2 predicts {expected:.3})",
         1.0 / period,
         100.0 * (1.0 / period / reference - 1.0)
     );
@@ -106,7 +126,7 @@ fn the_default_step_damps_vibration_as_documented() {
     let (period4, decay4) = run(1.0 / 60.0, 4);
     let (period_ms, decay_ms) = run(0.001, 1);
     println!(
-        "dt 1/60 x 4 substeps: {:.3} Hz, kept {decay4:.3}; dt 1 ms: {:.3} Hz, kept {decay_ms:.3}",
+        "{solver}, dt 1/60 x 4 substeps: {:.3} Hz, kept {decay4:.3}; dt 1 ms: {:.3} Hz, kept {decay_ms:.3}",
         1.0 / period4,
         1.0 / period_ms
     );

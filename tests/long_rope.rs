@@ -1,13 +1,14 @@
 //! Long ropes keep the accuracy of the 20-link one: at 50 and 100 links the features follow
-//! the shipped free motion within 1 mm RMS of a run at a four times finer step, and the
-//! gripper weld holds under 1 mm.
+//! the shipped free motion within 1 mm RMS of one dense multibody at a four times finer step,
+//! with either solver, and the gripper weld holds under 1 mm; at 200 links the articulated
+//! solver converges the same way.
 
 mod common;
 
 use rapier_dlo::Scene;
 use rapier_dlo::experiments::RunOptions;
 use rapier_dlo::experiments::scripted::{feature_rms_distance, run_scripted};
-use rapier_dlo::scene::{Count, NonNegative, Positive};
+use rapier_dlo::scene::{Count, MultibodySolver, NonNegative, Positive};
 
 /// The shipped free motion with `links` links (thinner, so a link stays longer than the rope
 /// is thick), one second of settling and `seconds` of motion, at `steps_per_second`.
@@ -40,18 +41,39 @@ fn every_rope_a_scene_accepts_is_one_multibody_by_default() {
     assert_eq!(multibody_pieces(MAX_LINKS, DEFAULT_MULTIBODY_LINKS), 1);
 }
 
+fn articulated(mut scene: Scene) -> Scene {
+    scene.physics.multibody_solver = MultibodySolver::Articulated;
+    scene
+}
+
+fn assert_follows(name: &str, (run, weld_gap): (Vec<Vec<f32>>, f32), reference: &[Vec<f32>]) {
+    let rms = feature_rms_distance(&run, reference).expect("both runs sample the same periods");
+    println!(
+        "{name}: {:.3} mm RMS from the converged run, weld gap {:.3} mm",
+        1e3 * rms,
+        1e3 * weld_gap
+    );
+    assert!(rms < 1e-3, "{name}: {:.3} mm RMS", 1e3 * rms);
+    assert!(weld_gap < 1e-3, "{name}: weld gap {weld_gap} m");
+}
+
+/// Both solvers at the default step follow one dense multibody at a four times finer step.
 #[test]
 fn long_ropes_follow_the_converged_motion() {
     for links in [50, 100] {
-        let (default, weld_gap) = run(&free_motion(links, 3.0, 60.0));
         let (fine, _) = run(&free_motion(links, 3.0, 240.0));
-        let rms = feature_rms_distance(&default, &fine).expect("both runs sample the same periods");
-        println!(
-            "{links} links: {:.3} mm RMS from dt 1/240 s, weld gap {:.3} mm",
-            1e3 * rms,
-            1e3 * weld_gap
-        );
-        assert!(rms < 1e-3, "{links} links: {:.3} mm RMS", 1e3 * rms);
-        assert!(weld_gap < 1e-3, "{links} links: weld gap {weld_gap} m");
+        let dense = run(&free_motion(links, 3.0, 60.0));
+        assert_follows(&format!("{links} links, dense"), dense, &fine);
+        let fast = run(&articulated(free_motion(links, 3.0, 60.0)));
+        assert_follows(&format!("{links} links, articulated"), fast, &fine);
     }
+}
+
+/// At 200 links (where a converged dense run takes minutes) the articulated solver's default
+/// step follows its own four times finer one.
+#[test]
+fn a_200_link_rope_converges_with_the_articulated_solver() {
+    let (fine, _) = run(&articulated(free_motion(200, 3.0, 240.0)));
+    let default = run(&articulated(free_motion(200, 3.0, 60.0)));
+    assert_follows("200 links, articulated", default, &fine);
 }

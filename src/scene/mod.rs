@@ -39,7 +39,7 @@ pub use invariants::InvariantSpec;
 pub use learning::{CollectSpec, TrainSpec};
 pub use motion::Motion;
 pub use obstacle::Obstacle;
-pub use physics::{DEFAULT_MULTIBODY_LINKS, PhysicsSpec, multibody_pieces};
+pub use physics::{DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, multibody_pieces};
 pub use provenance::Provenance;
 pub use task::{ControllerSpec, TaskKind, TaskSpec, UpdateLawSpec};
 pub use validate::bounds;

@@ -27,10 +27,15 @@
 //! impulse joint whose angular motors are the joint's spring and damper. Off by default: the
 //! joints between pieces are solved iteratively and hold a stiff rod less well than one
 //! multibody does (the README's speed section has the measurements).
+//!
+//! # Solvers
+//! Each multibody's mass matrix is factorised densely (Rapier's own path, `O(N³)`) or by the
+//! articulated-body recursion of the patched Rapier (`O(N)`, [`DloBuilder::multibody_solver`]);
+//! the second is what makes ropes of a hundred links and more run faster than real time.
 
 use crate::scene::{
-    DEFAULT_MULTIBODY_LINKS, DloSpec, InitialShape, Mass, SceneError, Stiffness, Vec3,
-    multibody_pieces,
+    DEFAULT_MULTIBODY_LINKS, DloSpec, InitialShape, Mass, MultibodySolver, SceneError, Stiffness,
+    Vec3, multibody_pieces,
 };
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
@@ -167,6 +172,7 @@ pub struct DloBuilder {
     gripper: bool,
     group: Group,
     multibody_links: usize,
+    solver: MultibodySolver,
 }
 
 impl DloBuilder {
@@ -197,6 +203,13 @@ impl DloBuilder {
         self
     }
 
+    /// How each multibody's mass matrix is factorised (default [`MultibodySolver::Dense`]).
+    /// [`MultibodySolver::Articulated`] costs time linear in the links instead of cubic.
+    pub fn multibody_solver(mut self, solver: MultibodySolver) -> Self {
+        self.solver = solver;
+        self
+    }
+
     /// Adds the DLO to the given sets and returns the handles of what it created there.
     ///
     /// The DLO starts in the shape of its spec's `shape` with its joints at the corresponding
@@ -215,6 +228,7 @@ impl DloBuilder {
             self.gripper,
             self.group,
             self.multibody_links,
+            self.solver,
             sets,
         )
     }
@@ -263,6 +277,7 @@ impl Dlo {
             gripper: true,
             group: DEFAULT_DLO_GROUP,
             multibody_links: DEFAULT_MULTIBODY_LINKS,
+            solver: MultibodySolver::default(),
         }
     }
 
@@ -271,6 +286,7 @@ impl Dlo {
         with_gripper: bool,
         group: Group,
         multibody_links: usize,
+        solver: MultibodySolver,
         sets: RapierSets<'_>,
     ) -> Result<Dlo, DloError> {
         let c = RodConstants::from_spec(spec);
@@ -370,7 +386,7 @@ impl Dlo {
             nails: Vec::new(),
             segment_starts,
         };
-        dlo.configure_multibodies(sets.multibody_joints, sets.bodies, per_joint_turn);
+        dlo.configure_multibodies(sets.multibody_joints, sets.bodies, per_joint_turn, solver);
 
         if with_gripper {
             let last = &sets.bodies[*dlo.links.last().expect("at least one link")];
@@ -398,6 +414,7 @@ impl Dlo {
         multibodies: &mut MultibodyJointSet,
         bodies: &mut RigidBodySet,
         per_joint_turn: f32,
+        solver: MultibodySolver,
     ) {
         let c = self.constants;
         let h = 0.5 * c.link_length;
@@ -418,6 +435,7 @@ impl Dlo {
                 continue;
             };
             mb.set_self_contacts_enabled(false);
+            mb.set_articulated_solver(solver == MultibodySolver::Articulated);
             // Collapses the fixed root's DoFs (or frees a dynamic one, placed where it now
             // is) so the generalised indices below are final.
             mb.forward_kinematics(bodies, true);

@@ -110,6 +110,7 @@ impl DloWorld {
         let dlo = Dlo::builder(&scene.dlo)
             .gripper(scene.gripper.is_some())
             .multibody_links(scene.physics.multibody_links.get())
+            .multibody_solver(scene.physics.multibody_solver)
             .build(sets.reborrow())?;
         for obstacle in &scene.obstacles {
             add_obstacle(sets.colliders, obstacle);
