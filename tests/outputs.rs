@@ -1,5 +1,6 @@
-//! The files a run writes: `trajectory.csv`, `links.csv`, `summary.json` and
-//! `shape_sequence.png` of a scripted scene, with the columns and fields users read.
+//! The files a run writes: `trajectory.csv`, `links.csv`, `summary.json`,
+//! `shape_sequence.png`, the perspective `sequence3d.png` and `scene3d_end.png` and
+//! `animation.gif` of a scripted scene, with the columns and fields users read.
 
 mod common;
 
@@ -55,6 +56,15 @@ fn scripted_run_writes_trajectory_and_summary() {
         "shape_sequence.png is {} bytes",
         figure.len()
     );
+
+    // Perspective pictures: the rope in its colour, and an animation of the run (a frame per
+    // half second of the 3 s, and the last moment).
+    for name in ["sequence3d.png", "scene3d_end.png"] {
+        let rope = common::png_pixels_of_hue(&dir.join(name), 190.0, 225.0);
+        assert!(rope > 500, "{name}: the rope is {rope} pixels");
+    }
+    let frames = common::gif_frames(&dir.join("animation.gif"));
+    assert_eq!(frames, 7, "animation.gif has {frames} frames");
 
     // links.csv replays the rope: unit quaternions, and each link's far end is where the next
     // one starts (a link's local x axis runs along the rope).

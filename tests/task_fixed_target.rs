@@ -64,6 +64,16 @@ fn fifth_feature_reaches_its_point_both_ways() {
         );
         assert!(std::fs::metadata(dir.join(name)).unwrap().len() > 100);
     }
+    // Perspective pictures of the online run at its snapshot times and overlaid, and an
+    // animation of each run.
+    for name in ["scene3d_t000.0s.png", "sequence3d.png"] {
+        assert!(files.contains(&dir.join(name)), "{name} not written");
+        let rope = common::png_pixels_of_hue(&dir.join(name), 190.0, 225.0);
+        assert!(rope > 500, "{name}: the rope is {rope} pixels");
+    }
+    for name in ["animation_online.gif", "animation_offline.gif"] {
+        assert!(common::gif_frames(&dir.join(name)) > 10, "{name}");
+    }
     let log = std::fs::read_to_string(dir.join("log_online.csv")).unwrap();
     let header = log.lines().next().unwrap();
     assert!(

@@ -124,6 +124,12 @@ impl AdaptiveController {
         &self.params
     }
 
+    /// Switches the online update (eq. 12) on or off from the next step; the weights learnt so
+    /// far are kept.
+    pub fn set_online_update(&mut self, on: bool) {
+        self.params.online_update = on;
+    }
+
     /// How many online updates were applied.
     pub fn updates(&self) -> u64 {
         self.updates

@@ -7,7 +7,8 @@
 //! - [`tasks`]: the paper's three tasks, run with any controller.
 //! - [`task_log`]: the CSV log of a task run.
 //! - [`scripted`]: scripted (open-loop) runs with a trajectory CSV and a summary.
-//! - [`report`], [`plot`]: task summaries, error and path plots, snapshots.
+//! - [`report`], [`plot`], [`render3d`]: task summaries, error and path plots, snapshots,
+//!   perspective 3D pictures and animations.
 //!
 //! Every run takes [`RunOptions`]: the app's own objects to add to each world it builds, and
 //! where progress goes.
@@ -16,6 +17,7 @@ pub mod benchmark;
 pub mod collect;
 pub mod model_cache;
 pub mod plot;
+pub mod render3d;
 pub mod report;
 pub mod scripted;
 pub mod task_log;

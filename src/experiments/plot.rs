@@ -95,7 +95,7 @@ pub mod colors {
     pub const OBSTACLE: (u8, u8, u8) = (140, 86, 75);
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../../assets/DejaVuSans.ttf");

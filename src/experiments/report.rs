@@ -1,9 +1,14 @@
-//! Task outputs: per-run CSV logs and link poses, `summary.json`, error and path plots, and
-//! snapshots of the scene drawn as top (x-y) and side (x-z) projections.
+//! Task outputs: per-run CSV logs and link poses, `summary.json`, error and path plots,
+//! snapshots of the scene drawn as top (x-y) and side (x-z) projections, and in perspective
+//! (through [`super::render3d`]) the snapshots, their overlaid sequence and each run's
+//! animation.
 //!
 //! Reads finished [`TaskRun`]s and the scene; writes files; changes nothing else.
 
 use super::plot::{Mark, Panel, PlotError, Series, colors, draw_grid};
+use super::render3d::{
+    self, ANIMATION_FRAME_MS, ANIMATION_FRAME_SECONDS, Moment, centre_line_from_poses,
+};
 use super::task_log::{write_link_poses, write_log};
 use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of};
 use crate::scene::{Obstacle, Scene, TaskKind};
@@ -234,14 +239,108 @@ pub fn write_task_outputs(
         written.push(path);
     }
 
+    let desired_path: Vec<Vec3> = match &task.kind {
+        TaskKind::Path { waypoints, .. } => {
+            let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
+            (0..=200)
+                .map(|k| path_goal(waypoints, end * k as f64 / 200.0).0)
+                .collect()
+        }
+        _ => Vec::new(),
+    };
     for run in runs.iter().filter(|r| r.summary.online_update) {
-        for snap in &run.snapshots {
+        let moments: Vec<Moment> = run
+            .snapshots
+            .iter()
+            .map(|snap| snapshot_moment(scene, snap))
+            .collect();
+        for (snap, moment) in run.snapshots.iter().zip(&moments) {
             let path = dir.join(format!("snapshot_t{:05.1}s.png", snap.t));
             draw_snapshot(&path, scene, snap, &task.name)?;
             written.push(path);
+            let path = dir.join(format!("scene3d_t{:05.1}s.png", snap.t));
+            render3d::draw_scene(&path, scene, &task.name, moment, &desired_path)?;
+            written.push(path);
         }
+        let path = dir.join("sequence3d.png");
+        render3d::draw_sequence(&path, scene, &task.name, &moments, &desired_path)?;
+        written.push(path);
+    }
+    for run in runs {
+        let path = dir.join(format!("animation_{}.gif", run_slug(run)));
+        let title = format!("{}, {}", task.name, run_label(run));
+        let frames = animation_frames(scene, run);
+        render3d::draw_animation(
+            &path,
+            scene,
+            &title,
+            &frames,
+            &desired_path,
+            ANIMATION_FRAME_MS,
+        )?;
+        written.push(path);
     }
     Ok(written)
+}
+
+/// A snapshot as a 3D moment (the gripper holds the rope's far end).
+fn snapshot_moment(scene: &Scene, snap: &Snapshot) -> Moment {
+    Moment {
+        t: snap.t,
+        centre_line: snap.centre_line.clone(),
+        features: snap.features.clone(),
+        target: Some((snap.features[snap.target.0.index()], snap.target.1)),
+        nails: snap.nails.clone(),
+        gripper: scene.gripper.as_ref().and(snap.centre_line.last().copied()),
+    }
+}
+
+/// A run's log as animation frames, one every [`ANIMATION_FRAME_SECONDS`].
+fn animation_frames(scene: &Scene, run: &TaskRun) -> Vec<Moment> {
+    let link_length = scene.dlo.length.get() / scene.dlo.links.get() as f32;
+    let period = 1.0 / scene.control_rate_hz.get();
+    let every = ((ANIMATION_FRAME_SECONDS / period).round() as usize).max(1);
+    // Where each nail went: the nailed target's feature in the first row after its time.
+    let nailed_features: Vec<usize> = match task_of(scene).map(|t| &t.kind) {
+        Ok(TaskKind::Sequence { targets, .. }) => targets.iter().map(|t| t.0.index()).collect(),
+        _ => Vec::new(),
+    };
+    let nails: Vec<(f64, Vec3)> = run
+        .summary
+        .nail_times_s
+        .iter()
+        .zip(&nailed_features)
+        .filter_map(|(&t, &f)| {
+            let row = run.log.iter().find(|r| r.t >= t - 1e-9)?;
+            let p = &row.features[3 * f..3 * f + 3];
+            Some((t, Vec3::new(p[0], p[1], p[2])))
+        })
+        .collect();
+    let last = run.log.len().saturating_sub(1);
+    run.log
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| k % every == 0 || *k == last)
+        .map(|(_, row)| {
+            let centre_line = centre_line_from_poses(&row.link_poses, link_length);
+            Moment {
+                t: row.t,
+                gripper: scene.gripper.as_ref().and(centre_line.last().copied()),
+                centre_line,
+                features: row
+                    .features
+                    .chunks_exact(3)
+                    .map(|p| Vec3::new(p[0], p[1], p[2]))
+                    .collect(),
+                target: Some((row.dy + row.desired, row.desired)),
+                nails: nails
+                    .iter()
+                    .filter(|(t, _)| *t <= row.t + 1e-9)
+                    .map(|n| n.1)
+                    .collect(),
+            }
+        })
+        .collect()
 }
 
 /// A circle of radius `r` about `c` in the projection onto axes (a, b), as 3D points.

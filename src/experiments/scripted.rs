@@ -5,6 +5,9 @@
 //! public API only.
 
 use super::RunOptions;
+use super::render3d::{
+    self, ANIMATION_FRAME_MS, ANIMATION_FRAME_SECONDS, Moment, centre_line_from_poses,
+};
 use super::report::draw_shape_sequence;
 use super::task_log::link_poses_header;
 use crate::scene::Scene;
@@ -29,7 +32,7 @@ pub enum RunError {
         /// What the operating system said.
         source: std::io::Error,
     },
-    /// The shape-sequence figure could not be drawn.
+    /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] super::plot::PlotError),
 }
@@ -149,17 +152,16 @@ pub fn feature_rms_distance(a: &[Vec<f32>], b: &[Vec<f32>]) -> Option<f64> {
     (count > 0).then(|| (sum / count as f64).sqrt())
 }
 
-/// The rope's centre line now: the start of every link and the end of the last.
-fn centre_line(world: &DloWorld) -> Vec<glam::Vec3> {
-    let half = 0.5 * world.dlo().constants().link_length;
-    let poses = world.link_poses();
-    let end = |p: &[f32], sign: f32| {
-        let q = glam::Quat::from_xyzw(p[3], p[4], p[5], p[6]);
-        glam::Vec3::new(p[0], p[1], p[2]) + q * glam::Vec3::new(sign * half, 0.0, 0.0)
-    };
-    let mut line: Vec<glam::Vec3> = poses.chunks_exact(7).map(|p| end(p, -1.0)).collect();
-    line.extend(poses.chunks_exact(7).last().map(|p| end(p, 1.0)));
-    line
+/// The rope, its features and the gripper now, for the 3D figures.
+fn moment(world: &DloWorld) -> Moment {
+    let link_length = world.dlo().constants().link_length;
+    Moment {
+        t: world.time(),
+        centre_line: centre_line_from_poses(&world.link_poses(), link_length),
+        features: world.features().to_vec(),
+        gripper: world.gripper_position(),
+        ..Moment::default()
+    }
 }
 
 /// Header of `trajectory.csv` for `m` features.
@@ -174,8 +176,10 @@ pub fn trajectory_header(m: usize) -> String {
 }
 
 /// Runs a scripted scene and writes `dir/trajectory.csv`, `dir/links.csv` (every link's pose),
-/// `dir/summary.json` and `dir/shape_sequence.png` (the rope at six times, the gripper's path
-/// and the obstacles).
+/// `dir/summary.json`, `dir/shape_sequence.png` (the rope at six times, the gripper's path and
+/// the obstacles in a top and a side view), and in perspective `dir/sequence3d.png` (the same
+/// six shapes overlaid), `dir/scene3d_end.png` (the last moment) and `dir/animation.gif` (the
+/// whole run, a frame every half second).
 ///
 /// # Errors
 /// [`RunError::Sim`] as [`run_scripted`], [`RunError::Io`] naming a file that could not be
@@ -208,10 +212,21 @@ pub fn run_to_dir(
     // Six shapes over the run for the sequence figure, and the gripper's whole path.
     let periods = (scene.duration.get() * scene.control_rate_hz.get()).round() as u64;
     let every = (periods / 5).max(1);
-    let (mut shapes, mut gripper, mut sample) = (Vec::new(), Vec::new(), 0u64);
+    let frame_every =
+        ((ANIMATION_FRAME_SECONDS * scene.control_rate_hz.get()).round() as u64).max(1);
+    let (mut shapes, mut frames, mut gripper, mut sample) =
+        (Vec::new(), Vec::new(), Vec::new(), 0u64);
     let summary = run_scripted(scene, options, |w| {
-        if sample.is_multiple_of(every) || sample == periods {
-            shapes.push((w.time(), centre_line(w)));
+        let shape = sample.is_multiple_of(every) || sample == periods;
+        let frame = sample.is_multiple_of(frame_every) || sample == periods;
+        if shape || frame {
+            let now = moment(w);
+            if shape {
+                shapes.push(now.clone());
+            }
+            if frame {
+                frames.push(now);
+            }
         }
         sample += 1;
         if let Some(g) = w.gripper_position() {
@@ -249,12 +264,28 @@ pub fn run_to_dir(
         .file_name()
         .map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into());
     let title = format!("{name}: the rope over the run");
+    let lines: Vec<(f64, Vec<glam::Vec3>)> = shapes
+        .iter()
+        .map(|m| (m.t, m.centre_line.clone()))
+        .collect();
     draw_shape_sequence(
         &dir.join("shape_sequence.png"),
         scene,
         &title,
-        &shapes,
+        &lines,
         &gripper,
+    )?;
+    render3d::draw_sequence(&dir.join("sequence3d.png"), scene, &name, &shapes, &gripper)?;
+    if let Some(last) = frames.last() {
+        render3d::draw_scene(&dir.join("scene3d_end.png"), scene, &name, last, &gripper)?;
+    }
+    render3d::draw_animation(
+        &dir.join("animation.gif"),
+        scene,
+        &name,
+        &frames,
+        &gripper,
+        ANIMATION_FRAME_MS,
     )?;
     let json_path = dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises");

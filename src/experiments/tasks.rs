@@ -209,105 +209,213 @@ pub fn run_task(
     online_update: bool,
     options: &RunOptions<'_>,
 ) -> Result<TaskRun, TaskError> {
-    let task = task_of(scene)?;
     let mut world = DloWorld::with_setup(scene, options.setup)?;
-    let period = world.control_period() as f64;
-    let steps = (task.duration.get() as f64 / period).round() as usize;
-    let tol = task.tolerance.get() as f64;
-    let targets: Vec<(Feature, Vec3)> = match &task.kind {
-        TaskKind::FixedTarget { feature, position } => vec![(*feature, Vec3::from(*position))],
-        TaskKind::Path { feature, waypoints } => vec![(*feature, Vec3::from(waypoints[0].1))],
-        TaskKind::Sequence { targets, .. } => {
-            targets.iter().map(|(f, p)| (*f, Vec3::from(*p))).collect()
-        }
-    };
-    let hold = match &task.kind {
-        TaskKind::Sequence { hold_seconds, .. } => Some(hold_seconds.get() as f64),
-        _ => None,
-    };
-    let locked = world.limits().locked;
-    let mut snapshot_times: Vec<f64> = task.snapshots.iter().map(|t| *t as f64).collect();
-    snapshot_times.sort_by(f64::total_cmp);
+    let mut runner = TaskRunner::new(scene, &world, controller, online_update)?;
+    while runner.step(&mut world, controller)? {}
+    Ok(runner.finish(&world))
+}
 
-    let mut summary = TaskRunSummary {
-        controller: controller.name(),
-        online_update,
-        ..TaskRunSummary::default()
-    };
-    let mut log = Vec::with_capacity(steps + 1);
-    let mut snapshots = Vec::new();
-    let mut nails = Vec::new();
-    let mut nail_points: Vec<Vec3> = Vec::new();
-    let mut active = 0;
-    let mut within_since: Option<f64> = None;
-    let mut last_command = Vec3::ZERO;
-    let mut command = [0.0f32; 3];
-    let (mut tracking_sq, mut tracking_n, mut model_sq) = (0.0, 0usize, 0.0);
-    let mut controller_seconds = 0.0;
-    let clock = std::time::Instant::now();
-    loop {
+/// The task loop one control period at a time, for a caller that owns the loop (a viewer, a
+/// debugger); [`run_task`] is `new`, `step` until it returns `false`, then `finish`.
+pub struct TaskRunner {
+    kind: TaskKind,
+    steps: usize,
+    tolerance: f64,
+    period: f64,
+    targets: Vec<(Feature, Vec3)>,
+    hold: Option<f64>,
+    locked: [bool; 3],
+    snapshot_times: Vec<f64>,
+    summary: TaskRunSummary,
+    log: Vec<LogRow>,
+    snapshots: Vec<Snapshot>,
+    nails: Vec<crate::sim::NailId>,
+    nail_points: Vec<Vec3>,
+    active: usize,
+    within_since: Option<f64>,
+    last_command: Vec3,
+    command: [f32; 3],
+    tracking_sq: f64,
+    tracking_n: usize,
+    model_sq: f64,
+    controller_seconds: f64,
+    clock: std::time::Instant,
+    done: bool,
+}
+
+impl TaskRunner {
+    /// Starts the scene's task on `world` (settled, at time 0).
+    ///
+    /// # Errors
+    /// [`TaskError::NoTask`] when the scene has no task.
+    pub fn new(
+        scene: &Scene,
+        world: &DloWorld,
+        controller: &dyn Controller,
+        online_update: bool,
+    ) -> Result<Self, TaskError> {
+        let task = task_of(scene)?;
+        let period = world.control_period() as f64;
+        let targets: Vec<(Feature, Vec3)> = match &task.kind {
+            TaskKind::FixedTarget { feature, position } => {
+                vec![(*feature, Vec3::from(*position))]
+            }
+            TaskKind::Path { feature, waypoints } => vec![(*feature, Vec3::from(waypoints[0].1))],
+            TaskKind::Sequence { targets, .. } => {
+                targets.iter().map(|(f, p)| (*f, Vec3::from(*p))).collect()
+            }
+        };
+        let hold = match &task.kind {
+            TaskKind::Sequence { hold_seconds, .. } => Some(hold_seconds.get() as f64),
+            _ => None,
+        };
+        let mut snapshot_times: Vec<f64> = task.snapshots.iter().map(|t| *t as f64).collect();
+        snapshot_times.sort_by(f64::total_cmp);
+        let steps = (task.duration.get() as f64 / period).round() as usize;
+        Ok(TaskRunner {
+            kind: task.kind.clone(),
+            steps,
+            tolerance: task.tolerance.get() as f64,
+            period,
+            targets,
+            hold,
+            locked: world.limits().locked,
+            snapshot_times,
+            summary: TaskRunSummary {
+                controller: controller.name(),
+                online_update,
+                ..TaskRunSummary::default()
+            },
+            log: Vec::with_capacity(steps + 1),
+            snapshots: Vec::new(),
+            nails: Vec::new(),
+            nail_points: Vec::new(),
+            active: 0,
+            within_since: None,
+            last_command: Vec3::ZERO,
+            command: [0.0; 3],
+            tracking_sq: 0.0,
+            tracking_n: 0,
+            model_sq: 0.0,
+            controller_seconds: 0.0,
+            clock: std::time::Instant::now(),
+            done: false,
+        })
+    }
+
+    /// The active target feature and where it should be now (a path's point moves).
+    pub fn goal(&self, t: f64) -> (Feature, Vec3) {
+        let (feature, desired) = self.targets[self.active.min(self.targets.len() - 1)];
+        match &self.kind {
+            TaskKind::Path { waypoints, .. } => (feature, path_goal(waypoints, t).0),
+            _ => (feature, desired),
+        }
+    }
+
+    /// The log so far.
+    pub fn log(&self) -> &[LogRow] {
+        &self.log
+    }
+
+    /// The nailed points so far.
+    pub fn nail_points(&self) -> &[Vec3] {
+        &self.nail_points
+    }
+
+    /// The summary so far (times and errors filled in as the run goes).
+    pub fn summary(&self) -> &TaskRunSummary {
+        &self.summary
+    }
+
+    /// One control period: checks the goal, nails a held target, asks `controller` for a
+    /// command and steps `world`. Returns `false` once the run is over (duration reached,
+    /// last target nailed, or the physics failed, which the summary records).
+    ///
+    /// # Errors
+    /// [`TaskError::Sim`] when a nail fails, [`TaskError::Control`] when the controller
+    /// refuses a step.
+    pub fn step(
+        &mut self,
+        world: &mut DloWorld,
+        controller: &mut dyn Controller,
+    ) -> Result<bool, TaskError> {
+        if self.done {
+            return Ok(false);
+        }
+        let running = self.control_period(world, controller)?;
+        self.done = !running;
+        Ok(running)
+    }
+
+    fn control_period(
+        &mut self,
+        world: &mut DloWorld,
+        controller: &mut dyn Controller,
+    ) -> Result<bool, TaskError> {
         let t = world.time();
-        let (feature, mut desired) = targets[active];
+        let (feature, mut desired) = self.targets[self.active];
         let mut desired_velocity = Vec3::ZERO;
-        if let TaskKind::Path { waypoints, .. } = &task.kind {
+        if let TaskKind::Path { waypoints, .. } = &self.kind {
             (desired, desired_velocity) = path_goal(waypoints, t);
         }
         let y = world.features()[feature.index()];
         let dy = y - desired;
         let error = dy.as_dvec3().length();
 
-        if let TaskKind::Path { waypoints, .. } = &task.kind
+        if let TaskKind::Path { waypoints, .. } = &self.kind
             && t >= waypoints[0].0 as f64
         {
-            tracking_sq += error * error;
-            tracking_n += 1;
+            self.tracking_sq += error * error;
+            self.tracking_n += 1;
         }
-        if error < tol && summary.time_to_goal_s.is_none() && hold.is_none() {
-            summary.time_to_goal_s = Some(t);
+        if error < self.tolerance && self.summary.time_to_goal_s.is_none() && self.hold.is_none() {
+            self.summary.time_to_goal_s = Some(t);
         }
-        if snapshot_times
+        if self
+            .snapshot_times
             .first()
-            .is_some_and(|&s| t >= s - 0.5 * period)
+            .is_some_and(|&s| t >= s - 0.5 * self.period)
         {
-            snapshot_times.remove(0);
-            snapshots.push(snapshot(&world, (feature, desired), &nail_points));
+            self.snapshot_times.remove(0);
+            self.snapshots
+                .push(snapshot(world, (feature, desired), &self.nail_points));
         }
         // Sequences: nail the active target once it has stayed within tolerance.
-        if let Some(hold) = hold {
-            if error < tol {
-                let since = *within_since.get_or_insert(t);
+        if let Some(hold) = self.hold {
+            if error < self.tolerance {
+                let since = *self.within_since.get_or_insert(t);
                 if t - since >= hold - 1e-9 {
-                    nails.push(world.nail_feature(feature)?);
-                    nail_points.push(y);
-                    summary.per_target_error_m.push(error);
-                    summary.nail_times_s.push(t);
-                    within_since = None;
-                    active += 1;
-                    if active == targets.len() {
-                        summary.time_to_goal_s = Some(t);
-                        summary.final_error_m = error;
-                        break;
+                    self.nails.push(world.nail_feature(feature)?);
+                    self.nail_points.push(y);
+                    self.summary.per_target_error_m.push(error);
+                    self.summary.nail_times_s.push(t);
+                    self.within_since = None;
+                    self.active += 1;
+                    if self.active == self.targets.len() {
+                        self.summary.time_to_goal_s = Some(t);
+                        self.summary.final_error_m = error;
+                        return Ok(false);
                     }
                     // The DLO is now shorter and its last motion says nothing about the next
                     // target: the next target starts from this same moment, from rest.
-                    last_command = Vec3::ZERO;
-                    continue;
+                    self.last_command = Vec3::ZERO;
+                    return Ok(true);
                 }
             } else {
-                within_since = None;
+                self.within_since = None;
             }
         }
-        summary.final_error_m = error;
-        if log.len() >= steps {
-            break;
+        self.summary.final_error_m = error;
+        if self.log.len() >= self.steps {
+            return Ok(false);
         }
         let obs = Observation {
             time: t,
-            period,
+            period: self.period,
             features: world.flat_features(),
             feature_velocities: world.flat_feature_velocities(),
-            last_command: &last_command.to_array(),
-            locked: &locked,
+            last_command: &self.last_command.to_array(),
+            locked: &self.locked,
         };
         let goal = Goal {
             feature,
@@ -315,57 +423,71 @@ pub fn run_task(
             velocity: desired_velocity,
         };
         let call = std::time::Instant::now();
-        controller.command(&obs, &goal, &mut command)?;
-        controller_seconds += call.elapsed().as_secs_f64();
+        controller.command(&obs, &goal, &mut self.command)?;
+        self.controller_seconds += call.elapsed().as_secs_f64();
         let model_error = controller.model_error().unwrap_or(0.0);
-        model_sq += model_error * model_error;
+        self.model_sq += model_error * model_error;
         let features = world.flat_features().to_vec();
-        last_command = match world.step_control(Vec3::from_array(command)) {
+        self.last_command = match world.step_control(Vec3::from_array(self.command)) {
             Ok(applied) => applied,
             Err(e) if e.is_physics_failure() => {
-                summary.nan_detected = matches!(e, SimError::NonFinite { .. });
-                summary.blow_up = Some(e.to_string());
-                break;
+                self.summary.nan_detected = matches!(e, SimError::NonFinite { .. });
+                self.summary.blow_up = Some(e.to_string());
+                return Ok(false);
             }
             Err(e) => return Err(e.into()),
         };
-        summary.max_command_m_s = summary.max_command_m_s.max(last_command.length() as f64);
-        for &nail in &nails {
-            summary.max_nail_drift_m = summary.max_nail_drift_m.max(world.nail_drift(nail)? as f64);
+        self.summary.max_command_m_s = self
+            .summary
+            .max_command_m_s
+            .max(self.last_command.length() as f64);
+        for &nail in &self.nails {
+            self.summary.max_nail_drift_m = self
+                .summary
+                .max_nail_drift_m
+                .max(world.nail_drift(nail)? as f64);
         }
-        log.push(LogRow {
+        self.log.push(LogRow {
             t,
-            target: active,
+            target: self.active,
             desired,
             dy,
-            command: last_command,
+            command: self.last_command,
             gripper: world.gripper_position().unwrap_or(Vec3::ZERO),
             features,
             link_poses: world.link_poses(),
             model_error,
         });
+        Ok(true)
     }
-    // The end of the run is always drawn.
-    if snapshots.last().is_none_or(|s| s.t < world.time() - 1e-6) {
-        let (feature, desired) = targets[active.min(targets.len() - 1)];
-        let desired = match &task.kind {
-            TaskKind::Path { waypoints, .. } => path_goal(waypoints, world.time()).0,
-            _ => desired,
-        };
-        snapshots.push(snapshot(&world, (feature, desired), &nail_points));
+
+    /// Ends the run: the final snapshot and the summary's totals.
+    pub fn finish(mut self, world: &DloWorld) -> TaskRun {
+        // The end of the run is always drawn.
+        if self
+            .snapshots
+            .last()
+            .is_none_or(|s| s.t < world.time() - 1e-6)
+        {
+            let goal = self.goal(world.time());
+            self.snapshots
+                .push(snapshot(world, goal, &self.nail_points));
+        }
+        let summary = &mut self.summary;
+        summary.sim_seconds = world.time();
+        summary.invariants = world.invariants().run_maxima();
+        summary.wall_seconds = self.clock.elapsed().as_secs_f64();
+        summary.rms_tracking_error_m =
+            (self.tracking_n > 0).then(|| (self.tracking_sq / self.tracking_n as f64).sqrt());
+        summary.rms_model_error_m_s = (self.model_sq / self.log.len().max(1) as f64).sqrt();
+        summary.controller_us_per_step =
+            self.controller_seconds * 1e6 / self.log.len().max(1) as f64;
+        TaskRun {
+            log: self.log,
+            snapshots: self.snapshots,
+            summary: self.summary,
+        }
     }
-    summary.sim_seconds = world.time();
-    summary.invariants = world.invariants().run_maxima();
-    summary.wall_seconds = clock.elapsed().as_secs_f64();
-    summary.rms_tracking_error_m =
-        (tracking_n > 0).then(|| (tracking_sq / tracking_n as f64).sqrt());
-    summary.rms_model_error_m_s = (model_sq / log.len().max(1) as f64).sqrt();
-    summary.controller_us_per_step = controller_seconds * 1e6 / log.len().max(1) as f64;
-    Ok(TaskRun {
-        log,
-        snapshots,
-        summary,
-    })
 }
 
 /// Runs the scene's task twice, with and without the online update, from the same model.
