@@ -1,9 +1,13 @@
 //! Evaluates a model on a data set: relative RMS errors of predicted feature and gripper
-//! velocities, next to the constant-Jacobian floor fitted on the same data.
+//! velocities, next to a constant Jacobian fitted on the training data (`--train`) and scored
+//! on the same held-out set: the baseline a learned model has to beat.
 //!
 //! ```text
-//! cargo run --release --example evaluate -- models/m5.ron data/test1.csv --target 5
+//! cargo run --release --example evaluate -- models/m5.ron data/test1.csv --target 5 \
+//!     --train data/train5.csv
 //! ```
+//! Without `--train` the constant Jacobian is fitted on the evaluated set itself, an in-sample
+//! bound rather than a baseline, and labelled so.
 //! Data from another rope or feature layout than the model's are refused unless
 //! `--allow-mismatch` (a generalisation study), which is then printed with the results.
 
@@ -26,6 +30,9 @@ struct Args {
     /// Evaluate even when the data come from another rope or feature layout than the model's.
     #[arg(long)]
     allow_mismatch: bool,
+    /// Training data sets (CSV) to fit the constant-Jacobian baseline on.
+    #[arg(long, num_args = 1..)]
+    train: Vec<PathBuf>,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -52,14 +59,36 @@ fn main() -> anyhow::Result<()> {
     );
     let target = Feature::new(args.target).expect("checked above");
     let (metrics, _) = evaluate(&model, &data, target);
-    let (oracle, _) = evaluate(&ConstantJacobian::fit(&[&data]), &data, target);
-    println!(
-        "model:                               {}",
-        serde_json::to_string(&metrics)?
-    );
-    println!(
-        "constant Jacobian fitted on this set: {}",
-        serde_json::to_string(&oracle)?
-    );
+    println!("model: {}", serde_json::to_string(&metrics)?);
+    if args.train.is_empty() {
+        let (in_sample, _) = evaluate(&ConstantJacobian::fit(&[&data]), &data, target);
+        println!(
+            "constant Jacobian fitted on this same set (in-sample, a bound and not a baseline; \
+             give --train for one): {}",
+            serde_json::to_string(&in_sample)?
+        );
+    } else {
+        let train = args
+            .train
+            .iter()
+            .map(|path| {
+                let set = Dataset::load(path)?;
+                anyhow::ensure!(
+                    set.meta.m == data.meta.m,
+                    "{}: {} features, the evaluated set has {}",
+                    path.display(),
+                    set.meta.m,
+                    data.meta.m
+                );
+                Ok(set)
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let sets: Vec<&Dataset> = train.iter().collect();
+        let (baseline, _) = evaluate(&ConstantJacobian::fit(&sets), &data, target);
+        println!(
+            "constant Jacobian fitted on the training data: {}",
+            serde_json::to_string(&baseline)?
+        );
+    }
     Ok(())
 }

@@ -32,6 +32,8 @@ use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::PhysicsWorld;
 use std::path::{Path, PathBuf};
 
+mod support;
+
 /// Watch a rapier-dlo scene live on the Rapier testbed.
 #[derive(Parser)]
 struct Args {
@@ -80,7 +82,7 @@ struct Run {
 }
 
 impl Run {
-    fn new(scene: &Scene, args: &Args) -> anyhow::Result<Run> {
+    fn new(scene: &Scene, args: &Args, reporter: &support::Reporter) -> anyhow::Result<Run> {
         let world = DloWorld::new(scene)?;
         let driver = if let Some(dir) = &args.replay {
             Driver::Replay {
@@ -88,7 +90,12 @@ impl Run {
                 next: 0,
             }
         } else if scene.task.is_some() {
-            let model = model_cache::ensure_model(scene, &RunOptions::default())?;
+            // The first use of a task collects and trains its model: say so on stderr.
+            let options = RunOptions {
+                progress: &|p| reporter.report(p),
+                ..RunOptions::default()
+            };
+            let model = model_cache::ensure_model(scene, &options)?;
             let online = !args.offline;
             let controller = AdaptiveController::new(model, adaptive_params(scene, online)?);
             let runner = TaskRunner::new(scene, &world, &controller, online)?;
@@ -304,6 +311,7 @@ fn draw_panel(viewer: &mut TestbedViewer, run: &mut Run) {
 }
 
 async fn run(args: Args) -> anyhow::Result<()> {
+    let reporter = support::Reporter::new();
     let scene = Scene::load(&args.scene)?;
     let name: &'static str = Box::leak(
         args.scene
@@ -316,8 +324,8 @@ async fn run(args: Args) -> anyhow::Result<()> {
     loop {
         // Forgets the last run's render nodes (a restart keeps the camera).
         viewer.clear_scene();
-        let mut run =
-            Run::new(&scene, &args).with_context(|| format!("{}", args.scene.display()))?;
+        let mut run = Run::new(&scene, &args, &reporter)
+            .with_context(|| format!("{}", args.scene.display()))?;
         let mut shown = PhysicsWorld::default();
         swap_sets(&mut run.world, &mut shown);
         viewer.set_world(&mut shown);
