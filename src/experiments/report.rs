@@ -205,15 +205,22 @@ pub fn write_task_outputs(
     )?;
     written.push(path);
 
-    if let TaskKind::Path { waypoints, .. } = &task.kind {
+    // A path task's desired path, sampled once for path.png and the 3D pictures.
+    let desired_path: Vec<Vec3> = match &task.kind {
+        TaskKind::Path { waypoints, .. } => {
+            let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
+            (0..=200)
+                .map(|k| path_goal(waypoints, end * k as f64 / 200.0).0)
+                .collect()
+        }
+        _ => Vec::new(),
+    };
+    if let TaskKind::Path { .. } = &task.kind {
         let path = dir.join("path.png");
         let panels = two_views(scene, |a, b| {
-            let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
-            let desired: Vec<(f64, f64)> = (0..=200)
-                .map(|k| {
-                    let (p, _) = path_goal(waypoints, end * k as f64 / 200.0);
-                    (p[a] as f64, p[b] as f64)
-                })
+            let desired: Vec<(f64, f64)> = desired_path
+                .iter()
+                .map(|p| (p[a] as f64, p[b] as f64))
                 .collect();
             let mut series = vec![Series::line("desired path", colors::MEASURED, desired)];
             for (r, c) in runs.iter().zip(run_colors) {
@@ -239,15 +246,6 @@ pub fn write_task_outputs(
         written.push(path);
     }
 
-    let desired_path: Vec<Vec3> = match &task.kind {
-        TaskKind::Path { waypoints, .. } => {
-            let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
-            (0..=200)
-                .map(|k| path_goal(waypoints, end * k as f64 / 200.0).0)
-                .collect()
-        }
-        _ => Vec::new(),
-    };
     for run in runs.iter().filter(|r| r.summary.online_update) {
         let moments: Vec<Moment> = run
             .snapshots
