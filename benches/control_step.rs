@@ -17,12 +17,14 @@ fn main() {
     let nrm = Normalisation {
         phi_mean: vec![0.0; d],
         phi_scale: 0.05,
+        phi_scale_orientation: 1.0,
         xdot_scale: 0.02,
         rdot_scale: 0.03,
+        rdot_scale_angular: 1.0,
     };
     let mu = (0..q * d).map(|_| rng.normal() as f32).collect();
     let sigma = (0..q).map(|_| 5.0 + rng.uniform() as f32).collect();
-    let mut model = Rbfn::new(m, 3, 3, nrm, mu, sigma);
+    let mut model = Rbfn::new(&rapier_dlo::learn::Layout::paper(m), nrm, mu, sigma);
     model
         .w
         .iter_mut()
@@ -49,6 +51,7 @@ fn main() {
                     features: black_box(&features),
                     feature_velocities: black_box(&velocities),
                     last_command: &[0.01, 0.0, -0.01],
+                    gripper_poses: &[0.0; 3],
                     locked: &[false; 3],
                 };
                 controller

@@ -51,16 +51,15 @@ fn main() {
         d
     });
     let spec = &scene.training;
-    let nrm = TrainData::fit_normalisation(&[&data]).expect("normalisation");
-    let train_data = TrainData::new(&[&data], &nrm).expect("training data");
+    let (nrm, train_data) = TrainData::prepare(&[&data], spec).expect("training data");
     let mut rng = Rng::new(spec.seed);
     let (mu, sigma) = kmeans::init_neurons(
         &train_data.phi,
-        train_data.m * train_data.l,
+        train_data.d,
         &kmeans_config(spec),
         &mut rng,
     );
-    let init = Rbfn::new(train_data.m, train_data.l, train_data.n, nrm, mu, sigma);
+    let init = Rbfn::new(&data.meta.layout(), nrm, mu, sigma);
 
     let dir = root.join("target/bench-data/torch");
     std::fs::create_dir_all(&dir).expect("bench dir");

@@ -1,4 +1,4 @@
-//! Evaluates a model on a data set: relative RMS errors of predicted feature and gripper
+//! Evaluates a model on a data set of any features and grippers: relative RMS errors of predicted feature and gripper
 //! velocities, next to a constant Jacobian fitted on the training data (`--train`) and scored
 //! on the same held-out set: the baseline a learned model has to beat.
 //!
@@ -39,13 +39,8 @@ fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let model = Rbfn::load(&args.model)?;
     let data = Dataset::load(&args.data)?;
-    model.check_dimensions(
-        data.meta.m,
-        data.meta.l,
-        data.meta.n,
-        &format!("{}", args.data.display()),
-    )?;
-    if let Some(provenance) = &data.meta.provenance {
+    model.check_layout(&data.meta.layout(), &format!("{}", args.data.display()))?;
+    if let Some(provenance) = data.meta.provenance() {
         match model.check_provenance(provenance, &args.data.display().to_string()) {
             Ok(()) => {}
             Err(e) if args.allow_mismatch => println!("note: {e} (allowed)"),
@@ -58,10 +53,10 @@ fn main() -> anyhow::Result<()> {
         data.meta.m
     );
     let target = Feature::new(args.target).expect("checked above");
-    let (metrics, _) = evaluate(&model, &data, target);
+    let (metrics, _) = evaluate(&model, &data, target)?;
     println!("model: {}", serde_json::to_string(&metrics)?);
     if args.train.is_empty() {
-        let (in_sample, _) = evaluate(&ConstantJacobian::fit(&[&data]), &data, target);
+        let (in_sample, _) = evaluate(&ConstantJacobian::fit(&[&data]), &data, target)?;
         println!(
             "constant Jacobian fitted on this same set (in-sample, a bound and not a baseline; \
              give --train for one): {}",
@@ -73,18 +68,14 @@ fn main() -> anyhow::Result<()> {
             .iter()
             .map(|path| {
                 let set = Dataset::load(path)?;
-                anyhow::ensure!(
-                    set.meta.m == data.meta.m,
-                    "{}: {} features, the evaluated set has {}",
-                    path.display(),
-                    set.meta.m,
-                    data.meta.m
-                );
+                Dataset::check_compatible(&[&set, &data]).map_err(|e| {
+                    anyhow::anyhow!("{} and {}: {e}", path.display(), args.data.display())
+                })?;
                 Ok(set)
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
         let sets: Vec<&Dataset> = train.iter().collect();
-        let (baseline, _) = evaluate(&ConstantJacobian::fit(&sets), &data, target);
+        let (baseline, _) = evaluate(&ConstantJacobian::fit(&sets), &data, target)?;
         println!(
             "constant Jacobian fitted on the training data: {}",
             serde_json::to_string(&baseline)?

@@ -119,7 +119,7 @@ fn main() -> anyhow::Result<()> {
         )?;
         let (model, report) = train(&[&data], &scene.training, options.progress)?;
         model.save(&args.out.join(format!("models/{name}.ron")))?;
-        let (metrics, pred) = evaluate(&model, &test, target);
+        let (metrics, pred) = evaluate(&model, &test, target)?;
         println!(
             "{name}: {} samples, trained in {:.1} s, test {}",
             report.samples,
@@ -143,7 +143,7 @@ fn main() -> anyhow::Result<()> {
     let floor_data = largest.context("no training set")?;
     let clock = std::time::Instant::now();
     let floor = ConstantJacobian::fit(&[&floor_data]);
-    let (metrics, _) = evaluate(&floor, &test, target);
+    let (metrics, _) = evaluate(&floor, &test, target)?;
     println!(
         "constant Jacobian (least squares on the largest set): {}",
         serde_json::to_string(&metrics)?

@@ -1,28 +1,49 @@
-//! Trains the RBFN on one or more data sets with a scene's `training` settings.
+//! Trains the RBFN on one or more data sets, of any features and grippers (the dimensions come
+//! from their sidecars), with the default training settings or a scene's `training` section.
 //!
 //! ```text
-//! cargo run --release --example train -- scenes/free_motion.ron data/train5.csv --out models/m5.ron
+//! cargo run --release --example train -- data/train5.csv --out models/m5.ron
+//! cargo run --release --example train -- data/train5.csv --out models/m5.ron \
+//!     --scene scenes/free_motion.ron --input relative
 //! ```
-//! Data sets of another rope or feature layout than the scene's are refused (`--allow-mismatch`
-//! trains anyway, with a warning), and so is a mix of ropes (`--mix-ropes` trains one model on
-//! all of them; the model records every source).
+//! With `--scene`, data sets of another rope or feature layout than the scene's are refused
+//! (`--allow-mismatch` trains anyway, with a warning). A mix of ropes is refused too
+//! (`--mix-ropes` trains one model on all of them; the model records every source).
 
 use clap::Parser;
 mod support;
 
+use clap::ValueEnum;
 use rapier_dlo::Scene;
-use rapier_dlo::learn::{Dataset, train};
-use rapier_dlo::scene::{Count, Provenance};
+use rapier_dlo::learn::{Dataset, InputRepresentation, train};
+use rapier_dlo::scene::{Count, Provenance, TrainSpec};
 use std::path::PathBuf;
+
+/// The network's input (see `TrainSpec::input`).
+#[derive(Clone, Copy, ValueEnum)]
+enum Input {
+    /// The world-frame feature positions (the paper's).
+    World,
+    /// Unit vectors between consecutive features and from the first to the last.
+    Relative,
+}
 
 /// Train the RBFN Jacobian model.
 #[derive(Parser)]
 struct Args {
-    /// The scene file (RON) whose `training` section sets neurons, epochs, batch, rate, beta.
-    scene: PathBuf,
     /// Data set CSV files (each with its `.meta.ron` sidecar).
     #[arg(required = true)]
     data: Vec<PathBuf>,
+    /// A scene file (RON) whose `training` section sets neurons, epochs, batch, rate, beta,
+    /// and whose rope the data must come from (default: the default settings, no check).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// The network's input (default: the scene's `training.input`, else world positions).
+    #[arg(long, value_enum)]
+    input: Option<Input>,
+    /// Predict angular Jacobian columns per unit rope length (rotating grippers).
+    #[arg(long)]
+    angular_by_length: bool,
     /// Epochs (default: the scene's `training.epochs`).
     #[arg(long)]
     epochs: Option<usize>,
@@ -43,46 +64,55 @@ struct Args {
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let reporter = support::Reporter::new();
-    let mut scene = Scene::load(&args.scene)?;
+    let scene = args.scene.as_ref().map(Scene::load).transpose()?;
+    let mut spec = scene
+        .as_ref()
+        .map_or_else(TrainSpec::default, |s| s.training.clone());
     if let Some(e) = args.epochs {
-        scene.training.epochs = Count::new(e.max(1))?;
+        spec.epochs = Count::new(e.max(1))?;
     }
+    match args.input {
+        Some(Input::World) => spec.input = InputRepresentation::WorldPositions,
+        Some(Input::Relative) => spec.input = InputRepresentation::Relative,
+        None => {}
+    }
+    spec.angular_by_length |= args.angular_by_length;
+    spec.mix_ropes |= args.mix_ropes;
     let sets = args
         .data
         .iter()
         .map(|p| Dataset::load(p))
         .collect::<Result<Vec<_>, _>>()?;
-    scene.training.mix_ropes |= args.mix_ropes;
-    let expected = Provenance::of(&scene);
-    for (set, path) in sets.iter().zip(&args.data) {
-        let Some(difference) = set
-            .meta
-            .provenance
-            .as_ref()
-            .and_then(|p| p.difference(&expected))
-        else {
-            continue;
-        };
-        let message = format!(
-            "{} differs from the scene {} in {difference}",
-            path.display(),
-            args.scene.display()
-        );
-        anyhow::ensure!(
-            args.allow_mismatch,
-            "{message}; pass --allow-mismatch to train anyway"
-        );
-        eprintln!("warning: {message} (allowed)");
+    if let (Some(scene), Some(scene_path)) = (&scene, &args.scene) {
+        let expected = Provenance::of(scene);
+        for (set, path) in sets.iter().zip(&args.data) {
+            let Some(difference) = set.meta.provenance().and_then(|p| p.difference(&expected))
+            else {
+                continue;
+            };
+            let message = format!(
+                "{} differs from the scene {} in {difference}",
+                path.display(),
+                scene_path.display()
+            );
+            anyhow::ensure!(
+                args.allow_mismatch,
+                "{message}; pass --allow-mismatch to train anyway"
+            );
+            eprintln!("warning: {message} (allowed)");
+        }
     }
     let refs: Vec<&Dataset> = sets.iter().collect();
-    let (model, report) = train(&refs, &scene.training, &|p| reporter.report(p))?;
-    model.check_dimensions(scene.features.count.get(), 3, 3, "the scene")?;
+    let (model, report) = train(&refs, &spec, &|p| reporter.report(p))?;
     model.save(&args.out)?;
     if let Some(json) = &args.json {
         model.save_json(json)?;
     }
     println!(
-        "trained on {} samples: k-means {:.1} s, {} epochs {:.1} s, final loss {:.5}; wrote {}",
+        "trained a {:?} model (m = {}, n = {}) on {} samples: k-means {:.1} s, {} epochs {:.1} s, final loss {:.5}; wrote {}",
+        model.input,
+        model.m,
+        model.n,
         report.samples,
         report.kmeans_seconds,
         report.epoch_loss.len(),

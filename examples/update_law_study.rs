@@ -78,16 +78,19 @@ fn main() -> anyhow::Result<()> {
                 reached = Some(t);
             }
             let true_j = oracle_jacobian(&world, feature)?;
+            let poses = world.gripper_poses();
             let obs = Observation {
                 time: t,
                 period: world.control_period() as f64,
                 features: world.flat_features(),
                 feature_velocities: world.flat_feature_velocities(),
                 last_command: &last.to_array(),
-                locked: &world.limits().locked,
+                gripper_poses: &poses,
+                locked: &world.locked(),
             };
             controller.command(&obs, &goal, &mut u)?;
-            let estimate = controller.estimate(world.flat_features(), feature);
+            let estimate = controller.estimate(world.flat_features(), &poses, feature);
+            let estimate = nalgebra::Matrix3::from_fn(|r, c| estimate[(r, c)]);
             last = world.step_control(Vector::from_array(u))?;
             max_u = max_u.max(last.length());
             let applied = Vector3::new(last.x as f64, last.y as f64, last.z as f64);

@@ -54,14 +54,13 @@
 //! ```
 
 use crate::common::Feature;
-use crate::control::{ControlError, Controller, Goal, Observation};
+use crate::control::{ControlError, Controller, Goal, Observation, ShapeGoal};
 use crate::scene::{FeatureSpec, InvariantSpec, Scene};
-use crate::sim::{CommandLimits, Dlo, DloStepper, InvariantMonitor, SimError};
+use crate::sim::{
+    CommandLimits, ControlledGripper, Dlo, DloStepper, InvariantMonitor, SimError, scene_grippers,
+};
 use rapier3d::math::Vector;
 use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
-
-/// Command components of the plugin's gripper (a translating gripper: its linear velocity).
-const COMMAND_DIM: usize = 3;
 
 /// An error of a plugin step.
 #[derive(Debug, thiserror::Error)]
@@ -81,7 +80,7 @@ pub struct DloPluginBuilder<C> {
     dlo: Dlo,
     controller: C,
     features: FeatureSpec,
-    limits: CommandLimits,
+    grippers: Vec<ControlledGripper>,
     control_rate_hz: f32,
     invariants: InvariantSpec,
 }
@@ -93,9 +92,17 @@ impl<C: Controller> DloPluginBuilder<C> {
         self
     }
 
-    /// The limits on the gripper command (default: none).
+    /// The paper's one translating gripper at the far end, with `limits` on its command (the
+    /// default, with no limits).
     pub fn limits(mut self, limits: CommandLimits) -> Self {
-        self.limits = limits;
+        self.grippers = vec![ControlledGripper::paper(limits)];
+        self
+    }
+
+    /// The controlled grippers, in command order (each must hold an end the DLO was built to
+    /// hold, see [`crate::sim::DloBuilder::near_gripper`]).
+    pub fn grippers(mut self, grippers: Vec<ControlledGripper>) -> Self {
+        self.grippers = grippers;
         self
     }
 
@@ -116,13 +123,8 @@ impl<C: Controller> DloPluginBuilder<C> {
     /// Features, command limits, control rate and invariant tolerances as a scene file gives
     /// them.
     pub fn scene(self, scene: &Scene) -> Self {
-        let limits = scene
-            .gripper
-            .as_ref()
-            .map(CommandLimits::from)
-            .unwrap_or_default();
         self.features(&scene.features)
-            .limits(limits)
+            .grippers(scene_grippers(scene))
             .control_rate_hz(scene.control_rate_hz.get())
             .invariants(scene.invariants.clone())
     }
@@ -130,12 +132,13 @@ impl<C: Controller> DloPluginBuilder<C> {
     /// The plugin for a world stepped with `params` (its `dt` sets the control clock).
     ///
     /// # Errors
-    /// [`SimError::ControlRate`] unless a control period is a whole number of `params.dt`.
+    /// [`SimError::ControlRate`] unless a control period is a whole number of `params.dt`,
+    /// [`SimError::NotHeld`] for a gripper at an end the DLO does not hold.
     pub fn build(self, params: &IntegrationParameters) -> Result<DloPlugin<C>, SimError> {
         let stepper = DloStepper::new(
             self.dlo,
             &self.features,
-            self.limits,
+            self.grippers,
             params,
             self.control_rate_hz,
         )?
@@ -152,7 +155,13 @@ impl<C: Controller> DloPluginBuilder<C> {
 pub struct DloPlugin<C> {
     stepper: DloStepper,
     controller: C,
-    goal: Option<Goal>,
+    goal: Option<PluginGoal>,
+}
+
+/// What the plugin's controller pursues.
+enum PluginGoal {
+    Point(Goal),
+    Shape(ShapeGoal),
 }
 
 impl<C: Controller> DloPlugin<C> {
@@ -162,7 +171,7 @@ impl<C: Controller> DloPlugin<C> {
             dlo,
             controller,
             features: FeatureSpec::default(),
-            limits: CommandLimits::default(),
+            grippers: vec![ControlledGripper::paper(CommandLimits::default())],
             control_rate_hz: 10.0,
             invariants: InvariantSpec::default(),
         }
@@ -170,7 +179,12 @@ impl<C: Controller> DloPlugin<C> {
 
     /// Sets what the controller should achieve; without a goal the gripper stays still.
     pub fn set_goal(&mut self, goal: Goal) {
-        self.goal = Some(goal);
+        self.goal = Some(PluginGoal::Point(goal));
+    }
+
+    /// Sets a desired shape (several features at once) for the controller to achieve.
+    pub fn set_shape_goal(&mut self, goal: ShapeGoal) {
+        self.goal = Some(PluginGoal::Shape(goal));
     }
 
     /// Drops the goal: the gripper stops at the next control step.
@@ -178,12 +192,24 @@ impl<C: Controller> DloPlugin<C> {
         self.goal = None;
     }
 
-    /// The current goal.
+    /// The current goal, if it is one feature's.
     pub fn goal(&self) -> Option<&Goal> {
-        self.goal.as_ref()
+        match &self.goal {
+            Some(PluginGoal::Point(goal)) => Some(goal),
+            _ => None,
+        }
     }
 
-    /// Call before every physics step. On control steps returns the command it applied.
+    /// The current goal, if it is a shape.
+    pub fn shape_goal(&self) -> Option<&ShapeGoal> {
+        match &self.goal {
+            Some(PluginGoal::Shape(goal)) => Some(goal),
+            _ => None,
+        }
+    }
+
+    /// Call before every physics step. On control steps returns the command it applied (`n`
+    /// values, see [`crate::sim::grippers`]).
     ///
     /// # Errors
     /// [`PluginError::Sim`] when the DLO blew up (a body quarantined by Rapier or a
@@ -193,34 +219,43 @@ impl<C: Controller> DloPlugin<C> {
         &mut self,
         bodies: &mut RigidBodySet,
         multibody_joints: &mut MultibodyJointSet,
-    ) -> Result<Option<Vector>, PluginError> {
+    ) -> Result<Option<Vec<f32>>, PluginError> {
         let Some(time) = self.stepper.prepare_step(multibody_joints) else {
             return Ok(None);
         };
         self.stepper.read_features(bodies)?;
-        let mut u = [0.0f32; COMMAND_DIM];
+        let mut u = vec![0.0f32; self.stepper.command().len()];
         if let Some(goal) = &self.goal {
             let tracker = self.stepper.features();
+            let mut poses = Vec::new();
+            self.stepper.gripper_poses(bodies, &mut poses);
             let obs = Observation {
                 time,
                 period: self.stepper.control_period() as f64,
                 features: tracker.flat_positions(),
                 feature_velocities: tracker.flat_velocities(),
-                last_command: &self.stepper.command().to_array(),
-                locked: &self.stepper.limits().locked,
+                last_command: self.stepper.command(),
+                gripper_poses: &poses,
+                locked: &self.stepper.locked(),
             };
-            self.controller.command(&obs, goal, &mut u)?;
+            match goal {
+                PluginGoal::Point(goal) => self.controller.command(&obs, goal, &mut u)?,
+                PluginGoal::Shape(goal) => self.controller.command_shape(&obs, goal, &mut u)?,
+            }
         }
-        Ok(Some(
-            self.stepper.apply_command(bodies, Vector::from_array(u)),
-        ))
+        Ok(Some(self.stepper.apply_command(bodies, &u)?.to_vec()))
     }
 
-    /// Distance of the goal's feature from the goal position at the last control step, m.
+    /// Distance of the goal's feature from the goal position at the last control step (for
+    /// a shape, the largest of its features'), m.
     pub fn error(&self) -> Option<f32> {
-        let goal = self.goal.as_ref()?;
-        let p = self.feature(goal.feature)?;
-        Some((p - goal.position).length())
+        match self.goal.as_ref()? {
+            PluginGoal::Point(goal) => {
+                let p = self.feature(goal.feature)?;
+                Some((p - goal.position).length())
+            }
+            PluginGoal::Shape(goal) => goal.error(self.stepper.features().flat_positions()),
+        }
     }
 
     /// The position of `feature` at the last control step.

@@ -155,14 +155,14 @@ fn bad_input_is_refused_by_name() {
     }
     // A model whose dimensions do not fit the rope: refused before any run, by variant.
     let wrong = Rbfn::new(
-        6,
-        3,
-        3,
+        &rapier_dlo::learn::Layout::paper(6),
         Normalisation {
             phi_mean: vec![0.0; 18],
             phi_scale: 1.0,
+            phi_scale_orientation: 1.0,
             xdot_scale: 1.0,
             rdot_scale: 1.0,
+            rdot_scale_angular: 1.0,
         },
         vec![0.0; 4 * 18],
         vec![1.0; 4],

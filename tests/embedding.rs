@@ -124,7 +124,8 @@ fn plugin_reaches_the_goal_in_a_foreign_world() {
     assert!(
         commands
             .iter()
-            .all(|u| u.is_finite() && u.length() <= limit + 1e-6)
+            .all(|u| u.iter().all(|v| v.is_finite())
+                && Vector::from_slice(u).length() <= limit + 1e-6)
     );
     // One command per control period, from the first step on.
     assert_eq!(commands.len(), total.div_ceil(scene.steps_per_control()));
@@ -201,7 +202,7 @@ fn run_still_plugin(
     at: usize,
     meddle: impl FnOnce(&mut App, &Dlo),
 ) -> (
-    Result<Option<Vector>, PluginError>,
+    Result<Option<Vec<f32>>, PluginError>,
     DloPlugin<impl rapier_dlo::control::Controller>,
 ) {
     let scene = common::shipped_scene("task1_fixed_target.ron");

@@ -141,7 +141,7 @@ fn try_world(mut scene: Scene) -> bool {
 /// Jacobians.
 fn use_model(m: &Rbfn) {
     let mut out = vec![0.0f32; m.output_dim()];
-    m.jacobians(&vec![0.1; m.input_dim()], &mut out);
+    m.jacobians(&vec![0.1; 3 * m.m], &[0.0; 3], &mut out);
     assert!(
         out.iter().all(|v| v.is_finite()),
         "an accepted model predicts non-finite Jacobians"

@@ -2,8 +2,8 @@
 
 use rapier_dlo::common::progress::NO_PROGRESS;
 use rapier_dlo::common::rng::Rng;
-use rapier_dlo::learn::{DATASET_FORMAT_VERSION, Dataset, DatasetMeta, Rbfn};
-use rapier_dlo::scene::{CollectSpec, Count, DloSpec, TrainSpec};
+use rapier_dlo::learn::{Dataset, DatasetMeta, Layout, Rbfn};
+use rapier_dlo::scene::{Count, TrainSpec};
 
 const M: usize = 3;
 
@@ -36,19 +36,11 @@ fn true_jacobian(a: f32, b: f32, i: usize) -> [f32; 9] {
 
 fn synthetic(rows: usize, seed: u64) -> (Dataset, Vec<(f32, f32)>) {
     let mut rng = Rng::new(seed);
-    let mut data = Dataset::empty(DatasetMeta {
-        format_version: DATASET_FORMAT_VERSION,
-        m: M,
-        l: 3,
-        n: 3,
-        sample_period: 0.1,
-        seed,
-        episodes: 1,
-        dlo: DloSpec::default(),
-        collect: CollectSpec::default(),
-        provenance: None,
-        dropped_episodes: Vec::new(),
-    });
+    let mut data = Dataset::empty(DatasetMeta::external(
+        &Layout::paper(M),
+        0.1,
+        "a known Jacobian field",
+    ));
     let mut latents = Vec::new();
     for k in 0..rows {
         let (a, b) = (rng.range(-1.0, 1.0) as f32, rng.range(-1.0, 1.0) as f32);
@@ -90,7 +82,7 @@ fn rbfn_recovers_a_known_jacobian_field() {
     let (mut err, mut norm) = (0.0f64, 0.0f64);
     let mut out = vec![0.0; M * 9];
     for &(a, b) in &held_out {
-        model.jacobians(&shape(a, b), &mut out);
+        model.jacobians(&shape(a, b), &[0.0; 3], &mut out);
         for i in 0..M {
             let truth = true_jacobian(a, b, i);
             for k in 0..9 {

@@ -29,8 +29,8 @@ fn fixture() -> &'static (Dataset, Dataset, Rbfn) {
 fn model_beats_constant_jacobian_on_held_out_data() {
     let (train_set, test_set, model) = fixture();
     let target = Feature::new(5).unwrap();
-    let (learned, _) = evaluate(model, test_set, target);
-    let (floor, _) = evaluate(&ConstantJacobian::fit(&[train_set]), test_set, target);
+    let (learned, _) = evaluate(model, test_set, target).unwrap();
+    let (floor, _) = evaluate(&ConstantJacobian::fit(&[train_set]), test_set, target).unwrap();
     println!("learned {learned:?}\nconstant {floor:?}");
     assert!(
         learned.ydot_rel_rms_target < 0.6 * floor.ydot_rel_rms_target,
@@ -52,8 +52,8 @@ fn model_round_trips_with_identical_predictions() {
     assert_eq!(&loaded, model);
     let (mut a, mut b) = (vec![0.0; 90], vec![0.0; 90]);
     for t in 0..test_set.len() {
-        model.jacobians(test_set.shape(t), &mut a);
-        loaded.jacobians(test_set.shape(t), &mut b);
+        model.jacobians(test_set.shape(t), test_set.poses(t), &mut a);
+        loaded.jacobians(test_set.shape(t), test_set.poses(t), &mut b);
         assert_eq!(
             a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
             b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
@@ -270,7 +270,7 @@ fn json_export_reproduces_the_models_jacobians_by_the_readme_recipe() {
             })
             .collect();
         // J = xdot_scale / rdot_scale * w @ theta; entry (i, c, j) is J_i[j][c].
-        model.jacobians(phi, &mut ours);
+        model.jacobians(phi, &[], &mut ours);
         for (r, o) in ours.iter().enumerate() {
             let row = &w[r * q..(r + 1) * q];
             let j = scale("xdot_scale") / scale("rdot_scale")

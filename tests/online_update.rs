@@ -14,7 +14,7 @@ use rapier_dlo::experiments::tasks::{TaskRun, adaptive_params, run_task};
 fn relative_error(
     run: &TaskRun,
     target: Feature,
-    mut jacobian: impl FnMut(&[f32]) -> nalgebra::Matrix3<f64>,
+    mut jacobian: impl FnMut(&[f32], &[f32]) -> nalgebra::DMatrix<f64>,
 ) -> f64 {
     let (mut err, mut norm) = (0.0, 0.0);
     for pair in run.log.windows(2) {
@@ -25,9 +25,11 @@ fn relative_error(
         if measured.norm() < 1e-3 {
             continue; // at rest: nothing to learn from
         }
-        let u = a.command.as_dvec3();
-        let predicted = jacobian(&b.features) * Vector3::new(u.x, u.y, u.z);
-        err += (predicted - measured).norm_squared();
+        let u = a.linear_command().as_dvec3();
+        let predicted = jacobian(&b.features, &b.grippers)
+            * nalgebra::DVector::from_column_slice(&[u.x, u.y, u.z]);
+        err +=
+            (predicted - nalgebra::DVector::from_column_slice(measured.as_slice())).norm_squared();
         norm += measured.norm_squared();
     }
     (err / norm).sqrt()
@@ -51,8 +53,12 @@ fn online_update_repairs_a_perturbed_model() {
 
     let mut initial =
         AdaptiveController::new(model.clone(), adaptive_params(&scene, false).unwrap());
-    let before = relative_error(&run, target, |phi| initial.estimate(phi, target));
-    let after = relative_error(&run, target, |phi| updated.estimate(phi, target));
+    let before = relative_error(&run, target, |phi, poses| {
+        initial.estimate(phi, poses, target)
+    });
+    let after = relative_error(&run, target, |phi, poses| {
+        updated.estimate(phi, poses, target)
+    });
     println!(
         "relative velocity error on the run: perturbed model {before:.3}, after online update {after:.3}"
     );
@@ -66,7 +72,7 @@ fn online_update_repairs_a_perturbed_model() {
         .log
         .iter()
         .filter(|r| r.t > 0.0 && r.t <= 6.0)
-        .map(|r| r.model_error / (r.command.length() as f64 + 1e-9))
+        .map(|r| r.model_error / (r.linear_command().length() as f64 + 1e-9))
         .collect();
     let third = moving.len() / 3;
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;

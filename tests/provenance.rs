@@ -33,7 +33,7 @@ fn data_sets_of_different_ropes_are_not_mixed_unless_asked() {
     let scene = common::learning_scene();
     let a = collect(&scene, 0.2, &RunOptions::default()).unwrap();
     let b = collect(&heavier(&scene), 0.2, &RunOptions::default()).unwrap();
-    assert_ne!(a.meta.provenance, b.meta.provenance);
+    assert_ne!(a.meta.provenance(), b.meta.provenance());
 
     let err = train(&[&a, &b], &scene.training, NO_PROGRESS).unwrap_err();
     assert!(matches!(err, TrainError::Data(_)), "{err}");
@@ -48,7 +48,10 @@ fn data_sets_of_different_ropes_are_not_mixed_unless_asked() {
     spec.mix_ropes = true;
     spec.epochs = Count::new(2).unwrap();
     let (model, _) = train(&[&a, &b], &spec, NO_PROGRESS).unwrap();
-    let sources = [a.meta.provenance.unwrap(), b.meta.provenance.unwrap()];
+    let sources = [
+        a.meta.provenance().cloned().unwrap(),
+        b.meta.provenance().cloned().unwrap(),
+    ];
     assert_eq!(model.provenance, sources, "the model records both ropes");
 }
 
@@ -121,7 +124,7 @@ fn a_data_set_keeps_its_provenance_through_its_files() {
     let data = collect(&scene, 0.1, &RunOptions::default()).unwrap();
     data.save(&dir.join("d.csv")).unwrap();
     let back = Dataset::load(&dir.join("d.csv")).unwrap();
-    assert_eq!(back.meta.provenance, Some(Provenance::of(&scene)));
+    assert_eq!(back.meta.provenance(), Some(&Provenance::of(&scene)));
 }
 
 #[test]

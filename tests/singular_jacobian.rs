@@ -16,10 +16,17 @@ fn tiny_model(w: impl Fn(usize) -> f32) -> Rbfn {
     let nrm = Normalisation {
         phi_mean: vec![0.0; 3 * m],
         phi_scale: 1.0,
+        phi_scale_orientation: 1.0,
         xdot_scale: 1.0,
         rdot_scale: 1.0,
+        rdot_scale_angular: 1.0,
     };
-    let mut model = Rbfn::new(m, 3, 3, nrm, vec![0.0; q * 3 * m], vec![10.0; q]);
+    let mut model = Rbfn::new(
+        &rapier_dlo::learn::Layout::paper(m),
+        nrm,
+        vec![0.0; q * 3 * m],
+        vec![10.0; q],
+    );
     for (i, v) in model.w.iter_mut().enumerate() {
         *v = w(i);
     }
@@ -58,6 +65,7 @@ fn zero_and_rank_one_jacobians_give_finite_bounded_commands() {
                     features: &features,
                     feature_velocities: &velocities,
                     last_command: &[0.02, -0.01, 0.0],
+                    gripper_poses: &[0.0; 3],
                     locked: &[false; 3],
                 };
                 let mut u = [0.0f32; 3];
@@ -98,6 +106,7 @@ fn straight_taut_rope_keeps_commands_bounded_and_simulation_finite() {
             features: world.flat_features(),
             feature_velocities: world.flat_feature_velocities(),
             last_command: &last.to_array(),
+            gripper_poses: &[0.0; 3],
             locked: &[false; 3],
         };
         let mut u = [0.0f32; 3];

@@ -35,7 +35,7 @@ fn three_targets_are_reached_and_nailed_in_turn() {
         );
         assert!(s.max_command_m_s <= limit + 1e-6);
         assert!(
-            run.log.iter().all(|r| r.command.z == 0.0),
+            run.log.iter().all(|r| r.command[2] == 0.0),
             "the vertical command is locked at 0"
         );
     }

@@ -5,12 +5,13 @@
 //! (eq. 12), discretised per control step. It reads observations and a model; it never touches
 //! Rapier.
 
-use super::servo::{ServoGains, servo_command, v3};
-use super::{ControlError, Controller, Goal, Observation};
+use super::servo::{ServoGains, servo_command_stacked, v3};
+use super::{ControlError, Controller, Goal, Observation, ShapeGoal};
 use crate::common::Feature;
+use crate::learn::input::feature_polyline_length;
 use crate::learn::linalg::dot4;
 use crate::learn::rbfn::{Rbfn, neuron_exp};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the adaptive controller (the paper's K_p, L_i, lambda and its remarks).
@@ -66,32 +67,59 @@ impl Default for AdaptiveParams {
     }
 }
 
-/// The paper's adaptive controller with online learning.
+/// The paper's adaptive controller with online learning, for any grippers the model was
+/// trained for, and for one target feature ([`Goal`]) or several at once ([`ShapeGoal`]:
+/// their Jacobians stacked, each feature's rows updated by its own error).
 #[derive(Clone, Debug)]
 pub struct AdaptiveController {
     model: Rbfn,
     params: AdaptiveParams,
-    /// Output weights in physical units (`vec J = weights theta`), updated online.
+    /// Which command components are angular velocities.
+    angular: Vec<bool>,
+    /// Output weights (`vec J = weights theta`), updated online: in physical units, except
+    /// that angular columns of a model with `angular_by_length` are per unit rope length.
     weights: Vec<f64>,
+    /// The network input of the current observation.
+    phi: Vec<f32>,
     scratch: Vec<f32>,
     theta: Vec<f32>,
     /// Activations in f64, for the weight products.
     theta64: Vec<f64>,
-    /// Centres transposed (`(m l) x q`) and their squared norms: the activation loop then runs
+    /// Centres transposed (`d x q`) and their squared norms: the activation loop then runs
     /// over neurons innermost, which vectorises.
     mu_t: Vec<f32>,
     mu_norm2: Vec<f32>,
     inv_sigma2: Vec<f32>,
+    /// The rope-length proxy of the current observation (1 unless `angular_by_length`).
+    length: f64,
     last_model_error: Option<f64>,
     updates: u64,
+}
+
+/// One target of a goal: the feature's index, its desired position and velocity.
+struct Target {
+    index: usize,
+    position: Vector3<f64>,
+    velocity: Vector3<f64>,
 }
 
 impl AdaptiveController {
     /// A controller starting from an offline model. The model itself is not changed.
     pub fn new(model: Rbfn, params: AdaptiveParams) -> Self {
-        let scale = model.jacobian_scale() as f64;
-        let weights = model.w.iter().map(|w| *w as f64 * scale).collect();
+        let layout = model.layout();
+        let n = model.n;
+        let angular: Vec<bool> = (0..n).map(|c| layout.is_angular(c)).collect();
+        let column_scale: Vec<f64> = (0..n).map(|c| model.column_scale(c, 1.0) as f64).collect();
         let (d, q) = (model.input_dim(), model.q);
+        let weights = model
+            .w
+            .chunks_exact(q)
+            .enumerate()
+            .flat_map(|(row, w)| {
+                let scale = column_scale[(row / 3) % n];
+                w.iter().map(move |w| *w as f64 * scale)
+            })
+            .collect();
         let mut mu_t = vec![0.0; d * q];
         for k in 0..q {
             for a in 0..d {
@@ -107,13 +135,16 @@ impl AdaptiveController {
         AdaptiveController {
             model,
             params,
+            angular,
             weights,
+            phi: vec![0.0; d],
             scratch: vec![0.0; d],
             theta: vec![0.0; q],
             theta64: vec![0.0; q],
             mu_t,
             mu_norm2,
             inv_sigma2,
+            length: 1.0,
             last_model_error: None,
             updates: 0,
         }
@@ -135,14 +166,32 @@ impl AdaptiveController {
         self.updates
     }
 
-    /// The current estimate of feature `i`'s Jacobian for the activations in `self.theta`.
-    fn jacobian(&self, i: usize) -> Matrix3<f64> {
-        let q = self.model.q;
-        let mut j = Matrix3::zeros();
-        for c in 0..3 {
-            for r in 0..3 {
-                let row = &self.weights[(i * 9 + c * 3 + r) * q..(i * 9 + c * 3 + r + 1) * q];
-                j[(r, c)] = dot4(row, &self.theta64);
+    /// The factor from the stored weights' column `c` to physical units.
+    fn column_factor(&self, c: usize) -> f64 {
+        if self.angular[c] && self.model.angular_by_length {
+            self.length
+        } else {
+            1.0
+        }
+    }
+
+    /// Feature `i`'s `3 x n` Jacobian for the activations in `self.theta`, in the stored
+    /// weights' units (see [`AdaptiveController::column_factor`]).
+    fn stored_jacobian(&self, i: usize) -> DMatrix<f64> {
+        let (q, n) = (self.model.q, self.model.n);
+        DMatrix::from_fn(3, n, |r, c| {
+            let row = (i * 3 * n + c * 3 + r) * q;
+            dot4(&self.weights[row..row + q], &self.theta64)
+        })
+    }
+
+    /// Feature `i`'s Jacobian in physical units.
+    fn jacobian(&self, i: usize) -> DMatrix<f64> {
+        let mut j = self.stored_jacobian(i);
+        for c in 0..self.model.n {
+            let f = self.column_factor(c);
+            if f != 1.0 {
+                j.column_mut(c).scale_mut(f);
             }
         }
         j
@@ -150,8 +199,12 @@ impl AdaptiveController {
 
     /// Activations `theta(phi)` (eq. 4) into `self.theta`, as [`Rbfn::activations`] but with
     /// the distances expanded as `|phi|^2 + |mu|^2 - 2 phi . mu` over transposed centres.
-    fn activate(&mut self, features: &[f32]) {
-        self.model.normalise_shape(features, &mut self.scratch);
+    fn activate(&mut self, features: &[f32], poses: &[f32]) {
+        self.model.encode(features, poses, &mut self.phi);
+        self.model.normalise_input(&self.phi, &mut self.scratch);
+        if self.model.angular_by_length {
+            self.length = feature_polyline_length(features) as f64;
+        }
         let q = self.model.q;
         let phi2: f32 = self.scratch.iter().map(|v| v * v).sum();
         self.theta.fill(0.0);
@@ -173,43 +226,46 @@ impl AdaptiveController {
         }
     }
 
-    /// Estimated Jacobian of `feature` at the shape `features` (3 m values).
-    pub fn estimate(&mut self, features: &[f32], feature: Feature) -> Matrix3<f64> {
-        self.activate(features);
+    /// Estimated `3 x n` Jacobian of `feature` for the feature positions `features` (3 m
+    /// values) and gripper poses `poses`.
+    pub fn estimate(&mut self, features: &[f32], poses: &[f32], feature: Feature) -> DMatrix<f64> {
+        self.activate(features, poses);
         self.jacobian(feature.index())
     }
 
-    /// Eq. 12, one step of length `dt`: `w_cj += dt r_dot_c L theta (dy_j + lambda e_wj)`.
+    /// Eq. 12, one step of length `dt`: `w_cj += dt r_dot_c L theta (dy_j + lambda e_wj)`,
+    /// `r_dot` and `e_w` in the stored weights' units.
     fn update(
         &mut self,
         feature: usize,
-        r_dot: &Vector3<f64>,
+        r_dot: &DVector<f64>,
         dy: &Vector3<f64>,
-        e_w: &Vector3<f64>,
+        e_w: &DVector<f64>,
         dt: f64,
     ) {
-        let q = self.model.q;
+        let (q, n) = (self.model.q, self.model.n);
         let (l_gain, lambda) = (self.params.l_gain, self.params.lambda);
-        // (command scale, dy scale, e_w scale, weight-step scale) of the law's units.
-        let (r_unit, dy_unit, ew_unit, out_scale) = match self.params.update_law {
-            UpdateLaw::Raw => (1.0, 1.0, 1.0, 1.0),
-            UpdateLaw::EnergyNormalised => (
-                1.0,
-                1.0,
-                1.0,
-                1.0 / (1.0 + dot4(&self.theta64, &self.theta64)),
-            ),
-            UpdateLaw::NetworkUnits => {
-                let nrm = &self.model.normalisation;
-                (
-                    nrm.rdot_scale as f64,
-                    nrm.phi_scale as f64,
-                    nrm.xdot_scale as f64,
-                    self.model.jacobian_scale() as f64,
-                )
-            }
-        };
-        for c in 0..3 {
+        let nrm = &self.model.normalisation;
+        let energy = 1.0 / (1.0 + dot4(&self.theta64, &self.theta64));
+        for c in 0..n {
+            // (command scale, dy scale, e_w scale, weight-step scale) of the law's units.
+            let (r_unit, dy_unit, ew_unit, out_scale) = match self.params.update_law {
+                UpdateLaw::Raw => (1.0, 1.0, 1.0, 1.0),
+                UpdateLaw::EnergyNormalised => (1.0, 1.0, 1.0, energy),
+                UpdateLaw::NetworkUnits => {
+                    let r_unit = if self.angular[c] {
+                        nrm.rdot_scale_angular
+                    } else {
+                        nrm.rdot_scale
+                    };
+                    (
+                        r_unit as f64,
+                        nrm.phi_scale as f64,
+                        nrm.xdot_scale as f64,
+                        self.model.column_scale(c, 1.0) as f64,
+                    )
+                }
+            };
             for j in 0..3 {
                 let gain = out_scale
                     * dt
@@ -219,14 +275,71 @@ impl AdaptiveController {
                 if gain == 0.0 {
                     continue;
                 }
-                let row = &mut self.weights
-                    [(feature * 9 + c * 3 + j) * q..(feature * 9 + c * 3 + j + 1) * q];
-                for (w, t) in row.iter_mut().zip(&self.theta64) {
+                let row = (feature * 3 * n + c * 3 + j) * q;
+                for (w, t) in self.weights[row..row + q].iter_mut().zip(&self.theta64) {
                     *w += gain * t;
                 }
             }
         }
         self.updates += 1;
+    }
+
+    /// Eq. 11 and 12 for the stacked targets.
+    fn command_targets(
+        &mut self,
+        obs: &Observation<'_>,
+        targets: &[Target],
+        command: &mut [f32],
+    ) -> Result<(), ControlError> {
+        let n = self.model.n;
+        let pose_dim = self.model.layout().pose_dim();
+        if obs.gripper_poses.len() != pose_dim {
+            return Err(ControlError::Dimension {
+                what: "gripper poses",
+                got: obs.gripper_poses.len(),
+                expected: pose_dim,
+            });
+        }
+        self.activate(obs.features, obs.gripper_poses);
+        // The command in the stored weights' units.
+        let r_dot = DVector::from_fn(n, |c, _| obs.last_command[c] as f64 * self.column_factor(c));
+        let fastest = obs
+            .feature_velocities
+            .chunks_exact(3)
+            .map(|v| v3(v).norm())
+            .fold(0.0, f64::max);
+        let plausible = fastest.is_finite() && fastest < self.params.max_feature_speed;
+        let update = self.params.online_update && plausible && r_dot.norm() > 0.0;
+        let mut error2 = 0.0;
+        for t in targets {
+            let i = t.index;
+            let y = v3(&obs.features[3 * i..3 * i + 3]);
+            let y_dot = v3(&obs.feature_velocities[3 * i..3 * i + 3]);
+            let y_dot = DVector::from_column_slice(y_dot.as_slice());
+            let e_w = y_dot - self.stored_jacobian(i) * &r_dot; // eq. 8
+            error2 += e_w.norm_squared();
+            if update {
+                self.update(i, &r_dot, &(y - t.position), &e_w, obs.period);
+            }
+        }
+        self.last_model_error = Some(error2.sqrt());
+        let k = targets.len();
+        let mut j = DMatrix::zeros(3 * k, n);
+        let mut dy = DVector::zeros(3 * k);
+        let mut desired_velocity = DVector::zeros(3 * k);
+        for (row, t) in targets.iter().enumerate() {
+            let i = t.index;
+            j.rows_mut(3 * row, 3).copy_from(&self.jacobian(i));
+            let y = v3(&obs.features[3 * i..3 * i + 3]);
+            dy.rows_mut(3 * row, 3).copy_from(&(y - t.position));
+            desired_velocity.rows_mut(3 * row, 3).copy_from(&t.velocity);
+        }
+        let gains = ServoGains {
+            kp: self.params.kp,
+            truncation: self.params.truncation,
+        };
+        servo_command_stacked(&j, &dy, &desired_velocity, gains, obs.locked, command); // eq. 11
+        Ok(())
     }
 }
 
@@ -237,31 +350,41 @@ impl Controller for AdaptiveController {
         goal: &Goal,
         command: &mut [f32],
     ) -> Result<(), ControlError> {
-        let i = obs.target_index(goal, self.model.m, self.model.n, command)?;
-        let y = v3(&obs.features[3 * i..3 * i + 3]);
-        let y_dot = v3(&obs.feature_velocities[3 * i..3 * i + 3]);
-        let r_dot = v3(obs.last_command);
-        let dy = y - v3(&goal.position.to_array());
-        self.activate(obs.features);
-        let mut j = self.jacobian(i);
-        let e_w = y_dot - j * r_dot; // eq. 8
-        self.last_model_error = Some(e_w.norm());
-        let fastest = obs
-            .feature_velocities
-            .chunks_exact(3)
-            .map(|v| v3(v).norm())
-            .fold(0.0, f64::max);
-        let plausible = fastest.is_finite() && fastest < self.params.max_feature_speed;
-        if self.params.online_update && plausible && r_dot.norm() > 0.0 {
-            self.update(i, &r_dot, &dy, &e_w, obs.period);
-            j = self.jacobian(i);
-        }
-        let gains = ServoGains {
-            kp: self.params.kp,
-            truncation: self.params.truncation,
+        let index = obs.target_index(goal, self.model.m, self.model.n, command)?;
+        let target = Target {
+            index,
+            position: v3(&goal.position.to_array()),
+            velocity: v3(&goal.velocity.to_array()),
         };
-        servo_command(&j, y, goal, gains, obs.locked, command); // eq. 11
-        Ok(())
+        self.command_targets(obs, &[target], command)
+    }
+
+    fn command_shape(
+        &mut self,
+        obs: &Observation<'_>,
+        goal: &ShapeGoal,
+        command: &mut [f32],
+    ) -> Result<(), ControlError> {
+        obs.check(self.model.m, self.model.n, command)?;
+        let targets = goal
+            .features
+            .iter()
+            .zip(&goal.positions)
+            .map(|(f, p)| {
+                if f.index() >= self.model.m {
+                    return Err(ControlError::NoSuchFeature {
+                        feature: *f,
+                        count: self.model.m,
+                    });
+                }
+                Ok(Target {
+                    index: f.index(),
+                    position: v3(&p.to_array()),
+                    velocity: Vector3::zeros(),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        self.command_targets(obs, &targets, command)
     }
 
     fn model_error(&self) -> Option<f64> {
@@ -288,17 +411,19 @@ mod tests {
         let nrm = crate::learn::rbfn::Normalisation {
             phi_mean: vec![0.1; 3 * m],
             phi_scale: 0.5,
+            phi_scale_orientation: 1.0,
             xdot_scale: 1.0,
             rdot_scale: 1.0,
+            rdot_scale_angular: 1.0,
         };
         let mu = (0..q * 3 * m).map(|_| rng.normal() as f32).collect();
         let sigma = (0..q).map(|_| 2.0 + rng.uniform() as f32).collect();
-        let model = Rbfn::new(m, 3, 3, nrm, mu, sigma);
+        let model = Rbfn::new(&crate::learn::Layout::paper(m), nrm, mu, sigma);
         let phi: Vec<f32> = (0..3 * m).map(|_| rng.normal() as f32).collect();
         let (mut scratch, mut theta) = (vec![0.0; 3 * m], vec![0.0; q]);
         model.activations(&phi, &mut scratch, &mut theta);
         let mut c = AdaptiveController::new(model, AdaptiveParams::default());
-        c.activate(&phi);
+        c.activate(&phi, &[0.0; 3]);
         for (a, b) in c.theta.iter().zip(&theta) {
             assert!((a - b).abs() < 1e-5, "{a} vs {b}");
         }

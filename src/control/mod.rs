@@ -35,7 +35,7 @@ mod servo;
 
 pub use adaptive::{AdaptiveController, AdaptiveParams, UpdateLaw};
 pub use baselines::{Broyden, DiminishingRigidity, GivenJacobian, WindowedLeastSquares};
-pub use servo::{ServoGains, masked_pinv, servo_command};
+pub use servo::{ServoGains, masked_pinv, masked_pinv_any, servo_command};
 
 use crate::common::Feature;
 use crate::learn::rbfn::ModelError;
@@ -54,6 +54,9 @@ pub struct Observation<'a> {
     pub feature_velocities: &'a [f32],
     /// The command applied over the last period, `n` values.
     pub last_command: &'a [f32],
+    /// The grippers' poses now (see [`crate::learn::Layout::pose_columns`]): a position per
+    /// gripper, followed by its orientation quaternion for a rotating one.
+    pub gripper_poses: &'a [f32],
     /// Which of the `n` command components are locked at zero (they are zeroed after the
     /// controller in any case).
     pub locked: &'a [bool],
@@ -139,6 +142,53 @@ impl Goal {
     }
 }
 
+/// What the controller should achieve now: several features at desired positions at once
+/// (a desired shape); their Jacobians are stacked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShapeGoal {
+    /// The target features, each at most once.
+    pub features: Vec<Feature>,
+    /// Their desired positions, m.
+    pub positions: Vec<Vec3>,
+}
+
+impl ShapeGoal {
+    /// The goal of `features` at `positions`.
+    ///
+    /// # Errors
+    /// [`ControlError::Dimension`] when the lengths differ or there is no feature,
+    /// [`ControlError::RepeatedFeature`] for a feature listed twice.
+    pub fn new(features: Vec<Feature>, positions: Vec<Vec3>) -> Result<ShapeGoal, ControlError> {
+        if features.len() != positions.len() || features.is_empty() {
+            return Err(ControlError::Dimension {
+                what: "shape goal positions",
+                got: positions.len(),
+                expected: features.len().max(1),
+            });
+        }
+        for (k, f) in features.iter().enumerate() {
+            if features[..k].contains(f) {
+                return Err(ControlError::RepeatedFeature { feature: *f });
+            }
+        }
+        Ok(ShapeGoal {
+            features,
+            positions,
+        })
+    }
+
+    /// The largest distance of a target feature from its desired position in `features`
+    /// (`3 m` positions), m; `None` if a target feature is missing.
+    pub fn error(&self, features: &[f32]) -> Option<f32> {
+        let mut worst: f32 = 0.0;
+        for (f, p) in self.features.iter().zip(&self.positions) {
+            let y = features.get(3 * f.index()..3 * f.index() + 3)?;
+            worst = worst.max((Vec3::new(y[0], y[1], y[2]) - *p).length());
+        }
+        Some(worst)
+    }
+}
+
 /// An error of a controller.
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {
@@ -163,6 +213,20 @@ pub enum ControlError {
     /// The model could not be used.
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// A shape goal lists a feature twice.
+    #[error("the shape goal lists {feature} twice")]
+    RepeatedFeature {
+        /// The feature.
+        feature: Feature,
+    },
+    /// The controller cannot pursue this kind of goal or command these grippers.
+    #[error("the {controller} controller does not support {what}")]
+    Unsupported {
+        /// The controller's name.
+        controller: String,
+        /// What it does not support.
+        what: &'static str,
+    },
 }
 
 /// Anything that computes a gripper command each control step.
@@ -179,6 +243,24 @@ pub trait Controller {
         goal: &Goal,
         command: &mut [f32],
     ) -> Result<(), ControlError>;
+
+    /// Writes this step's command for a shape goal (several features at once).
+    ///
+    /// # Errors
+    /// As [`Controller::command`]; controllers without shape goals (the default) return
+    /// [`ControlError::Unsupported`].
+    fn command_shape(
+        &mut self,
+        obs: &Observation<'_>,
+        goal: &ShapeGoal,
+        command: &mut [f32],
+    ) -> Result<(), ControlError> {
+        let _ = (obs, goal, command);
+        Err(ControlError::Unsupported {
+            controller: self.name(),
+            what: "shape goals",
+        })
+    }
 
     /// The norm of the last model error `e_w = y_dot - J_hat r_dot` (eq. 8), if the controller
     /// has a model.

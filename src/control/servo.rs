@@ -2,8 +2,8 @@
 //! Jacobian, the command is `u = J_hat^+ (y_dot_d - K_p dy)`.
 
 use super::Goal;
-use crate::learn::linalg::truncated_pinv;
-use nalgebra::{Matrix3, Vector3};
+use crate::learn::linalg::{pinv, truncated_pinv};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// The gains of eq. 11 and the paper's remark on singular configurations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -46,6 +46,46 @@ pub fn servo_command(
     for (out, v) in command.iter_mut().zip(u.iter()) {
         *out = if finite { *v as f32 } else { 0.0 };
     }
+}
+
+/// Eq. 11 for stacked targets: `u = J^+ (y_dot_d - K_p (y - y_d))` with `j` the `3 k x n`
+/// stacked Jacobian and `y`, `y_d`, `y_dot_d` the stacked `3 k` target vectors. Locked command
+/// components are left out of `J^+`. Writes zeros if `j` is unusable, never NaN.
+pub fn servo_command_stacked(
+    j: &DMatrix<f64>,
+    dy: &DVector<f64>,
+    desired_velocity: &DVector<f64>,
+    gains: ServoGains,
+    locked: &[bool],
+    command: &mut [f32],
+) {
+    let inv = masked_pinv_any(j, locked, gains.truncation);
+    let u = inv * (desired_velocity - gains.kp * dy);
+    let finite = u.iter().all(|v| v.is_finite());
+    for (out, v) in command.iter_mut().zip(u.iter()) {
+        *out = if finite { *v as f32 } else { 0.0 };
+    }
+}
+
+/// [`masked_pinv`] of a Jacobian of any shape (`rows x n`, `locked` of length n); a 3x3 one
+/// takes exactly [`masked_pinv`]'s path.
+pub fn masked_pinv_any(j: &DMatrix<f64>, locked: &[bool], rel_tol: f64) -> DMatrix<f64> {
+    let mut free = j.clone();
+    for (c, &lock) in locked.iter().enumerate() {
+        if lock {
+            free.column_mut(c).fill(0.0);
+        }
+    }
+    if !free.iter().all(|v| v.is_finite()) {
+        return DMatrix::zeros(j.ncols(), j.nrows());
+    }
+    let mut inv = pinv(&free, rel_tol);
+    for (c, &lock) in locked.iter().enumerate() {
+        if lock {
+            inv.row_mut(c).fill(0.0);
+        }
+    }
+    inv
 }
 
 /// A 3-vector from three `f32`s (feature positions and commands arrive as flat arrays).

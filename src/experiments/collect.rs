@@ -1,17 +1,22 @@
-//! Open-loop data collection in simulation (the paper's offline phase): the gripper moves to
-//! random targets in the workspace while feature positions, their velocities and the gripper
-//! velocity are recorded into a [`Dataset`].
+//! Open-loop data collection in simulation (the paper's offline phase): every controlled gripper
+//! moves to random targets in its workspace (and a rotating one turns to random orientations
+//! near its start) while feature positions, their velocities, the gripper poses and commands
+//! are recorded into a [`Dataset`].
 //!
 //! Long collections run as independent episodes on all cores. Each episode has its own seed,
 //! derived from the scene's, and episodes are concatenated in order, so the data set is the same
 //! bit for bit whatever the thread count. Episodes drive [`DloWorld`]s through their public API.
 
 use super::RunOptions;
+use crate::common::GripperKind;
 use crate::common::progress::{Progress, Stage};
 use crate::common::rng::{Rng, derive_seed};
-use crate::learn::dataset::{DATASET_FORMAT_VERSION, Dataset, DatasetMeta, DroppedEpisode};
-use crate::scene::{CollectSpec, Provenance, Scene, bounds, dataset_values};
+use crate::learn::dataset::{
+    DATASET_FORMAT_VERSION, DataSource, Dataset, DatasetMeta, DroppedEpisode,
+};
+use crate::scene::{CollectSpec, HeldEnd, Provenance, Scene, bounds, dataset_values};
 use crate::sim::{DloWorld, SimError};
+use glam::Quat;
 use rapier3d::math::Vector;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -50,6 +55,9 @@ pub enum CollectError {
         /// [`crate::scene::bounds::MAX_DATASET_VALUES`].
         max_values: f64,
     },
+    /// The scene holds its near end with a gripper but says nowhere to move it.
+    #[error("the scene has a `near_gripper`: `collect.near_workspace` must say where it moves")]
+    NoNearWorkspace,
     /// A sample period is not a whole number of physics steps (or too many of them).
     #[error("collect.sample_rate_hz: {0}")]
     SampleRate(String),
@@ -77,8 +85,11 @@ pub fn collect(
     minutes: f64,
     options: &RunOptions<'_>,
 ) -> Result<Dataset, CollectError> {
-    if scene.gripper.is_none() {
+    if scene.grippers().is_empty() {
         return Err(CollectError::NoGripper);
+    }
+    if scene.near_gripper.is_some() && scene.collect.near_workspace.is_none() {
+        return Err(CollectError::NoNearWorkspace);
     }
     let rate = scene.collect.sample_rate_hz.get();
     match crate::common::steps_per_control(scene.physics.dt.get(), rate) {
@@ -114,13 +125,16 @@ pub fn collect(
         format_version: DATASET_FORMAT_VERSION,
         m: scene.features.count.get(),
         l: 3,
-        n: 3,
+        n: scene.gripper_kinds().iter().map(|k| k.command_dim()).sum(),
+        grippers: scene.gripper_kinds(),
         sample_period: period,
-        seed: spec.seed,
         episodes,
-        dlo: scene.dlo.clone(),
-        collect: spec.clone(),
-        provenance: Some(Provenance::of(&scene)),
+        source: DataSource::Simulated {
+            dlo: scene.dlo.clone(),
+            collect: spec.clone(),
+            seed: spec.seed,
+            provenance: Some(Provenance::of(&scene)),
+        },
         dropped_episodes: Vec::new(),
     };
     let done = AtomicU64::new(0);
@@ -190,19 +204,36 @@ fn collect_episode(
     data.t.reserve(samples);
     data.x.reserve(samples * m * 3);
     data.xdot.reserve(samples * m * 3);
-    let mut velocity = Vector::ZERO;
+    let grippers: Vec<(HeldEnd, GripperKind)> =
+        world.grippers().iter().map(|g| (g.end, g.kind)).collect();
+    let starts: Vec<Quat> = grippers
+        .iter()
+        .map(|(end, _)| gripper_pose(&world, *end).rotation)
+        .collect();
+    let mut command = vec![0.0f32; meta.n];
     for k in 0..samples {
         if k % steps_per_target == 0 {
-            let gripper = world.gripper_position().unwrap_or(Vector::ZERO);
-            velocity =
-                random_target_velocity(&mut rng, spec, gripper, steps_per_target as f32 * period);
+            let horizon = steps_per_target as f32 * period;
+            command.clear();
+            for ((end, kind), start) in grippers.iter().zip(&starts) {
+                let pose = gripper_pose(&world, *end);
+                let mut spec = spec.clone();
+                if *end == HeldEnd::Near {
+                    spec.workspace = spec.near_workspace.expect("checked above");
+                }
+                let v = random_target_velocity(&mut rng, &spec, pose.translation, horizon);
+                command.extend(v.to_array());
+                if *kind == GripperKind::SixDof {
+                    let w = random_target_rotation(&mut rng, &spec, *start, pose.rotation, horizon);
+                    command.extend(w.to_array());
+                }
+            }
         }
-        let applied = world.step_control(velocity).map_err(sim_error)?;
-        let r = world.gripper_position().unwrap_or(Vector::ZERO);
+        let applied = world.step_command(&command).map_err(sim_error)?.to_vec();
         data.t.push(world.time() as f32);
         data.episode.push(episode as u32);
-        data.r.extend(r.to_array());
-        data.rdot.extend(applied.to_array());
+        data.r.extend(world.gripper_poses());
+        data.rdot.extend(applied);
         data.x.extend_from_slice(world.flat_features());
         data.xdot.extend_from_slice(world.flat_feature_velocities());
         if k % 60 == 59 || k + 1 == samples {
@@ -210,6 +241,51 @@ fn collect_episode(
         }
     }
     Ok(data)
+}
+
+fn gripper_pose(world: &DloWorld, end: HeldEnd) -> rapier3d::math::Pose {
+    world
+        .dlo()
+        .gripper_pose(&world.bodies, end)
+        .unwrap_or_default()
+}
+
+/// The constant angular velocity (world frame, rad/s) that turns a gripper from `now` to a
+/// random orientation within `spec.max_rotation_deg` of `start` at the end of `horizon`,
+/// pulled in to `spec.angular_speed_limit`.
+pub fn random_target_rotation(
+    rng: &mut Rng,
+    spec: &CollectSpec,
+    start: Quat,
+    now: Quat,
+    horizon: f32,
+) -> Vector {
+    // A direction uniform on the sphere, and an angle up to the limit.
+    let axis = loop {
+        let v = Vector::new(
+            rng.range(-1.0, 1.0) as f32,
+            rng.range(-1.0, 1.0) as f32,
+            rng.range(-1.0, 1.0) as f32,
+        );
+        let len = v.length();
+        if len > 1e-3 && len <= 1.0 {
+            break v / len;
+        }
+    };
+    let angle = rng.range(0.0, spec.max_rotation_deg.get().to_radians() as f64) as f32;
+    let target = Quat::from_axis_angle(axis, angle) * start;
+    let mut turn = target * now.inverse();
+    if turn.w < 0.0 {
+        turn = -turn;
+    }
+    let (axis, angle) = turn.to_axis_angle();
+    let w = axis * (angle / horizon);
+    let limit = spec.angular_speed_limit.get();
+    if w.length() > limit {
+        w * (limit / w.length())
+    } else {
+        w
+    }
 }
 
 /// The constant velocity that takes the gripper from `gripper` to a random target in the

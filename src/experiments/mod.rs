@@ -3,6 +3,7 @@
 //! - [`benchmark`]: the paper's controller against the classic Jacobian estimators on ropes
 //!   the model has not seen.
 //! - [`collect`]: open-loop data collection in simulation.
+//! - [`generalisation`]: training across ropes, scored on a held-out length and stiffness.
 //! - [`model_cache`]: a task's model, loaded or made and cached on first use.
 //! - [`tasks`]: the paper's three tasks, run with any controller.
 //! - [`task_log`]: the CSV log of a task run.
@@ -15,6 +16,7 @@
 
 pub mod benchmark;
 pub mod collect;
+pub mod generalisation;
 pub mod model_cache;
 pub mod plot;
 pub mod render3d;

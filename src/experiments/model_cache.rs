@@ -4,6 +4,7 @@
 
 use super::RunOptions;
 use super::collect::{CollectError, collect};
+use crate::learn::Layout;
 use crate::learn::rbfn::{ModelError, Rbfn};
 use crate::learn::train::{TrainError, train};
 use crate::scene::{Provenance, Scene, TaskSpec};
@@ -133,10 +134,8 @@ fn model_source(task: &TaskSpec, scene: &Scene) -> Result<Scene, ModelCacheError
 }
 
 fn check_fits(model: &Rbfn, scene: &Scene, task: &TaskSpec) -> Result<(), ModelCacheError> {
-    model.check_dimensions(
-        scene.features.count.get(),
-        3,
-        3,
+    model.check_layout(
+        &Layout::new(scene.features.count.get(), scene.gripper_kinds()),
         &format!("the scene of task `{}`", task.name),
     )?;
     Ok(())

@@ -496,12 +496,15 @@ fn add_scene(canvas: &mut Canvas, scene: &Scene, path: &[Vec3]) {
         canvas.obstacle(o);
     }
     canvas.floor(lo, hi);
-    let clamp = 0.02 * reach;
-    canvas.cuboid(
-        fixed - Vec3::splat(clamp),
-        fixed + Vec3::splat(clamp),
-        GRIPPER,
-    );
+    // A held near end moves with its gripper, drawn with the rope instead.
+    if scene.near_gripper.is_none() {
+        let clamp = 0.02 * reach;
+        canvas.cuboid(
+            fixed - Vec3::splat(clamp),
+            fixed + Vec3::splat(clamp),
+            GRIPPER,
+        );
+    }
     canvas.polyline(path, colors::ORANGE, 2);
 }
 
@@ -509,8 +512,12 @@ fn add_scene(canvas: &mut Canvas, scene: &Scene, path: &[Vec3]) {
 fn add_moment(canvas: &mut Canvas, scene: &Scene, moment: &Moment, rope: Rgb, markers: bool) {
     let radius = scene.dlo.radius.get();
     canvas.rope(&moment.centre_line, radius, rope);
-    if let Some(g) = moment.gripper {
-        let size = 0.02 * scene.dlo.length.get();
+    let size = 0.02 * scene.dlo.length.get();
+    let near = scene
+        .near_gripper
+        .as_ref()
+        .and(moment.centre_line.first().copied());
+    for g in moment.gripper.into_iter().chain(near) {
         canvas.cuboid(g - Vec3::splat(size), g + Vec3::splat(size), GRIPPER);
     }
     if !markers {

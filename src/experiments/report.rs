@@ -11,6 +11,7 @@ use super::render3d::{
 };
 use super::task_log::{write_link_poses, write_log};
 use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of};
+use crate::learn::Layout;
 use crate::scene::{Obstacle, Scene, TaskKind};
 use glam::Vec3;
 use serde::Serialize;
@@ -82,9 +83,11 @@ pub fn write_task_outputs(
     let m = scene.features.count.get();
     for run in runs {
         let path = dir.join(format!("log_{}.csv", run_slug(run)));
-        write_log(&path, run, m).map_err(|e| ReportError::Io {
-            file: e.file,
-            source: e.source,
+        write_log(&path, run, &Layout::new(m, scene.gripper_kinds())).map_err(|e| {
+            ReportError::Io {
+                file: e.file,
+                source: e.source,
+            }
         })?;
         written.push(path);
         let path = dir.join(format!("links_{}.csv", run_slug(run)));

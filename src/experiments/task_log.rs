@@ -2,14 +2,27 @@
 
 use super::tasks::TaskRun;
 use crate::common::fs::{WriteError, write_atomically};
+use crate::learn::Layout;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Header of a run's CSV log for `m` features (numbered from 1, as everywhere).
-pub fn log_header(m: usize) -> String {
-    let mut h =
-        String::from("t,target,yd_x,yd_y,yd_z,dy_x,dy_y,dy_z,dy_norm,u_x,u_y,u_z,r_x,r_y,r_z");
-    for i in 1..=m {
+/// Header of a run's CSV log for the features and grippers of `layout` (numbered from 1, as
+/// everywhere): the paper's one translating gripper logs `u_x, u_y, u_z, r_x, r_y, r_z`, other
+/// grippers their command and pose columns as in data sets (`u1_vx, .., g1_x, ..`).
+pub fn log_header(layout: &Layout) -> String {
+    let mut h = String::from("t,target,yd_x,yd_y,yd_z,dy_x,dy_y,dy_z,dy_norm");
+    if *layout == Layout::paper(layout.m) {
+        h.push_str(",u_x,u_y,u_z,r_x,r_y,r_z");
+    } else {
+        for name in layout
+            .command_columns()
+            .iter()
+            .chain(&layout.pose_columns())
+        {
+            let _ = write!(h, ",{name}");
+        }
+    }
+    for i in 1..=layout.m {
         for a in ["x", "y", "z"] {
             let _ = write!(h, ",x{i}_{a}");
         }
@@ -52,8 +65,8 @@ pub fn write_link_poses(path: &Path, run: &TaskRun, links: usize) -> Result<(), 
 ///
 /// # Errors
 /// [`WriteError`] naming the file.
-pub fn write_log(path: &Path, run: &TaskRun, m: usize) -> Result<(), WriteError> {
-    let mut text = log_header(m);
+pub fn write_log(path: &Path, run: &TaskRun, layout: &Layout) -> Result<(), WriteError> {
+    let mut text = log_header(layout);
     text.push('\n');
     for r in &run.log {
         let _ = write!(text, "{:.4},{}", r.t, r.target + 1);
@@ -61,7 +74,7 @@ pub fn write_log(path: &Path, run: &TaskRun, m: usize) -> Result<(), WriteError>
             let _ = write!(text, ",{v}");
         }
         let _ = write!(text, ",{}", r.dy.as_dvec3().length());
-        for v in r.command.to_array().iter().chain(&r.gripper.to_array()) {
+        for v in r.command.iter().chain(&r.grippers) {
             let _ = write!(text, ",{v}");
         }
         for v in &r.features {

@@ -1,5 +1,6 @@
 //! The paper's manipulation tasks: a fixed target (task 1), a path (task 2), targets in turn
-//! with nails (task 3), each run with and without the online update.
+//! with nails (task 3), and a desired shape (several features at once), each run with and
+//! without the online update.
 //!
 //! Owns the closed task loop (goal from the scene's [`TaskKind`], controller, nails) and what a
 //! run measured. It drives a [`DloWorld`] and any [`Controller`] through their public APIs; the
@@ -8,7 +9,8 @@
 use super::RunOptions;
 use crate::common::Feature;
 use crate::control::{
-    AdaptiveController, AdaptiveParams, ControlError, Controller, Goal, Observation, UpdateLaw,
+    AdaptiveController, AdaptiveParams, ControlError, Controller, Goal, Observation, ShapeGoal,
+    UpdateLaw,
 };
 use crate::learn::rbfn::Rbfn;
 use crate::scene::{Scene, TaskKind, TaskSpec, UpdateLawSpec, Vec3 as SceneVec3};
@@ -87,22 +89,33 @@ pub fn path_goal(waypoints: &[(f32, SceneVec3)], t: f64) -> (Vec3, Vec3) {
 pub struct LogRow {
     /// Time, s.
     pub t: f64,
-    /// Index of the active target (0 for single-target tasks).
+    /// Index of the active target (0 for single-target tasks; for a shape, the target
+    /// furthest from its point).
     pub target: usize,
     /// Desired position of the active target.
     pub desired: Vec3,
     /// `dy = y - y_d`.
     pub dy: Vec3,
-    /// Command applied for the next period.
-    pub command: Vec3,
-    /// Gripper position.
-    pub gripper: Vec3,
+    /// Command applied for the next period, `n` values (see [`crate::sim::grippers`]).
+    pub command: Vec<f32>,
+    /// The grippers' poses (see [`crate::sim::DloWorld::gripper_poses`]).
+    pub grippers: Vec<f32>,
     /// Feature positions, `3 m` values.
     pub features: Vec<f32>,
     /// Every link's pose, 7 values per link (see [`crate::sim::Dlo::link_poses`]).
     pub link_poses: Vec<f32>,
     /// `||e_w||` seen by the controller.
     pub model_error: f64,
+}
+
+impl LogRow {
+    /// The first gripper's linear velocity command (the paper's whole command).
+    pub fn linear_command(&self) -> Vec3 {
+        match self.command.as_slice() {
+            [x, y, z, ..] => Vec3::new(*x, *y, *z),
+            _ => Vec3::ZERO,
+        }
+    }
 }
 
 /// The shape of the DLO at one moment, for snapshots.
@@ -140,7 +153,7 @@ pub struct TaskRunSummary {
     pub nail_times_s: Vec<f64>,
     /// Largest drift of a nailed point from where it was nailed, m.
     pub max_nail_drift_m: f64,
-    /// Largest command norm, m/s.
+    /// Largest norm of a gripper's linear command, m/s.
     pub max_command_m_s: f64,
     /// RMS of `||e_w||` over the run, m/s.
     pub rms_model_error_m_s: f64,
@@ -224,7 +237,11 @@ pub struct TaskRunner {
     period: f64,
     targets: Vec<(Feature, Vec3)>,
     hold: Option<f64>,
-    locked: [bool; 3],
+    /// The whole of `targets` at once (a shape task).
+    shape: Option<ShapeGoal>,
+    locked: Vec<bool>,
+    /// Which command components are linear velocities, for the command-speed summary.
+    linear_blocks: Vec<usize>,
     snapshot_times: Vec<f64>,
     summary: TaskRunSummary,
     log: Vec<LogRow>,
@@ -233,8 +250,8 @@ pub struct TaskRunner {
     nail_points: Vec<Vec3>,
     active: usize,
     within_since: Option<f64>,
-    last_command: Vec3,
-    command: [f32; 3],
+    last_command: Vec<f32>,
+    command: Vec<f32>,
     tracking_sq: f64,
     tracking_n: usize,
     model_sq: f64,
@@ -261,10 +278,24 @@ impl TaskRunner {
                 vec![(*feature, Vec3::from(*position))]
             }
             TaskKind::Path { feature, waypoints } => vec![(*feature, Vec3::from(waypoints[0].1))],
-            TaskKind::Sequence { targets, .. } => {
+            TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
                 targets.iter().map(|(f, p)| (*f, Vec3::from(*p))).collect()
             }
         };
+        let shape = match &task.kind {
+            TaskKind::Shape { .. } => Some(ShapeGoal::new(
+                targets.iter().map(|t| t.0).collect(),
+                targets.iter().map(|t| t.1).collect(),
+            )?),
+            _ => None,
+        };
+        let n = world.command().len();
+        let mut linear_blocks = Vec::new();
+        let mut at = 0;
+        for g in world.grippers() {
+            linear_blocks.push(at);
+            at += g.kind.command_dim();
+        }
         let hold = match &task.kind {
             TaskKind::Sequence { hold_seconds, .. } => Some(hold_seconds.get() as f64),
             _ => None,
@@ -279,7 +310,9 @@ impl TaskRunner {
             period,
             targets,
             hold,
-            locked: world.limits().locked,
+            shape,
+            locked: world.locked(),
+            linear_blocks,
             snapshot_times,
             summary: TaskRunSummary {
                 controller: controller.name(),
@@ -292,8 +325,8 @@ impl TaskRunner {
             nail_points: Vec::new(),
             active: 0,
             within_since: None,
-            last_command: Vec3::ZERO,
-            command: [0.0; 3],
+            last_command: vec![0.0; n],
+            command: vec![0.0; n],
             tracking_sq: 0.0,
             tracking_n: 0,
             model_sq: 0.0,
@@ -353,6 +386,20 @@ impl TaskRunner {
         controller: &mut dyn Controller,
     ) -> Result<bool, TaskError> {
         let t = world.time();
+        if self.shape.is_some() {
+            // The shape's error is its worst feature's: log and judge that one.
+            let errors = self
+                .targets
+                .iter()
+                .map(|(f, p)| (world.features()[f.index()] - *p).as_dvec3().length());
+            self.active = errors
+                .enumerate()
+                .fold(
+                    (0, f64::MIN),
+                    |best, (k, e)| if e > best.1 { (k, e) } else { best },
+                )
+                .0;
+        }
         let (feature, mut desired) = self.targets[self.active];
         let mut desired_velocity = Vec3::ZERO;
         if let TaskKind::Path { waypoints, .. } = &self.kind {
@@ -398,7 +445,7 @@ impl TaskRunner {
                     }
                     // The DLO is now shorter and its last motion says nothing about the next
                     // target: the next target starts from this same moment, from rest.
-                    self.last_command = Vec3::ZERO;
+                    self.last_command.fill(0.0);
                     return Ok(true);
                 }
             } else {
@@ -409,27 +456,34 @@ impl TaskRunner {
         if self.log.len() >= self.steps {
             return Ok(false);
         }
+        let poses = world.gripper_poses();
         let obs = Observation {
             time: t,
             period: self.period,
             features: world.flat_features(),
             feature_velocities: world.flat_feature_velocities(),
-            last_command: &self.last_command.to_array(),
+            last_command: &self.last_command,
+            gripper_poses: &poses,
             locked: &self.locked,
         };
-        let goal = Goal {
-            feature,
-            position: desired,
-            velocity: desired_velocity,
-        };
         let call = std::time::Instant::now();
-        controller.command(&obs, &goal, &mut self.command)?;
+        match &self.shape {
+            Some(shape) => controller.command_shape(&obs, shape, &mut self.command)?,
+            None => {
+                let goal = Goal {
+                    feature,
+                    position: desired,
+                    velocity: desired_velocity,
+                };
+                controller.command(&obs, &goal, &mut self.command)?
+            }
+        }
         self.controller_seconds += call.elapsed().as_secs_f64();
         let model_error = controller.model_error().unwrap_or(0.0);
         self.model_sq += model_error * model_error;
         let features = world.flat_features().to_vec();
-        self.last_command = match world.step_control(Vec3::from_array(self.command)) {
-            Ok(applied) => applied,
+        match world.step_command(&self.command) {
+            Ok(applied) => self.last_command.copy_from_slice(applied),
             Err(e) if e.is_physics_failure() => {
                 self.summary.nan_detected = matches!(e, SimError::NonFinite { .. });
                 self.summary.blow_up = Some(e.to_string());
@@ -437,10 +491,10 @@ impl TaskRunner {
             }
             Err(e) => return Err(e.into()),
         };
-        self.summary.max_command_m_s = self
-            .summary
-            .max_command_m_s
-            .max(self.last_command.length() as f64);
+        for &at in &self.linear_blocks {
+            let v = Vec3::from_slice(&self.last_command[at..at + 3]);
+            self.summary.max_command_m_s = self.summary.max_command_m_s.max(v.length() as f64);
+        }
         for &nail in &self.nails {
             self.summary.max_nail_drift_m = self
                 .summary
@@ -452,8 +506,8 @@ impl TaskRunner {
             target: self.active,
             desired,
             dy,
-            command: self.last_command,
-            gripper: world.gripper_position().unwrap_or(Vec3::ZERO),
+            command: self.last_command.clone(),
+            grippers: world.gripper_poses(),
             features,
             link_poses: world.link_poses(),
             model_error,

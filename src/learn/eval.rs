@@ -1,30 +1,32 @@
 //! Offline evaluation of Jacobian models on held-out data (the paper's offline study), and the
-//! constant-Jacobian floor every learned model has to beat.
+//! constant-Jacobian floor every learned model has to beat, for any features and grippers.
 //!
 //! Reads a [`Dataset`] and anything that implements [`JacobianModel`]; writes nothing.
 
 use super::dataset::Dataset;
-use super::linalg::{jacobian_matrix, truncated_pinv};
-use super::rbfn::Rbfn;
+use super::layout::{FEATURE_DIM, Layout};
+use super::linalg::{feature_jacobian, pinv};
+use super::rbfn::{ModelError, Rbfn};
 use crate::common::Feature;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-/// Anything that gives the Jacobians of all features for a shape, in the layout of
+/// Anything that gives the Jacobians of all features for an observation, in the layout of
 /// [`Rbfn::jacobians`] (`out[i*l*n + c*l + j] = J^{x_i}_{j c}`).
 pub trait JacobianModel {
-    /// Features m.
-    fn features(&self) -> usize;
-    /// Writes all `m` Jacobians (`m * 9` values for l = n = 3) for the shape `phi`.
-    fn jacobians(&self, phi: &[f32], out: &mut [f32]);
+    /// The features and grippers the model is for.
+    fn layout(&self) -> Layout;
+    /// Writes all `m` Jacobians (`3 m n` values) for the feature positions `features` and
+    /// gripper poses `poses`.
+    fn jacobians(&self, features: &[f32], poses: &[f32], out: &mut [f32]);
 }
 
 impl JacobianModel for Rbfn {
-    fn features(&self) -> usize {
-        self.m
+    fn layout(&self) -> Layout {
+        Rbfn::layout(self)
     }
-    fn jacobians(&self, phi: &[f32], out: &mut [f32]) {
-        Rbfn::jacobians(self, phi, out)
+    fn jacobians(&self, features: &[f32], poses: &[f32], out: &mut [f32]) {
+        Rbfn::jacobians(self, features, poses, out)
     }
 }
 
@@ -32,51 +34,56 @@ impl JacobianModel for Rbfn {
 /// `xdot_i = J_i rdot` over a data set.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ConstantJacobian {
-    /// `m * 9` values in the [`JacobianModel`] layout.
+    /// The features and grippers.
+    pub layout: Layout,
+    /// `3 m n` values in the [`JacobianModel`] layout.
     pub values: Vec<f32>,
 }
 
 impl ConstantJacobian {
-    /// Fits `J_i = (sum xdot_i rdot^T)(sum rdot rdot^T)^-1` for every feature.
+    /// Fits `J_i = (sum xdot_i rdot^T)(sum rdot rdot^T)^+` for every feature (a pseudo-inverse,
+    /// so commands that never move along some component, e.g. a locked axis, give zero columns).
+    /// The sets must share one layout ([`Dataset::check_compatible`]); the first one's is used.
     pub fn fit(sets: &[&Dataset]) -> ConstantJacobian {
-        let m = sets.first().map_or(0, |s| s.meta.m);
-        let mut rr = Matrix3::<f64>::zeros();
-        let mut xr = vec![Matrix3::<f64>::zeros(); m];
+        let layout = sets
+            .first()
+            .map_or_else(|| Layout::paper(0), |s| s.meta.layout());
+        let (m, n) = (layout.m, layout.n());
+        let mut rr = DMatrix::<f64>::zeros(n, n);
+        let mut xr = vec![DMatrix::<f64>::zeros(FEATURE_DIM, n); m];
         for s in sets {
             for t in 0..s.len() {
-                let r = v3(s.command(t));
-                rr += r * r.transpose();
+                let r = DVector::from_iterator(n, s.command(t).iter().map(|v| *v as f64));
+                rr += &r * r.transpose();
                 let xdot = s.shape_velocity(t);
                 for (i, acc) in xr.iter_mut().enumerate() {
-                    *acc += v3(&xdot[3 * i..3 * i + 3]) * r.transpose();
+                    let x =
+                        DVector::from_iterator(3, xdot[3 * i..3 * i + 3].iter().map(|v| *v as f64));
+                    *acc += x * r.transpose();
                 }
             }
         }
-        let inv = rr.try_inverse().unwrap_or_else(Matrix3::zeros);
-        let mut values = vec![0.0; m * 9];
+        let inv = pinv(&rr, 1e-9);
+        let mut values = vec![0.0; m * 3 * n];
         for (i, acc) in xr.iter().enumerate() {
-            let j = acc * inv;
-            for c in 0..3 {
+            let j = acc * &inv;
+            for c in 0..n {
                 for r in 0..3 {
-                    values[i * 9 + c * 3 + r] = j[(r, c)] as f32;
+                    values[i * 3 * n + c * 3 + r] = j[(r, c)] as f32;
                 }
             }
         }
-        ConstantJacobian { values }
+        ConstantJacobian { layout, values }
     }
 }
 
 impl JacobianModel for ConstantJacobian {
-    fn features(&self) -> usize {
-        self.values.len() / 9
+    fn layout(&self) -> Layout {
+        self.layout.clone()
     }
-    fn jacobians(&self, _phi: &[f32], out: &mut [f32]) {
+    fn jacobians(&self, _features: &[f32], _poses: &[f32], out: &mut [f32]) {
         out.copy_from_slice(&self.values);
     }
-}
-
-fn v3(s: &[f32]) -> Vector3<f64> {
-    Vector3::new(s[0] as f64, s[1] as f64, s[2] as f64)
 }
 
 /// Errors of a model on a data set.
@@ -95,48 +102,87 @@ pub struct Metrics {
 /// Per-sample predictions for plotting.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Predictions {
-    /// Predicted target velocity per sample.
-    pub ydot: Vec<[f32; 3]>,
-    /// Predicted gripper velocity per sample.
-    pub rdot: Vec<[f32; 3]>,
+    /// Predicted target velocity per sample (3 values).
+    pub ydot: Vec<Vec<f32>>,
+    /// Gripper command per sample recovered from the measured target velocity (n values).
+    pub rdot: Vec<Vec<f32>>,
 }
 
 /// Evaluates `model` on `data` with feature `target` as the target point.
+///
+/// With more command components than a feature has coordinates (n > 3), `J^+ y_dot` recovers
+/// only the part of the command the target sees: `rdot_rel_rms_target` is then an upper bound
+/// on what any model can reach, and `ydot_rel_rms_*` are the metrics to compare.
+///
+/// # Errors
+/// [`ModelError::Dimension`] or [`ModelError::Grippers`] when the model's features or grippers
+/// differ from the data's, [`ModelError::Dimension`] for a target beyond the features.
 pub fn evaluate(
     model: &dyn JacobianModel,
     data: &Dataset,
     target: Feature,
-) -> (Metrics, Predictions) {
+) -> Result<(Metrics, Predictions), ModelError> {
+    let layout = data.meta.layout();
+    let model_layout = model.layout();
+    let context = "the data set";
+    if model_layout.m != layout.m || model_layout.n() != layout.n() {
+        let (name, model, expected) = if model_layout.m != layout.m {
+            ("m", model_layout.m, layout.m)
+        } else {
+            ("n", model_layout.n(), layout.n())
+        };
+        return Err(ModelError::Dimension {
+            name,
+            model,
+            expected,
+            context: context.into(),
+        });
+    }
+    if model_layout.grippers != layout.grippers {
+        return Err(ModelError::Grippers {
+            model: model_layout.grippers,
+            expected: layout.grippers,
+            context: context.into(),
+        });
+    }
     let target = target.index();
-    let m = data.meta.m;
-    let mut jac = vec![0.0; m * 9];
+    if target >= layout.m {
+        return Err(ModelError::Dimension {
+            name: "target feature",
+            model: target + 1,
+            expected: layout.m,
+            context: "the data set's features".into(),
+        });
+    }
+    let (m, n) = (layout.m, layout.n());
+    let mut jac = vec![0.0; m * 3 * n];
     let (mut err_t, mut ref_t, mut err_a, mut ref_a, mut err_r, mut ref_r) =
         (0.0f64, 0.0, 0.0, 0.0, 0.0, 0.0);
     let mut pred = Predictions::default();
     for t in 0..data.len() {
-        model.jacobians(data.shape(t), &mut jac);
-        let r = v3(data.command(t));
+        model.jacobians(data.shape(t), data.poses(t), &mut jac);
+        let r = DVector::from_iterator(n, data.command(t).iter().map(|v| *v as f64));
         let xdot = data.shape_velocity(t);
         for i in 0..m {
-            let measured = v3(&xdot[3 * i..3 * i + 3]);
-            let j = jacobian_matrix(&jac, i);
-            let predicted = j * r;
-            let (e, n) = (
-                (predicted - measured).norm_squared(),
+            let measured =
+                DVector::from_iterator(3, xdot[3 * i..3 * i + 3].iter().map(|v| *v as f64));
+            let j = feature_jacobian(&jac, i, n);
+            let predicted = &j * &r;
+            let (e, norm) = (
+                (&predicted - &measured).norm_squared(),
                 measured.norm_squared(),
             );
             err_a += e;
-            ref_a += n;
+            ref_a += norm;
             if i == target {
                 err_t += e;
-                ref_t += n;
-                let r_hat = truncated_pinv(&j, 0.01) * measured;
-                err_r += (r_hat - r).norm_squared();
+                ref_t += norm;
+                let r_hat = pinv(&j, 0.01) * &measured;
+                err_r += (&r_hat - &r).norm_squared();
                 ref_r += r.norm_squared();
                 pred.ydot
-                    .push([predicted.x as f32, predicted.y as f32, predicted.z as f32]);
-                pred.rdot
-                    .push([r_hat.x as f32, r_hat.y as f32, r_hat.z as f32]);
+                    .push(predicted.iter().map(|v| *v as f32).collect());
+                pred.rdot.push(r_hat.iter().map(|v| *v as f32).collect());
             }
         }
     }
@@ -147,5 +193,5 @@ pub fn evaluate(
         rdot_rel_rms_target: rel(err_r, ref_r),
         samples: data.len(),
     };
-    (metrics, pred)
+    Ok((metrics, pred))
 }

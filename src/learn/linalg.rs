@@ -2,7 +2,7 @@
 //! truncated pseudo-inverse (the paper's remark on singular configurations), the Jacobian
 //! layout of eq. 3, and a vectorisable dot product. Pure functions; no state.
 
-use nalgebra::Matrix3;
+use nalgebra::{DMatrix, Matrix3};
 
 /// `C = alpha A B + beta C` for row-major matrices (`A`: m x k, `B`: k x n), with explicit
 /// row and column strides so transposes cost nothing.
@@ -60,6 +60,35 @@ pub fn truncated_pinv(j: &Matrix3<f64>, rel_tol: f64) -> Matrix3<f64> {
     let mut inv = Matrix3::zeros();
     for k in 0..3 {
         let s = svd.singular_values[k];
+        if s > rel_tol * largest && s > 0.0 {
+            inv += v_t.row(k).transpose() * u.column(k).transpose() / s;
+        }
+    }
+    inv
+}
+
+/// Feature `i`'s `3 x n` Jacobian from the [`super::eval::JacobianModel`] layout.
+pub fn feature_jacobian(all: &[f32], i: usize, n: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(3, n, |r, c| all[i * 3 * n + c * 3 + r] as f64)
+}
+
+/// [`truncated_pinv`] of a matrix of any shape. A 3x3 matrix takes exactly the path of
+/// [`truncated_pinv`] (nalgebra's closed-form 3x3 SVD), so the paper's 3-DoF results do not
+/// depend on which of the two is called.
+pub fn pinv(j: &DMatrix<f64>, rel_tol: f64) -> DMatrix<f64> {
+    if j.shape() == (3, 3) {
+        let inv = truncated_pinv(&Matrix3::from_fn(|r, c| j[(r, c)]), rel_tol);
+        return DMatrix::from_fn(3, 3, |r, c| inv[(r, c)]);
+    }
+    let (rows, cols) = j.shape();
+    if rows == 0 || cols == 0 || !j.iter().all(|v| v.is_finite()) {
+        return DMatrix::zeros(cols, rows);
+    }
+    let svd = j.clone().svd(true, true);
+    let (u, v_t) = (svd.u.expect("u requested"), svd.v_t.expect("v_t requested"));
+    let largest = svd.singular_values.max();
+    let mut inv = DMatrix::zeros(cols, rows);
+    for (k, &s) in svd.singular_values.iter().enumerate() {
         if s > rel_tol * largest && s > 0.0 {
             inv += v_t.row(k).transpose() * u.column(k).transpose() / s;
         }

@@ -5,6 +5,8 @@
 //! layers), so models can be trained and evaluated on data from any source.
 //!
 //! - [`rbfn`]: the network (eqs. 3-7) and its model files.
+//! - [`layout`]: the dimensions of a sample (features, grippers) and its CSV columns.
+//! - [`input`]: the input representations the network can see the shape in.
 //! - [`dataset`]: the CSV + RON-sidecar data set format.
 //! - [`kmeans`]: k-means initialisation of the neurons.
 //! - [`mod@train`]: Adam on the smooth-L1 loss (eqs. 8-10), deterministic for any thread count.
@@ -13,11 +15,17 @@
 
 pub mod dataset;
 pub mod eval;
+pub mod input;
 pub mod kmeans;
+pub mod layout;
 pub mod linalg;
 pub mod rbfn;
 pub mod train;
 
-pub use dataset::{DATASET_FORMAT_VERSION, Dataset, DatasetError, DatasetMeta, DroppedEpisode};
+pub use dataset::{
+    DATASET_FORMAT_VERSION, DataSource, Dataset, DatasetError, DatasetMeta, DroppedEpisode,
+};
+pub use input::InputRepresentation;
+pub use layout::{GripperKind, Layout};
 pub use rbfn::{ModelError, Normalisation, Rbfn};
 pub use train::{TrainError, TrainReport, train};

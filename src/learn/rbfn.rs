@@ -9,6 +9,8 @@
 //!
 //! This module owns inference and the file format; training lives in [`mod@super::train`].
 
+use super::input::{InputRepresentation, feature_polyline_length};
+use super::layout::{GripperKind, Layout};
 use crate::common::fs::{WriteError, write_atomically};
 use crate::scene::Provenance;
 use serde::{Deserialize, Serialize};
@@ -62,6 +64,28 @@ pub enum ModelError {
         /// What it is used with.
         context: String,
     },
+    /// The model was trained for other grippers (same `n`, other kinds) than it is used with.
+    #[error("the model was trained for grippers {model:?}, but {context} has {expected:?}")]
+    Grippers {
+        /// The model's grippers.
+        model: Vec<GripperKind>,
+        /// Those it is used with.
+        expected: Vec<GripperKind>,
+        /// What it is used with.
+        context: String,
+    },
+    /// An encoded input does not have the length of the model's representation.
+    #[error(
+        "an input of {got} values was given to a model on {representation:?} inputs, which take {expected}"
+    )]
+    Input {
+        /// The model's representation.
+        representation: InputRepresentation,
+        /// Values the representation has.
+        expected: usize,
+        /// Values given.
+        got: usize,
+    },
 }
 
 /// `exp(x)` for `x <= 0` (the only range a Gaussian neuron needs), written so that loops over
@@ -87,18 +111,35 @@ pub fn neuron_exp(x: f32) -> f32 {
     p * two_k
 }
 
-/// Scales that map physical data to the network's normalised inputs and outputs.
+/// Scales that map physical data to the network's normalised inputs and outputs, one per
+/// group of components: shape and orientation inputs, linear and angular commands.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Normalisation {
-    /// Mean shape, one value per input component.
+    /// Mean input, one value per input component.
     pub phi_mean: Vec<f32>,
-    /// One scale for all shape components (keeps distances isotropic), m.
+    /// One scale for all shape components (keeps distances isotropic): m for world positions,
+    /// none for unit vectors.
     pub phi_scale: f32,
+    /// One scale for all gripper-orientation components (1 without rotating grippers).
+    #[serde(default = "one")]
+    pub phi_scale_orientation: f32,
     /// RMS feature speed component, m/s.
     pub xdot_scale: f32,
-    /// RMS command component, m/s.
+    /// RMS linear command component, m/s.
     pub rdot_scale: f32,
+    /// RMS angular command component, rad/s (times the rope-length proxy when the model
+    /// scales angular columns by it; 1 without rotating grippers).
+    #[serde(default = "one")]
+    pub rdot_scale_angular: f32,
+}
+
+fn one() -> f32 {
+    1.0
+}
+
+fn paper_grippers() -> Vec<GripperKind> {
+    vec![GripperKind::Translating]
 }
 
 #[cfg(test)]
@@ -133,9 +174,19 @@ pub struct Rbfn {
     pub n: usize,
     /// Hidden neurons q.
     pub q: usize,
+    /// The grippers of the command, in order (their command dimensions sum to `n`).
+    #[serde(default = "paper_grippers")]
+    pub grippers: Vec<GripperKind>,
+    /// What the network's input is made of.
+    #[serde(default)]
+    pub input: InputRepresentation,
+    /// Whether the network predicts angular Jacobian columns divided by the rope-length proxy
+    /// ([`feature_polyline_length`]), so they carry over to ropes of other lengths.
+    #[serde(default)]
+    pub angular_by_length: bool,
     /// Input and output scales.
     pub normalisation: Normalisation,
-    /// Centres, `q x (m l)` row-major, in normalised input units.
+    /// Centres, `q x d` row-major (`d` the input dimension), in normalised input units.
     pub mu: Vec<f32>,
     /// Widths, `q`.
     pub sigma: Vec<f32>,
@@ -148,23 +199,44 @@ pub struct Rbfn {
 }
 
 impl Rbfn {
-    /// A network with the given centres and widths and zero weights.
+    /// A network on world-position inputs with the given centres and widths and zero weights.
     pub fn new(
-        m: usize,
-        l: usize,
-        n: usize,
+        layout: &Layout,
+        normalisation: Normalisation,
+        mu: Vec<f32>,
+        sigma: Vec<f32>,
+    ) -> Self {
+        Rbfn::with_input(
+            layout,
+            InputRepresentation::WorldPositions,
+            false,
+            normalisation,
+            mu,
+            sigma,
+        )
+    }
+
+    /// A network on `input`, with the given centres and widths and zero weights.
+    pub fn with_input(
+        layout: &Layout,
+        input: InputRepresentation,
+        angular_by_length: bool,
         normalisation: Normalisation,
         mu: Vec<f32>,
         sigma: Vec<f32>,
     ) -> Self {
         let q = sigma.len();
-        assert_eq!(mu.len(), q * m * l, "centres must be q x (m l)");
+        let (m, l, n) = (layout.m, super::layout::FEATURE_DIM, layout.n());
+        assert_eq!(mu.len(), q * input.dim(layout), "centres must be q x d");
         Rbfn {
             format_version: MODEL_FORMAT_VERSION,
             m,
             l,
             n,
             q,
+            grippers: layout.grippers.clone(),
+            input,
+            angular_by_length,
             normalisation,
             mu,
             sigma,
@@ -173,9 +245,25 @@ impl Rbfn {
         }
     }
 
-    /// Input dimension `m l`.
+    /// The features and grippers the model is for.
+    pub fn layout(&self) -> Layout {
+        Layout::new(self.m, self.grippers.clone())
+    }
+
+    /// Input dimension `d`: `m l` shape values and 6 per rotating gripper.
     pub fn input_dim(&self) -> usize {
-        self.m * self.l
+        let rotating = self
+            .grippers
+            .iter()
+            .filter(|g| **g == GripperKind::SixDof)
+            .count();
+        self.m * self.l + 6 * rotating
+    }
+
+    /// The network input `phi` of an observation (physical units, before normalisation):
+    /// `features` holds the `3 m` feature positions, `poses` the grippers' pose components.
+    pub fn encode(&self, features: &[f32], poses: &[f32], out: &mut [f32]) {
+        self.input.encode(&self.layout(), features, poses, out);
     }
 
     /// Output dimension `m l n`.
@@ -183,23 +271,59 @@ impl Rbfn {
         self.m * self.l * self.n
     }
 
-    /// Factor from the network's normalised Jacobian to physical units.
+    /// Factor from the network's normalised Jacobian to physical units (linear columns).
     pub fn jacobian_scale(&self) -> f32 {
         self.normalisation.xdot_scale / self.normalisation.rdot_scale
     }
 
-    /// Normalises a physical shape into `out`.
-    pub fn normalise_shape(&self, phi: &[f32], out: &mut [f32]) {
-        let nrm = &self.normalisation;
-        for ((o, &p), &mean) in out.iter_mut().zip(phi).zip(&nrm.phi_mean) {
-            *o = (p - mean) / nrm.phi_scale;
+    /// Factor from the network's normalised Jacobian column `c` to physical units, for a
+    /// shape whose rope-length proxy is `length` (only read by angular columns of a model
+    /// with [`Rbfn::angular_by_length`]).
+    pub fn column_scale(&self, c: usize, length: f32) -> f32 {
+        if !self.layout().is_angular(c) {
+            return self.jacobian_scale();
+        }
+        let scale = self.normalisation.xdot_scale / self.normalisation.rdot_scale_angular;
+        if self.angular_by_length {
+            scale * length
+        } else {
+            scale
         }
     }
 
-    /// Activations `theta(phi)` (eq. 4) of a physical shape, written into `theta` (length q).
-    /// `scratch` must hold `m l` values. Allocates nothing.
+    /// Normalises an input `phi` (see [`Rbfn::encode`]) into `out`, each group by its scale.
+    pub fn normalise_input(&self, phi: &[f32], out: &mut [f32]) {
+        let nrm = &self.normalisation;
+        let shape = self.m * self.l;
+        for (a, ((o, &p), &mean)) in out.iter_mut().zip(phi).zip(&nrm.phi_mean).enumerate() {
+            let scale = if a < shape {
+                nrm.phi_scale
+            } else {
+                nrm.phi_scale_orientation
+            };
+            *o = (p - mean) / scale;
+        }
+    }
+
+    /// Checks that an encoded input has the length of the model's representation.
+    ///
+    /// # Errors
+    /// [`ModelError::Input`].
+    pub fn check_input(&self, phi: &[f32]) -> Result<(), ModelError> {
+        if phi.len() != self.input_dim() {
+            return Err(ModelError::Input {
+                representation: self.input,
+                expected: self.input_dim(),
+                got: phi.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Activations `theta(phi)` (eq. 4) of an input `phi` (see [`Rbfn::encode`]), written into
+    /// `theta` (length q). `scratch` must hold `d` values. Allocates nothing.
     pub fn activations(&self, phi: &[f32], scratch: &mut [f32], theta: &mut [f32]) {
-        self.normalise_shape(phi, scratch);
+        self.normalise_input(phi, scratch);
         let d = self.input_dim();
         for (k, t) in theta.iter_mut().enumerate() {
             let mu = &self.mu[k * d..(k + 1) * d];
@@ -209,20 +333,47 @@ impl Rbfn {
     }
 
     /// All `m` Jacobians in physical units from activations: `out[i*l*n + c*l + j]` is
-    /// `J^{x_i}_{j c}` (eq. 3 layout).
-    pub fn jacobians_from_activations(&self, theta: &[f32], out: &mut [f32]) {
-        let scale = self.jacobian_scale();
-        for (o, row) in out.iter_mut().zip(self.w.chunks_exact(self.q)) {
+    /// `J^{x_i}_{j c}` (eq. 3 layout). `features` (the `3 m` positions) is only read for the
+    /// rope-length proxy of a model with [`Rbfn::angular_by_length`].
+    pub fn jacobians_from_activations(&self, theta: &[f32], features: &[f32], out: &mut [f32]) {
+        let length = if self.angular_by_length {
+            feature_polyline_length(features)
+        } else {
+            0.0
+        };
+        let scales: Vec<f32> = (0..self.n).map(|c| self.column_scale(c, length)).collect();
+        for (k, (o, row)) in out.iter_mut().zip(self.w.chunks_exact(self.q)).enumerate() {
+            let scale = scales[(k / self.l) % self.n];
             *o = scale * row.iter().zip(theta).map(|(w, t)| w * t).sum::<f32>();
         }
     }
 
-    /// All `m` Jacobians of a physical shape (see [`Rbfn::jacobians_from_activations`]).
-    pub fn jacobians(&self, phi: &[f32], out: &mut [f32]) {
+    /// All `m` Jacobians of an observation: `features` the `3 m` positions, `poses` the
+    /// grippers' pose components (see [`Rbfn::jacobians_from_activations`]).
+    pub fn jacobians(&self, features: &[f32], poses: &[f32], out: &mut [f32]) {
+        let mut phi = vec![0.0; self.input_dim()];
         let mut scratch = vec![0.0; self.input_dim()];
         let mut theta = vec![0.0; self.q];
-        self.activations(phi, &mut scratch, &mut theta);
-        self.jacobians_from_activations(&theta, out);
+        self.encode(features, poses, &mut phi);
+        self.activations(&phi, &mut scratch, &mut theta);
+        self.jacobians_from_activations(&theta, features, out);
+    }
+
+    /// Checks the model's features and grippers against what it is used with.
+    ///
+    /// # Errors
+    /// [`ModelError::Dimension`] for another `m` or `n`, [`ModelError::Grippers`] for other
+    /// grippers with the same `n`.
+    pub fn check_layout(&self, layout: &Layout, context: &str) -> Result<(), ModelError> {
+        self.check_dimensions(layout.m, self.l, layout.n(), context)?;
+        if self.grippers != layout.grippers {
+            return Err(ModelError::Grippers {
+                model: self.grippers.clone(),
+                expected: layout.grippers.clone(),
+                context: context.to_string(),
+            });
+        }
+        Ok(())
     }
 
     /// Checks the model's dimensions against what it is used with.
@@ -326,6 +477,29 @@ impl Rbfn {
                 return Err(format(format!("`{name}` = {value}: must be 1 to {max}")));
             }
         }
+        if model.l != super::layout::FEATURE_DIM {
+            return Err(format(format!(
+                "`l` = {}: features are points in space (l = 3)",
+                model.l
+            )));
+        }
+        let layout = model.layout();
+        if layout.n() != model.n {
+            return Err(format(format!(
+                "`grippers` {:?} command {} components, but `n` = {}",
+                model.grippers,
+                layout.n(),
+                model.n
+            )));
+        }
+        if model.m < model.input.min_features() {
+            return Err(format(format!(
+                "`input` {:?} needs at least {} features, the model has m = {}",
+                model.input,
+                model.input.min_features(),
+                model.m
+            )));
+        }
         // Bounded above, so these products cannot overflow.
         let d = model.input_dim();
         for (name, len, expected) in [
@@ -352,17 +526,34 @@ impl Rbfn {
             .chain(&model.sigma)
             .chain(&model.w)
             .chain(&nrm.phi_mean)
-            .chain([&nrm.phi_scale, &nrm.xdot_scale, &nrm.rdot_scale])
+            .chain([
+                &nrm.phi_scale,
+                &nrm.phi_scale_orientation,
+                &nrm.xdot_scale,
+                &nrm.rdot_scale,
+                &nrm.rdot_scale_angular,
+            ])
             .all(|v| v.is_finite());
         if !finite {
             return Err(format("non-finite parameter".into()));
         }
-        if nrm.phi_scale <= 0.0 || nrm.xdot_scale <= 0.0 || nrm.rdot_scale <= 0.0 {
+        if [
+            nrm.phi_scale,
+            nrm.phi_scale_orientation,
+            nrm.xdot_scale,
+            nrm.rdot_scale,
+            nrm.rdot_scale_angular,
+        ]
+        .iter()
+        .any(|s| *s <= 0.0)
+        {
             return Err(format("normalisation scales must be positive".into()));
         }
         // Jacobians are weights times theta (at most 1 each, q of them) times this scale: both
         // must stay finite, or a loaded model predicts infinities.
-        let scale = model.jacobian_scale();
+        let scale = model
+            .jacobian_scale()
+            .max(nrm.xdot_scale / nrm.rdot_scale_angular);
         let largest = model.w.iter().fold(0.0f32, |a, w| a.max(w.abs()));
         if !(scale.is_normal() && (largest * scale * model.q as f32).is_finite()) {
             return Err(format(format!(

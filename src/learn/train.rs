@@ -47,6 +47,16 @@ pub enum TrainError {
         /// The loss.
         loss: f64,
     },
+    /// The input representation cannot be made from the data's features.
+    #[error("the {input:?} input needs at least {needed} features, the data have m = {m}")]
+    Representation {
+        /// The representation asked for.
+        input: crate::scene::InputRepresentation,
+        /// Features it needs.
+        needed: usize,
+        /// Features the data have.
+        m: usize,
+    },
     /// The thread pool could not be built.
     #[error("cannot start {threads} training threads: {message}")]
     Threads {
@@ -66,7 +76,9 @@ pub struct TrainData {
     pub l: usize,
     /// Command dimension n.
     pub n: usize,
-    /// Normalised shapes, `m l` per row.
+    /// Input dimension d.
+    pub d: usize,
+    /// Normalised inputs, `d` per row.
     pub phi: Vec<f32>,
     /// Normalised feature velocities, `m l` per row.
     pub xdot: Vec<f32>,
@@ -85,67 +97,136 @@ impl TrainData {
         self.rdot.is_empty()
     }
 
-    /// The normalisation fitted to these data sets: mean shape, one shape scale, RMS speeds.
-    pub fn fit_normalisation(sets: &[&Dataset]) -> Result<Normalisation, TrainError> {
-        let (m, l, n) = Dataset::check_compatible(sets)?;
-        let d = m * l;
-        let rows: usize = sets.iter().map(|s| s.len()).sum();
-        let mut mean = vec![0.0f64; d];
+    /// The data sets encoded in `spec`'s input representation, the normalisation fitted to
+    /// them (mean input, one scale per input group, RMS speeds per command group) and the
+    /// normalised data.
+    ///
+    /// # Errors
+    /// [`TrainError::Data`] for sets that do not fit together, [`TrainError::Representation`]
+    /// for a representation the features cannot give.
+    pub fn prepare(
+        sets: &[&Dataset],
+        spec: &TrainSpec,
+    ) -> Result<(Normalisation, TrainData), TrainError> {
+        Dataset::check_compatible(sets)?;
+        let layout = sets[0].meta.layout();
+        let input = spec.input;
+        if layout.m < input.min_features() {
+            return Err(TrainError::Representation {
+                input,
+                needed: input.min_features(),
+                m: layout.m,
+            });
+        }
+        let (d, n, ml) = (input.dim(&layout), layout.n(), layout.feature_values());
+        let shape = input.shape_dim(&layout);
+        let angular: Vec<bool> = (0..n).map(|c| layout.is_angular(c)).collect();
+        // Encoded inputs and commands, angular components times the rope-length proxy when
+        // the model predicts angular columns per unit length.
+        let mut phi = Vec::new();
+        let mut rdot = Vec::new();
+        let mut xdot = Vec::new();
         for s in sets {
-            for row in s.x.chunks_exact(d) {
-                for (acc, v) in mean.iter_mut().zip(row) {
-                    *acc += *v as f64;
-                }
+            let start = phi.len();
+            phi.resize(start + s.len() * d, 0.0);
+            for (t, out) in phi[start..].chunks_exact_mut(d).enumerate() {
+                input.encode(&layout, s.shape(t), s.poses(t), out);
+            }
+            for t in 0..s.len() {
+                let length = if spec.angular_by_length {
+                    super::input::feature_polyline_length(s.shape(t))
+                } else {
+                    1.0
+                };
+                rdot.extend(s.command(t).iter().zip(&angular).map(|(v, a)| {
+                    if *a && spec.angular_by_length {
+                        v * length
+                    } else {
+                        *v
+                    }
+                }));
+            }
+            xdot.extend_from_slice(&s.xdot);
+        }
+        let rows = rdot.len() / n;
+        let mut mean = vec![0.0f64; d];
+        for row in phi.chunks_exact(d) {
+            for (acc, v) in mean.iter_mut().zip(row) {
+                *acc += *v as f64;
             }
         }
         mean.iter_mut().for_each(|v| *v /= rows.max(1) as f64);
-        let mut var = 0.0f64;
-        let (mut xdot2, mut rdot2) = (0.0f64, 0.0f64);
-        for s in sets {
-            for row in s.x.chunks_exact(d) {
-                var += row
-                    .iter()
-                    .zip(&mean)
-                    .map(|(v, m)| (*v as f64 - m).powi(2))
-                    .sum::<f64>();
+        let (mut var_shape, mut var_orientation) = (0.0f64, 0.0f64);
+        for row in phi.chunks_exact(d) {
+            var_shape += row[..shape]
+                .iter()
+                .zip(&mean)
+                .map(|(v, m)| (*v as f64 - m).powi(2))
+                .sum::<f64>();
+            var_orientation += row[shape..]
+                .iter()
+                .zip(&mean[shape..])
+                .map(|(v, m)| (*v as f64 - m).powi(2))
+                .sum::<f64>();
+        }
+        let xdot2 = xdot.iter().map(|v| (*v as f64).powi(2)).sum::<f64>();
+        let (mut linear2, mut angular2) = (0.0f64, 0.0f64);
+        for row in rdot.chunks_exact(n) {
+            for (v, a) in row.iter().zip(&angular) {
+                if *a {
+                    angular2 += (*v as f64).powi(2);
+                } else {
+                    linear2 += (*v as f64).powi(2);
+                }
             }
-            xdot2 += s.xdot.iter().map(|v| (*v as f64).powi(2)).sum::<f64>();
-            rdot2 += s.rdot.iter().map(|v| (*v as f64).powi(2)).sum::<f64>();
         }
         let count = rows.max(1) as f64;
-        let rms =
-            |sum: f64, per_row: usize| ((sum / (count * per_row as f64)).sqrt() as f32).max(1e-9);
-        Ok(Normalisation {
-            phi_mean: mean.iter().map(|v| *v as f32).collect(),
-            phi_scale: rms(var, d),
-            xdot_scale: rms(xdot2, d),
-            rdot_scale: rms(rdot2, n),
-        })
-    }
-
-    /// The data sets normalised by `nrm`.
-    pub fn new(sets: &[&Dataset], nrm: &Normalisation) -> Result<TrainData, TrainError> {
-        let (m, l, n) = Dataset::check_compatible(sets)?;
-        let mut data = TrainData {
-            m,
-            l,
-            n,
-            phi: Vec::new(),
-            xdot: Vec::new(),
-            rdot: Vec::new(),
-        };
-        for s in sets {
-            for row in s.x.chunks_exact(m * l) {
-                data.phi.extend(
-                    row.iter()
-                        .zip(&nrm.phi_mean)
-                        .map(|(v, mu)| (v - mu) / nrm.phi_scale),
-                );
+        let rms = |sum: f64, per_row: usize| {
+            if per_row == 0 {
+                1.0
+            } else {
+                ((sum / (count * per_row as f64)).sqrt() as f32).max(1e-9)
             }
-            data.xdot.extend(s.xdot.iter().map(|v| v / nrm.xdot_scale));
-            data.rdot.extend(s.rdot.iter().map(|v| v / nrm.rdot_scale));
+        };
+        let angular_count = angular.iter().filter(|a| **a).count();
+        let nrm = Normalisation {
+            phi_mean: mean.iter().map(|v| *v as f32).collect(),
+            phi_scale: rms(var_shape, shape),
+            phi_scale_orientation: rms(var_orientation, d - shape),
+            xdot_scale: rms(xdot2, ml),
+            rdot_scale: rms(linear2, n - angular_count),
+            rdot_scale_angular: rms(angular2, angular_count),
+        };
+        for row in phi.chunks_exact_mut(d) {
+            for (a, (v, mu)) in row.iter_mut().zip(&nrm.phi_mean).enumerate() {
+                let scale = if a < shape {
+                    nrm.phi_scale
+                } else {
+                    nrm.phi_scale_orientation
+                };
+                *v = (*v - mu) / scale;
+            }
         }
-        Ok(data)
+        xdot.iter_mut().for_each(|v| *v /= nrm.xdot_scale);
+        for row in rdot.chunks_exact_mut(n) {
+            for (v, a) in row.iter_mut().zip(&angular) {
+                *v /= if *a {
+                    nrm.rdot_scale_angular
+                } else {
+                    nrm.rdot_scale
+                };
+            }
+        }
+        let data = TrainData {
+            m: layout.m,
+            l: super::layout::FEATURE_DIM,
+            n,
+            d,
+            phi,
+            xdot,
+            rdot,
+        };
+        Ok((nrm, data))
     }
 }
 
@@ -522,8 +603,7 @@ fn train_in_pool(
     progress: ProgressFn<'_>,
 ) -> Result<(Rbfn, TrainReport), TrainError> {
     let sources = Dataset::sources(sets, spec.mix_ropes)?;
-    let nrm = TrainData::fit_normalisation(sets)?;
-    let data = TrainData::new(sets, &nrm)?;
+    let (nrm, data) = TrainData::prepare(sets, spec)?;
     let q = spec.neurons.get();
     if data.len() < q.max(2) {
         return Err(TrainError::TooFewSamples {
@@ -533,10 +613,16 @@ fn train_in_pool(
     }
     let clock = Instant::now();
     let mut rng = Rng::new(spec.seed);
-    let (mu, sigma) =
-        kmeans::init_neurons(&data.phi, data.m * data.l, &kmeans_config(spec), &mut rng);
+    let (mu, sigma) = kmeans::init_neurons(&data.phi, data.d, &kmeans_config(spec), &mut rng);
     let kmeans_seconds = clock.elapsed().as_secs_f64();
-    let mut model = Rbfn::new(data.m, data.l, data.n, nrm, mu, sigma);
+    let mut model = Rbfn::with_input(
+        &sets[0].meta.layout(),
+        spec.input,
+        spec.angular_by_length,
+        nrm,
+        mu,
+        sigma,
+    );
     model.provenance = sources;
     let mut report = TrainReport {
         samples: data.len(),
@@ -618,46 +704,93 @@ pub fn fit(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::learn::rbfn::Normalisation;
 
-    fn random_problem(rows: usize) -> (Rbfn, TrainData) {
-        let (m, l, n, q) = (2, 3, 3, 5);
-        let d = m * l;
+    use crate::learn::dataset::DatasetMeta;
+    use crate::learn::layout::{GripperKind, Layout};
+    use crate::scene::InputRepresentation;
+
+    /// Random rows of `layout` (poses with unit quaternions), prepared as `input` with a
+    /// random network on them.
+    fn random_problem_of(
+        rows: usize,
+        layout: &Layout,
+        input: InputRepresentation,
+        angular_by_length: bool,
+    ) -> (Rbfn, TrainData) {
+        let q = 5;
         let mut rng = Rng::new(3);
         let mut g = |s: f64| (rng.normal() * s) as f32;
+        let mut set = Dataset::empty(DatasetMeta::external(layout, 0.1, "random"));
+        for t in 0..rows {
+            set.t.push(t as f32 * 0.1);
+            set.episode.push(0);
+            for kind in &layout.grippers {
+                set.r.extend((0..3).map(|_| g(0.2)));
+                if *kind == GripperKind::SixDof {
+                    let quat: Vec<f32> = (0..4).map(|_| g(1.0)).collect();
+                    let norm = quat.iter().map(|v| v * v).sum::<f32>().sqrt();
+                    set.r.extend(quat.iter().map(|v| v / norm));
+                }
+            }
+            set.rdot.extend((0..layout.n()).map(|_| g(0.05)));
+            set.x.extend((0..3 * layout.m).map(|_| g(0.3)));
+            set.xdot.extend((0..3 * layout.m).map(|_| g(0.08)));
+        }
+        let spec = TrainSpec {
+            input,
+            angular_by_length,
+            ..TrainSpec::default()
+        };
+        let (nrm, data) = TrainData::prepare(&[&set], &spec).expect("random data prepare");
+        let d = data.d;
         let mu: Vec<f32> = (0..q * d).map(|_| g(1.0)).collect();
-        let sigma: Vec<f32> = (0..q).map(|_| 1.5 + g(0.1)).collect();
-        let nrm = Normalisation {
-            phi_mean: vec![0.0; d],
-            phi_scale: 1.0,
-            xdot_scale: 1.0,
-            rdot_scale: 1.0,
-        };
-        let mut model = Rbfn::new(m, l, n, nrm, mu, sigma);
+        let sigma: Vec<f32> = (0..q).map(|_| 1.5 * (d as f32).sqrt() + g(0.1)).collect();
+        let mut model = Rbfn::with_input(layout, input, angular_by_length, nrm, mu, sigma);
         model.w.iter_mut().for_each(|w| *w = g(0.5));
-        let data = TrainData {
-            m,
-            l,
-            n,
-            phi: (0..rows * d).map(|_| g(1.0)).collect(),
-            xdot: (0..rows * m * l).map(|_| g(1.5)).collect(),
-            rdot: (0..rows * n).map(|_| g(1.0)).collect(),
-        };
         (model, data)
+    }
+
+    fn random_problem(rows: usize) -> (Rbfn, TrainData) {
+        random_problem_of(
+            rows,
+            &Layout::paper(2),
+            InputRepresentation::WorldPositions,
+            false,
+        )
     }
 
     /// Central differences in f64 of the f32 loss, against the analytic gradient.
     #[test]
     fn gradients_match_finite_differences() {
         let (model, data) = random_problem(40);
+        check_gradients(&model, &data);
+    }
+
+    /// The same for a 6-DoF gripper and for two (n = 6, 12), on both input representations.
+    #[test]
+    fn gradients_match_finite_differences_for_rotating_grippers() {
+        for grippers in [vec![GripperKind::SixDof], vec![GripperKind::SixDof; 2]] {
+            for (input, by_length) in [
+                (InputRepresentation::WorldPositions, false),
+                (InputRepresentation::Relative, true),
+            ] {
+                let layout = Layout::new(3, grippers.clone());
+                let (model, data) = random_problem_of(40, &layout, input, by_length);
+                assert_eq!((data.n, data.d), (layout.n(), 9 + 6 * grippers.len()));
+                check_gradients(&model, &data);
+            }
+        }
+    }
+
+    fn check_gradients(model: &Rbfn, data: &TrainData) {
         let rows: Vec<usize> = (0..data.len()).collect();
         // beta = 0.7 exercises both branches of the smooth-L1 loss.
         let beta = 0.7;
-        let (_, grad) = loss_and_gradient(&model, &data, &rows, beta);
+        let (_, grad) = loss_and_gradient(model, data, &rows, beta);
         let loss_with = |f: &dyn Fn(&mut Rbfn)| {
             let mut m = model.clone();
             f(&mut m);
-            loss_and_gradient(&m, &data, &rows, beta).0
+            loss_and_gradient(&m, data, &rows, beta).0
         };
         let h = 1e-2f32;
         let mut worst: f64 = 0.0;

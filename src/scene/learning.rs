@@ -24,6 +24,28 @@ pub struct CollectSpec {
     /// Length of one episode, s. Long collections run as independent episodes in parallel,
     /// each from a freshly settled DLO and with a seed derived from `seed` and its index.
     pub episode_seconds: Positive,
+    /// Where the near-end gripper's targets are drawn (needed when the scene has one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub near_workspace: Option<Aabb>,
+    /// Largest angular speed of a rotating gripper, rad/s: a target orientation further than
+    /// `angular_speed_limit * period` is pulled in along the way to it.
+    #[serde(skip_serializing_if = "is_default_angular_speed")]
+    pub angular_speed_limit: Positive,
+    /// A rotating gripper's target orientations are drawn within this angle of its starting
+    /// orientation, degrees.
+    #[serde(skip_serializing_if = "is_default_rotation")]
+    pub max_rotation_deg: Positive,
+}
+
+const DEFAULT_ANGULAR_SPEED: f32 = 0.3;
+const DEFAULT_ROTATION_DEG: f32 = 30.0;
+
+fn is_default_angular_speed(v: &Positive) -> bool {
+    v.get() == DEFAULT_ANGULAR_SPEED
+}
+
+fn is_default_rotation(v: &Positive) -> bool {
+    v.get() == DEFAULT_ROTATION_DEG
 }
 
 impl Default for CollectSpec {
@@ -40,8 +62,26 @@ impl Default for CollectSpec {
             sample_rate_hz: Positive::lit(10.0),
             seed: 0,
             episode_seconds: Positive::lit(60.0),
+            near_workspace: None,
+            angular_speed_limit: Positive::lit(DEFAULT_ANGULAR_SPEED),
+            max_rotation_deg: Positive::lit(DEFAULT_ROTATION_DEG),
         }
     }
+}
+
+/// How an observation becomes the network input `phi`.
+///
+/// Both end with the orientations of the rotating grippers, 6 values each (the first two
+/// columns of the rotation matrix: continuous, unlike a quaternion's sign).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize, Serialize)]
+pub enum InputRepresentation {
+    /// The paper's: the `3 m` world-frame feature positions.
+    #[default]
+    WorldPositions,
+    /// The unit vectors between consecutive features (`3 (m - 1)` values) and the unit vector
+    /// from the first feature to the last (3): the shape without its position or size, so a
+    /// model can carry over to ropes of other lengths. Needs `m >= 2`.
+    Relative,
 }
 
 /// Offline training of the RBFN (eqs. 3-10).
@@ -73,6 +113,15 @@ pub struct TrainSpec {
     /// Train on data sets from different ropes or feature layouts together (default: refused,
     /// as a mix-up is far likelier than intent). The model then records every source.
     pub mix_ropes: bool,
+    /// What the network's input is made of (default: the paper's world positions).
+    // Defaults are not written, so the settings text (and the model cache keyed by it) of
+    // scenes that predate these fields stays the same.
+    #[serde(skip_serializing_if = "is_default")]
+    pub input: InputRepresentation,
+    /// Predict angular Jacobian columns divided by the rope-length proxy (the length of the
+    /// polyline through the features), so they carry over to ropes of other lengths.
+    #[serde(skip_serializing_if = "is_default")]
+    pub angular_by_length: bool,
 }
 
 impl Default for TrainSpec {
@@ -92,6 +141,12 @@ impl Default for TrainSpec {
             width_scale: Positive::lit(14.142136),
             threads: None,
             mix_ropes: false,
+            input: InputRepresentation::WorldPositions,
+            angular_by_length: false,
         }
     }
+}
+
+fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
 }

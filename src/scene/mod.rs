@@ -34,9 +34,9 @@ mod values;
 pub use dlo::{DloSpec, InitialShape, Mass, Stiffness};
 pub use error::SceneError;
 pub use features::FeatureSpec;
-pub use gripper::{GripperSpec, LockedAxes};
+pub use gripper::{GripperKind, GripperSpec, LockedAxes};
 pub use invariants::InvariantSpec;
-pub use learning::{CollectSpec, TrainSpec};
+pub use learning::{CollectSpec, InputRepresentation, TrainSpec};
 pub use motion::Motion;
 pub use obstacle::Obstacle;
 pub use physics::{DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, multibody_pieces};
@@ -52,6 +52,15 @@ use error::{locate_field, parse_error_field};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// Which end of the DLO a gripper holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum HeldEnd {
+    /// The end at `dlo.fixed_end` (arc length 0).
+    Near,
+    /// The other end (arc length = the DLO's length).
+    Far,
+}
+
 /// A whole scene.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -62,6 +71,10 @@ pub struct Scene {
     pub dlo: DloSpec,
     /// The controlled gripper at the far end; `None` leaves that end free (e.g. a cantilever).
     pub gripper: Option<GripperSpec>,
+    /// A controlled gripper holding the near end (at `dlo.fixed_end`, which then moves with
+    /// it); `None` (the default) clamps that end in place. Its command components come first.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub near_gripper: Option<GripperSpec>,
     /// Static obstacles.
     pub obstacles: Vec<Obstacle>,
     /// Feature points.
@@ -89,6 +102,7 @@ impl Default for Scene {
             physics: PhysicsSpec::default(),
             dlo: DloSpec::default(),
             gripper: Some(GripperSpec::default()),
+            near_gripper: None,
             obstacles: Vec::new(),
             features: FeatureSpec::default(),
             control_rate_hz: Positive::lit(10.0),
@@ -104,6 +118,21 @@ impl Default for Scene {
 }
 
 impl Scene {
+    /// The controlled grippers in command order (the near end's first), with the end each
+    /// holds.
+    pub fn grippers(&self) -> Vec<(HeldEnd, &GripperSpec)> {
+        self.near_gripper
+            .iter()
+            .map(|g| (HeldEnd::Near, g))
+            .chain(self.gripper.iter().map(|g| (HeldEnd::Far, g)))
+            .collect()
+    }
+
+    /// The kinds of the controlled grippers, in command order.
+    pub fn gripper_kinds(&self) -> Vec<GripperKind> {
+        self.grippers().iter().map(|(_, g)| g.kind).collect()
+    }
+
     /// Reads and validates a scene file. Relative paths in it (`task.model`,
     /// `task.model_from`) are resolved against the file's directory.
     ///

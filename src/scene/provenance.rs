@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// Where a data set or model comes from: fingerprints of the rope (the whole `dlo` section:
 /// size, mass, stiffness, damping, where it is held and its initial shape) and of the feature
-/// layout, and the dimensions `(m, l, n)` of features and gripper command.
+/// and gripper layout, and the dimensions `(m, l, n)` of features and gripper command.
 ///
 /// Two scenes give equal provenance exactly when their ropes, features and dimensions are
 /// described the same; obstacles, tasks, physics and collection settings do not enter.
@@ -35,15 +35,25 @@ impl Provenance {
     /// The provenance of data collected in (or a model trained for) `scene`.
     pub fn of(scene: &Scene) -> Provenance {
         let rope = ron::to_string(&scene.dlo).expect("a rope description serialises");
-        let features = format!(
+        let mut features = format!(
             "{}/{}",
             scene.features.count.get(),
             scene.features.include_ends
         );
+        let kinds = scene.gripper_kinds();
+        // Only grippers other than the paper's enter the fingerprint, so the fingerprints of
+        // ropes held the paper's way (and the model caches keyed by them) stay as they were.
+        if kinds != [crate::common::GripperKind::Translating] || scene.near_gripper.is_some() {
+            features.push_str(&format!("/near {}/{kinds:?}", scene.near_gripper.is_some()));
+        }
         Provenance {
             rope: format!("{:016x}", fnv1a(rope.as_bytes())),
             features: format!("{:016x}", fnv1a(features.as_bytes())),
-            dims: [scene.features.count.get(), 3, 3],
+            dims: [
+                scene.features.count.get(),
+                3,
+                kinds.iter().map(|k| k.command_dim()).sum(),
+            ],
         }
     }
 

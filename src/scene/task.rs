@@ -32,6 +32,12 @@ pub enum TaskKind {
         /// Seconds within tolerance before nailing.
         hold_seconds: NonNegative,
     },
+    /// Bring several features to their points at once, a desired shape: the controller stacks
+    /// their Jacobians. The goal is reached when every one is within tolerance.
+    Shape {
+        /// `(feature, position)` pairs, each feature at most once.
+        targets: Vec<(Feature, Vec3)>,
+    },
 }
 
 /// The units of the online update law, as written in scene files (see

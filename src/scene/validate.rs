@@ -46,12 +46,34 @@ impl Scene {
         {
             return bad("control_rate_hz", e.to_string());
         }
-        if let Some(g) = &self.gripper
-            && let Some(ws) = &g.workspace
+        for (name, g) in [
+            ("gripper", &self.gripper),
+            ("near_gripper", &self.near_gripper),
+        ] {
+            let Some(g) = g else { continue };
+            if let Some(ws) = &g.workspace
+                && (0..3).any(|i| ws.min[i] > ws.max[i])
+            {
+                return bad(
+                    &format!("{name}.workspace"),
+                    "min must be below max on every axis".into(),
+                );
+            }
+            let locks_rotation = g.locked_axes.rx || g.locked_axes.ry || g.locked_axes.rz;
+            if g.kind == super::GripperKind::Translating
+                && (locks_rotation || g.angular_speed_limit.is_some())
+            {
+                return bad(
+                    &format!("{name}.kind"),
+                    "rotation locks and `angular_speed_limit` need a `SixDof` gripper".into(),
+                );
+            }
+        }
+        if let Some(ws) = &self.collect.near_workspace
             && (0..3).any(|i| ws.min[i] > ws.max[i])
         {
             return bad(
-                "gripper.workspace",
+                "collect.near_workspace",
                 "min must be below max on every axis".into(),
             );
         }
@@ -70,10 +92,26 @@ impl Scene {
                 TaskKind::FixedTarget { feature, .. } | TaskKind::Path { feature, .. } => {
                     vec![*feature]
                 }
-                TaskKind::Sequence { targets, .. } => targets.iter().map(|t| t.0).collect(),
+                TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
+                    targets.iter().map(|t| t.0).collect()
+                }
             };
             if features.is_empty() {
-                return bad("task.kind", "a Sequence needs at least one target".into());
+                return bad(
+                    "task.kind",
+                    "a Sequence or Shape needs at least one target".into(),
+                );
+            }
+            if let TaskKind::Shape { .. } = &task.kind
+                && let Some((k, f)) = features
+                    .iter()
+                    .enumerate()
+                    .find(|(k, f)| features[..*k].contains(f))
+            {
+                return bad(
+                    "task.kind",
+                    format!("a Shape lists {f} twice (target {})", k + 1),
+                );
             }
             if let Some(f) = features.iter().find(|f| f.number() > m) {
                 return bad(
@@ -86,8 +124,8 @@ impl Scene {
             {
                 return bad("task.kind", "path waypoint times must be increasing".into());
             }
-            if self.gripper.is_none() {
-                return bad("task", "a task needs the controlled gripper".into());
+            if self.gripper.is_none() && self.near_gripper.is_none() {
+                return bad("task", "a task needs a controlled gripper".into());
             }
         }
         let ws = &self.collect.workspace;
@@ -221,10 +259,12 @@ impl Scene {
                         .map(|(t, p)| vec![*t, p[0], p[1], p[2]])
                         .collect(),
                 )),
-                TaskKind::Sequence { targets, .. } => named.extend(items(
-                    "task.kind.targets",
-                    targets.iter().map(|(_, p)| p.to_vec()).collect(),
-                )),
+                TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
+                    named.extend(items(
+                        "task.kind.targets",
+                        targets.iter().map(|(_, p)| p.to_vec()).collect(),
+                    ))
+                }
             }
             named.push(("task.snapshots".into(), task.snapshots.clone()));
         }

@@ -62,6 +62,20 @@ pub enum SimError {
     /// The control rate is not a whole number of physics steps.
     #[error(transparent)]
     ControlRate(#[from] ControlRateError),
+    /// A command of the wrong length for the controlled grippers.
+    #[error("a command of {got} components was given to grippers that take {expected}")]
+    CommandDimension {
+        /// Components given.
+        got: usize,
+        /// Components the grippers take.
+        expected: usize,
+    },
+    /// A controlled gripper at an end the DLO was not built to hold.
+    #[error("the DLO was built without a gripper at its {end:?} end")]
+    NotHeld {
+        /// The end.
+        end: crate::scene::HeldEnd,
+    },
     /// The scene is invalid (it was built or changed in code).
     #[error(transparent)]
     Scene(#[from] Box<SceneError>),

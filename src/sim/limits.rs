@@ -1,4 +1,4 @@
-//! Limits on the gripper command: speed limit, workspace box, locked axes.
+//! Limits on a gripper's command: speed limits, workspace box, locked axes.
 //!
 //! Pure functions of the command and the gripper position; the last stage of the data flow
 //! before the command reaches the kinematic body.
@@ -6,23 +6,30 @@
 use crate::scene::{GripperSpec, Vec3};
 use rapier3d::math::Vector;
 
-/// Bounds applied to every gripper command.
+/// Bounds applied to every command of one gripper.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CommandLimits {
     /// Largest speed, m/s.
     pub speed_limit: Option<f32>,
     /// Workspace the gripper may not leave: (min, max).
     pub workspace: Option<(Vec3, Vec3)>,
-    /// Axes whose command is forced to zero.
+    /// Axes whose linear command is forced to zero.
     pub locked: [bool; 3],
+    /// Largest angular speed of a rotating gripper, rad/s.
+    pub angular_speed_limit: Option<f32>,
+    /// World axes whose angular command is forced to zero.
+    pub locked_angular: [bool; 3],
 }
 
 impl From<&GripperSpec> for CommandLimits {
     fn from(g: &GripperSpec) -> Self {
+        let a = &g.locked_axes;
         CommandLimits {
             speed_limit: g.speed_limit.map(|s| s.get()),
             workspace: g.workspace.map(|w| (w.min, w.max)),
-            locked: [g.locked_axes.x, g.locked_axes.y, g.locked_axes.z],
+            locked: [a.x, a.y, a.z],
+            angular_speed_limit: g.angular_speed_limit.map(|s| s.get()),
+            locked_angular: [a.rx, a.ry, a.rz],
         }
     }
 }
@@ -41,7 +48,7 @@ impl CommandLimits {
     /// ```
     /// use rapier_dlo::sim::CommandLimits;
     /// use rapier3d::math::Vector;
-    /// let limits = CommandLimits { speed_limit: Some(0.1), workspace: None, locked: [false, false, true] };
+    /// let limits = CommandLimits { speed_limit: Some(0.1), locked: [false, false, true], ..Default::default() };
     /// let u = limits.apply(Vector::ZERO, Vector::new(0.3, 0.0, 1.0), 0.1);
     /// assert!((u - Vector::new(0.1, 0.0, 0.0)).length() < 1e-6);
     /// ```
@@ -76,6 +83,21 @@ impl CommandLimits {
         self.limit_speed(u)
     }
 
+    /// The angular command actually applied for `w` (rad/s): non-finite components and locked
+    /// axes zeroed, the speed scaled down to the angular limit (direction kept).
+    pub fn apply_angular(&self, w: Vector) -> Vector {
+        let mut w = w;
+        for i in 0..3 {
+            if !w[i].is_finite() || self.locked_angular[i] {
+                w[i] = 0.0;
+            }
+        }
+        match self.angular_speed_limit {
+            Some(limit) if w.length() > limit => w * (limit / w.length()),
+            _ => w,
+        }
+    }
+
     fn limit_speed(&self, u: Vector) -> Vector {
         match self.speed_limit {
             Some(limit) if u.length() > limit => u * (limit / u.length()),
@@ -94,6 +116,7 @@ mod tests {
             speed_limit: None,
             workspace: Some(([0.0; 3], [1.0; 3])),
             locked: [false; 3],
+            ..CommandLimits::default()
         };
         let u = limits.apply(
             Vector::new(0.95, 0.5, 0.02),
@@ -114,6 +137,7 @@ mod tests {
             speed_limit: Some(0.1),
             workspace: Some(([0.0; 3], [1.0; 3])),
             locked: [false; 3],
+            ..CommandLimits::default()
         };
         let u = limits.apply(Vector::new(1.5, 0.5, 0.5), Vector::ZERO, 0.1);
         assert!(u.x < 0.0 && u.length() <= 0.1 + 1e-6, "{u}");

@@ -2,12 +2,13 @@
 //!
 //! Owns everything that touches Rapier. It reads [`crate::scene`] descriptions and never imports
 //! the learning or control layers: what comes out is feature positions and velocities, what goes
-//! in is a gripper velocity.
+//! in is a gripper velocity (a twist for a rotating gripper).
 //!
 //! - [`Dlo`] ([`rod`]): the rod's bodies and joints inside *your* sets; nails.
 //! - [`add_obstacle`]: scene obstacles as parry colliders in any world.
 //! - [`FeatureTracker`]: feature arc lengths, positions, finite-difference velocities.
-//! - [`CommandLimits`]: speed limit, workspace box and locked axes of the gripper command.
+//! - [`CommandLimits`]: speed limits, workspace box and locked axes of a gripper's command.
+//! - [`grippers`]: the controlled grippers, and the flat command and pose vectors.
 //! - [`DloStepper`]: the one stepping core (springs, features, limits, gripper velocity).
 //! - [`InvariantMonitor`]: joint and weld gaps, weld angle, nail drift, link speeds.
 //! - [`DloWorld`]: a headless world around the core, stepped at the control rate.
@@ -15,6 +16,7 @@
 
 mod error;
 mod features;
+pub mod grippers;
 mod invariants;
 mod limits;
 mod obstacles;
@@ -25,6 +27,7 @@ mod world;
 
 pub use error::SimError;
 pub use features::{FeatureTracker, feature_arc_lengths};
+pub use grippers::{ControlledGripper, scene_grippers};
 pub use invariants::{InvariantMonitor, InvariantReading};
 pub use limits::CommandLimits;
 pub use obstacles::{add_obstacle, obstacle_collider};

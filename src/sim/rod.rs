@@ -34,8 +34,8 @@
 //! the second is what makes ropes of a hundred links and more run faster than real time.
 
 use crate::scene::{
-    DEFAULT_MULTIBODY_LINKS, DloSpec, InitialShape, Mass, MultibodySolver, SceneError, Stiffness,
-    Vec3, multibody_pieces,
+    DEFAULT_MULTIBODY_LINKS, DloSpec, HeldEnd, InitialShape, Mass, MultibodySolver, SceneError,
+    Stiffness, Vec3, multibody_pieces,
 };
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
@@ -170,6 +170,7 @@ struct Nail {
 pub struct DloBuilder {
     spec: DloSpec,
     gripper: bool,
+    near_gripper: bool,
     group: Group,
     multibody_links: usize,
     solver: MultibodySolver,
@@ -180,6 +181,14 @@ impl DloBuilder {
     /// gripper (default), or left free (`false`, e.g. a cantilever).
     pub fn gripper(mut self, held: bool) -> Self {
         self.gripper = held;
+        self
+    }
+
+    /// Whether the near end is held by a velocity-based kinematic body too (a second
+    /// controlled gripper), or clamped in place (`false`, the default). Held, the clamp's body
+    /// becomes a dynamic free root of the rod with a link's mass, welded to the gripper.
+    pub fn near_gripper(mut self, held: bool) -> Self {
+        self.near_gripper = held;
         self
     }
 
@@ -225,7 +234,7 @@ impl DloBuilder {
             .map_err(|e| DloError::Spec(Box::new(e)))?;
         Dlo::build(
             &self.spec,
-            self.gripper,
+            (self.near_gripper, self.gripper),
             self.group,
             self.multibody_links,
             self.solver,
@@ -261,6 +270,8 @@ pub struct Dlo {
     anchor: RigidBodyHandle,
     links: Vec<RigidBodyHandle>,
     gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
+    /// The kinematic gripper holding the near end and its weld to the anchor, if held.
+    near_gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
     /// The fixed body nails attach to, made on the first nail.
     nail_base: Option<RigidBodyHandle>,
     nails: Vec<Option<Nail>>,
@@ -275,6 +286,7 @@ impl Dlo {
         DloBuilder {
             spec: spec.clone(),
             gripper: true,
+            near_gripper: false,
             group: DEFAULT_DLO_GROUP,
             multibody_links: DEFAULT_MULTIBODY_LINKS,
             solver: MultibodySolver::default(),
@@ -283,7 +295,7 @@ impl Dlo {
 
     fn build(
         spec: &DloSpec,
-        with_gripper: bool,
+        (with_near_gripper, with_gripper): (bool, bool),
         group: Group,
         multibody_links: usize,
         solver: MultibodySolver,
@@ -292,12 +304,6 @@ impl Dlo {
         let c = RodConstants::from_spec(spec);
         let h = 0.5 * c.link_length;
         let (root_rotation, per_joint_turn) = initial_frame(spec);
-        let anchor = sets.bodies.insert(
-            RigidBodyBuilder::fixed()
-                .pose(Pose::from_parts(v(spec.fixed_end), root_rotation))
-                .build(),
-        );
-
         let inertia_axis = 0.5 * c.link_mass * c.radius * c.radius;
         let inertia_perp =
             c.link_mass * (3.0 * c.radius * c.radius + c.link_length * c.link_length) / 12.0;
@@ -306,6 +312,18 @@ impl Dlo {
             c.link_mass,
             Vector::new(inertia_axis, inertia_perp, inertia_perp),
         );
+        let root_pose = Pose::from_parts(v(spec.fixed_end), root_rotation);
+        // A held near end: the clamp's body is free, welded to a kinematic gripper (a
+        // kinematic multibody root would move the rod without its velocity).
+        let anchor = sets.bodies.insert(if with_near_gripper {
+            RigidBodyBuilder::dynamic()
+                .additional_mass_properties(mprops)
+                .can_sleep(false)
+                .pose(root_pose)
+                .build()
+        } else {
+            RigidBodyBuilder::fixed().pose(root_pose).build()
+        });
         let groups = InteractionGroups::new(group, !group, InteractionTestMode::And);
 
         let segment_starts: Vec<usize> = (0..c.links).step_by(multibody_links.max(1)).collect();
@@ -382,6 +400,7 @@ impl Dlo {
             anchor,
             links,
             gripper: None,
+            near_gripper: None,
             nail_base: None,
             nails: Vec::new(),
             segment_starts,
@@ -403,6 +422,19 @@ impl Dlo {
                 .impulse_joints
                 .insert(gripper, *dlo.links.last().unwrap(), weld, true);
             dlo.gripper = Some((gripper, weld));
+        }
+        if with_near_gripper {
+            let held = sets.bodies[anchor].position().to_owned();
+            let gripper = sets.bodies.insert(
+                RigidBodyBuilder::kinematic_velocity_based()
+                    .pose(held)
+                    .build(),
+            );
+            let weld = FixedJointBuilder::new()
+                .local_anchor1(Vector::ZERO)
+                .local_anchor2(Vector::ZERO);
+            let weld = sets.impulse_joints.insert(gripper, anchor, weld, true);
+            dlo.near_gripper = Some((gripper, weld));
         }
         Ok(dlo)
     }
@@ -528,7 +560,8 @@ impl Dlo {
         &self.links
     }
 
-    /// The fixed body holding the first end (the multibody root).
+    /// The body holding the first end (the multibody root): fixed, or a free body welded to
+    /// the near gripper when that end is held.
     pub fn anchor(&self) -> RigidBodyHandle {
         self.anchor
     }
@@ -536,6 +569,35 @@ impl Dlo {
     /// The kinematic gripper body, if the far end is held.
     pub fn gripper(&self) -> Option<RigidBodyHandle> {
         self.gripper.map(|g| g.0)
+    }
+
+    /// The kinematic gripper body holding `end`, if it is held.
+    pub fn gripper_at(&self, end: HeldEnd) -> Option<RigidBodyHandle> {
+        match end {
+            HeldEnd::Near => self.near_gripper.map(|g| g.0),
+            HeldEnd::Far => self.gripper.map(|g| g.0),
+        }
+    }
+
+    /// The pose of the gripper holding `end`, if it is held.
+    pub fn gripper_pose(&self, bodies: &RigidBodySet, end: HeldEnd) -> Option<Pose> {
+        self.gripper_at(end).map(|g| *bodies[g].position())
+    }
+
+    /// Sets the linear and angular velocity of the gripper holding `end` (world frame). Without
+    /// that gripper, does nothing.
+    pub fn set_gripper_twist(
+        &self,
+        bodies: &mut RigidBodySet,
+        end: HeldEnd,
+        linear: Vector,
+        angular: Vector,
+    ) {
+        if let Some(g) = self.gripper_at(end) {
+            let body = &mut bodies[g];
+            body.set_linvel(linear, true);
+            body.set_angvel(angular, true);
+        }
     }
 
     /// Every link's pose, from the fixed end, appended to `out` as 7 numbers per link: the
@@ -582,25 +644,34 @@ impl Dlo {
         }
     }
 
-    /// Distance between the gripper and the end of the DLO it holds (0 without a gripper).
+    /// Distance between a gripper and the end of the DLO it holds, the larger of the two
+    /// with two grippers (0 without a gripper).
     pub fn gripper_gap(&self, bodies: &RigidBodySet) -> f32 {
-        let Some((g, _)) = self.gripper else {
-            return 0.0;
-        };
-        let end = self.point_at(bodies, self.constants.length);
-        (bodies[g].translation() - end).length()
+        let far = self.gripper.map_or(0.0, |(g, _)| {
+            let end = self.point_at(bodies, self.constants.length);
+            (bodies[g].translation() - end).length()
+        });
+        let near = self.near_gripper.map_or(0.0, |(g, _)| {
+            (bodies[g].translation() - bodies[self.anchor].translation()).length()
+        });
+        far.max(near)
     }
 
-    /// Rotation between the gripper and the link it holds, radians (0 without a gripper). The
-    /// weld was made with both at the same orientation, so any angle is the weld giving way.
+    /// Rotation between a gripper and the body it holds, radians, the larger of the two with
+    /// two grippers (0 without a gripper). Each weld was made with both at the same
+    /// orientation, so any angle is the weld giving way.
     pub fn gripper_angle(&self, bodies: &RigidBodySet) -> f32 {
-        let Some((g, _)) = self.gripper else {
-            return 0.0;
+        let angle = |g: RigidBodyHandle, held: RigidBodyHandle| {
+            let relative = (bodies[g].rotation().inverse() * *bodies[held].rotation()).normalize();
+            // atan2 keeps small angles exact where acos of a dot product near 1 rounds them to 0.
+            2.0 * relative.xyz().length().atan2(relative.w.abs())
         };
         let last = *self.links.last().expect("at least one link");
-        let relative = (bodies[g].rotation().inverse() * *bodies[last].rotation()).normalize();
-        // atan2 keeps small angles exact where acos of a dot product near 1 rounds them to 0.
-        2.0 * relative.xyz().length().atan2(relative.w.abs())
+        let far = self.gripper.map_or(0.0, |(g, _)| angle(g, last));
+        let near = self
+            .near_gripper
+            .map_or(0.0, |(g, _)| angle(g, self.anchor));
+        far.max(near)
     }
 
     /// Largest distance between the end of a link and the start of the next one.
@@ -690,6 +761,7 @@ impl Dlo {
             .rev()
             .copied()
             .chain(self.gripper.map(|g| g.0))
+            .chain(self.near_gripper.map(|g| g.0))
             .chain(self.nail_base)
             .chain([self.anchor]);
         for body in bodies {
@@ -712,6 +784,8 @@ impl Dlo {
         self.links
             .iter()
             .chain(self.gripper.as_ref().map(|g| &g.0))
+            .chain(self.near_gripper.as_ref().map(|g| &g.0))
+            .chain([&self.anchor])
             .all(|h| {
                 bodies
                     .get(*h)

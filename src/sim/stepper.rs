@@ -9,52 +9,57 @@
 //! and [`crate::plugin::DloPlugin`] (a DLO inside someone else's world) are both thin loops
 //! around it, so the two cannot drift apart.
 
-use super::{CommandLimits, Dlo, FeatureTracker, InvariantMonitor, SimError, feature_arc_lengths};
+use super::grippers::{self, ControlledGripper};
+use super::{Dlo, FeatureTracker, InvariantMonitor, SimError, feature_arc_lengths};
 use crate::common::steps_per_control;
 use crate::scene::{FeatureSpec, InvariantSpec};
-use rapier3d::math::Vector;
 use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
 
-/// A DLO, its features, its command limits and its control clock.
+/// A DLO, its features, its controlled grippers and their limits, and its control clock.
 #[derive(Clone, Debug)]
 pub struct DloStepper {
     dlo: Dlo,
     tracker: FeatureTracker,
-    limits: CommandLimits,
+    grippers: Vec<ControlledGripper>,
     monitor: InvariantMonitor,
     steps_per_control: usize,
     dt: f32,
     /// Physics steps prepared since the clock was last reset.
     steps: i64,
-    command: Vector,
+    command: Vec<f32>,
 }
 
 impl DloStepper {
-    /// A core for `dlo` with features laid out by `features`, commands bounded by `limits`,
-    /// and `control_rate_hz` control periods per second of the world stepped with `params`.
+    /// A core for `dlo` with features laid out by `features`, commanded through `grippers`
+    /// (each holding an end `dlo` holds; the paper's is [`ControlledGripper::paper`]), and
+    /// `control_rate_hz` control periods per second of the world stepped with `params`.
     /// Invariants are checked against [`InvariantSpec::default`] until
     /// [`DloStepper::with_invariants`] says otherwise.
     ///
     /// # Errors
-    /// [`SimError::ControlRate`] unless a control period is a whole number of `params.dt`.
+    /// [`SimError::ControlRate`] unless a control period is a whole number of `params.dt`;
+    /// [`SimError::NotHeld`] for a gripper at an end `dlo` does not hold.
     pub fn new(
         dlo: Dlo,
         features: &FeatureSpec,
-        limits: CommandLimits,
+        grippers: Vec<ControlledGripper>,
         params: &IntegrationParameters,
         control_rate_hz: f32,
     ) -> Result<Self, SimError> {
         let steps_per_control = steps_per_control(params.dt, control_rate_hz)?;
+        if let Some(g) = grippers.iter().find(|g| dlo.gripper_at(g.end).is_none()) {
+            return Err(SimError::NotHeld { end: g.end });
+        }
         let arc = feature_arc_lengths(features, dlo.constants().length);
         Ok(DloStepper {
             tracker: FeatureTracker::new(arc, features.smoothing.get()),
             dlo,
-            limits,
+            command: vec![0.0; grippers::command_dim(&grippers)],
+            grippers,
             monitor: InvariantMonitor::default(),
             steps_per_control,
             dt: params.dt,
             steps: 0,
-            command: Vector::ZERO,
         })
     }
 
@@ -94,14 +99,38 @@ impl DloStepper {
         Ok(())
     }
 
-    /// Applies `command` through the [`CommandLimits`] to the gripper and returns what was
-    /// applied; held until the next call.
-    pub fn apply_command(&mut self, bodies: &mut RigidBodySet, command: Vector) -> Vector {
-        let r = self.dlo.gripper_position(bodies).unwrap_or(Vector::ZERO);
-        let applied = self.limits.apply(r, command, self.control_period());
-        self.dlo.set_gripper_velocity(bodies, applied);
-        self.command = applied;
-        applied
+    /// Applies `command` (`n` values, see [`super::grippers`]) through each gripper's
+    /// [`super::CommandLimits`] and returns what was applied; held until the next call.
+    ///
+    /// # Errors
+    /// [`SimError::CommandDimension`] for a command of another length than the grippers'.
+    pub fn apply_command(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        command: &[f32],
+    ) -> Result<&[f32], SimError> {
+        let n = grippers::command_dim(&self.grippers);
+        if command.len() != n {
+            return Err(SimError::CommandDimension {
+                got: command.len(),
+                expected: n,
+            });
+        }
+        let horizon = self.control_period();
+        grippers::apply(
+            &self.grippers,
+            &self.dlo,
+            bodies,
+            command,
+            horizon,
+            &mut self.command,
+        );
+        Ok(&self.command)
+    }
+
+    /// Appends the grippers' poses (see [`super::grippers`]) to `out`.
+    pub fn gripper_poses(&self, bodies: &RigidBodySet, out: &mut Vec<f32>) {
+        grippers::poses(&self.grippers, &self.dlo, bodies, out);
     }
 
     /// # Errors
@@ -182,9 +211,9 @@ impl DloStepper {
         self.steps_per_control as f32 * self.dt
     }
 
-    /// The command applied over the current control period.
-    pub fn command(&self) -> Vector {
-        self.command
+    /// The command applied over the current control period (`n` values).
+    pub fn command(&self) -> &[f32] {
+        &self.command
     }
 
     /// The DLO.
@@ -207,8 +236,13 @@ impl DloStepper {
         &self.tracker
     }
 
-    /// The command limits.
-    pub fn limits(&self) -> &CommandLimits {
-        &self.limits
+    /// The controlled grippers, in command order.
+    pub fn grippers(&self) -> &[ControlledGripper] {
+        &self.grippers
+    }
+
+    /// The locked flags of all `n` command components.
+    pub fn locked(&self) -> Vec<bool> {
+        self.grippers.iter().flat_map(|g| g.locked()).collect()
     }
 }

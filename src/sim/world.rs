@@ -8,7 +8,8 @@
 //! bodies in a headless run add them with a [`WorldSetup`].
 
 use super::{
-    CommandLimits, Dlo, DloStepper, InvariantMonitor, NailId, RapierSets, SimError, add_obstacle,
+    ControlledGripper, Dlo, DloStepper, InvariantMonitor, NailId, RapierSets, SimError,
+    add_obstacle, scene_grippers,
 };
 use crate::common::Feature;
 use crate::scene::{Scene, multibody_pieces};
@@ -109,6 +110,7 @@ impl DloWorld {
         };
         let dlo = Dlo::builder(&scene.dlo)
             .gripper(scene.gripper.is_some())
+            .near_gripper(scene.near_gripper.is_some())
             .multibody_links(scene.physics.multibody_links.get())
             .multibody_solver(scene.physics.multibody_solver)
             .build(sets.reborrow())?;
@@ -117,15 +119,10 @@ impl DloWorld {
         }
         setup.add_to(&mut sets);
         let params = integration_parameters(scene);
-        let limits = scene
-            .gripper
-            .as_ref()
-            .map(CommandLimits::from)
-            .unwrap_or_default();
         let stepper = DloStepper::new(
             dlo,
             &scene.features,
-            limits,
+            scene_grippers(scene),
             &params,
             scene.control_rate_hz.get(),
         )?
@@ -195,19 +192,38 @@ impl DloWorld {
         self.stepper.check_health(&self.bodies)
     }
 
-    /// One control period: applies `command` (after [`CommandLimits`]) to the gripper, steps the
-    /// physics, then reads features and updates their velocities. Returns the command applied.
+    /// One control period of the paper's translating gripper: applies the linear velocity
+    /// `command` (after its [`super::CommandLimits`]), steps the physics, then reads features
+    /// and updates their velocities. Returns the command applied. A world without a gripper
+    /// ignores the command; other grippers take [`DloWorld::step_command`].
     ///
     /// # Errors
     /// [`SimError::NonFinite`] naming the physics step where the DLO blew up,
-    /// [`SimError::Invariant`] when the physics broke an invariant by the end of the period.
+    /// [`SimError::Invariant`] when the physics broke an invariant by the end of the period,
+    /// [`SimError::CommandDimension`] when the grippers take other than 3 components.
     pub fn step_control(&mut self, command: Vector) -> Result<Vector, SimError> {
-        let applied = self.stepper.apply_command(&mut self.bodies, command);
+        if self.stepper.grippers().is_empty() {
+            self.step_command(&[])?;
+            return Ok(Vector::ZERO);
+        }
+        let applied = self.step_command(&command.to_array())?;
+        Ok(Vector::new(applied[0], applied[1], applied[2]))
+    }
+
+    /// One control period for any grippers: applies `command` (`n` values in the order of
+    /// [`super::grippers`], after each gripper's limits), steps the physics, then reads
+    /// features and updates their velocities. Returns the command applied.
+    ///
+    /// # Errors
+    /// As [`DloWorld::step_control`]; [`SimError::CommandDimension`] for a command of another
+    /// length than `n`.
+    pub fn step_command(&mut self, command: &[f32]) -> Result<&[f32], SimError> {
+        self.stepper.apply_command(&mut self.bodies, command)?;
         for _ in 0..self.stepper.steps_per_control() {
             self.step_physics()?;
         }
         self.stepper.read_features(&self.bodies)?;
-        Ok(applied)
+        Ok(self.stepper.command())
     }
 
     /// An independent copy of the world in its current state, to try a command on without
@@ -256,9 +272,22 @@ impl DloWorld {
         self.stepper.dlo()
     }
 
-    /// The command limits of the gripper.
-    pub fn limits(&self) -> &CommandLimits {
-        self.stepper.limits()
+    /// The controlled grippers, in command order.
+    pub fn grippers(&self) -> &[ControlledGripper] {
+        self.stepper.grippers()
+    }
+
+    /// The locked flags of all `n` command components.
+    pub fn locked(&self) -> Vec<bool> {
+        self.stepper.locked()
+    }
+
+    /// The grippers' poses now, in the order of [`super::grippers`]: a position each, then a
+    /// rotating gripper's orientation quaternion.
+    pub fn gripper_poses(&self) -> Vec<f32> {
+        let mut out = Vec::new();
+        self.stepper.gripper_poses(&self.bodies, &mut out);
+        out
     }
 
     /// Feature positions at the last control step.
@@ -298,8 +327,17 @@ impl DloWorld {
         self.dlo().gripper_position(&self.bodies)
     }
 
-    /// The gripper velocity applied during the last control period.
+    /// The linear velocity of the first gripper during the last control period (zero
+    /// without a gripper); [`DloWorld::command`] has every component.
     pub fn gripper_velocity(&self) -> Vector {
+        match self.stepper.command() {
+            [x, y, z, ..] => Vector::new(*x, *y, *z),
+            _ => Vector::ZERO,
+        }
+    }
+
+    /// The command applied during the last control period (`n` values).
+    pub fn command(&self) -> &[f32] {
         self.stepper.command()
     }
 

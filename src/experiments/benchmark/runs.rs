@@ -188,7 +188,7 @@ pub fn run_one(
     };
     let mut driver = Driver::new(kind, model, gains, &world)?;
     let mut eyes = Eyes::new(variant.camera, seed);
-    let locked = world.limits().locked;
+    let locked = world.locked();
     let feature = variant.feature;
     let length = world.dlo().constants().length;
     let duration = match goalpost {
@@ -265,12 +265,14 @@ pub fn run_one(
             }
         }
         let (features, feature_velocities) = eyes.look(&world);
+        let poses = world.gripper_poses();
         let obs = Observation {
             time: t,
             period,
             features,
             feature_velocities,
             last_command: &last_command.to_array(),
+            gripper_poses: &poses,
             locked: &locked,
         };
         let goal = Goal {

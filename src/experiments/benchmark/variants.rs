@@ -19,6 +19,45 @@ pub struct RopeChange {
 }
 
 impl RopeChange {
+    /// The base scene with this rope. The result is validated.
+    ///
+    /// # Errors
+    /// [`BenchmarkError::Scene`] if the changed rope is invalid.
+    pub fn scene(&self, base: &Scene) -> Result<Scene, BenchmarkError> {
+        let mut scene = base.clone();
+        let r = *self;
+        let dlo = &mut scene.dlo;
+        let scaled = |v: Positive, f: f32| Positive::new(v.get() * f);
+        dlo.stiffness = match dlo.stiffness {
+            Stiffness::Rigidities { bending, twisting } => Stiffness::Rigidities {
+                bending: scaled(bending, r.stiffness)?,
+                twisting: scaled(twisting, r.stiffness)?,
+            },
+            Stiffness::Moduli { young, shear } => Stiffness::Moduli {
+                young: scaled(young, r.stiffness)?,
+                shear: scaled(shear, r.stiffness)?,
+            },
+        };
+        dlo.mass = match dlo.mass {
+            Mass::Total(m) => Mass::Total(scaled(m, r.mass)?),
+            Mass::LinearDensity(rho) => Mass::LinearDensity(scaled(rho, r.mass)?),
+        };
+        dlo.damping_time = NonNegative::new(dlo.damping_time.get() * r.damping)?;
+        if let Some(length) = r.length {
+            let ratio = length / dlo.length.get();
+            dlo.length = Positive::new(length)?;
+            let fixed = dlo.fixed_end;
+            scene.collect.workspace = scale_about(scene.collect.workspace, fixed, ratio);
+            if let Some(g) = scene.gripper.as_mut() {
+                g.workspace = g.workspace.map(|w| scale_about(w, fixed, ratio));
+            }
+        }
+        scene
+            .validate()
+            .map_err(|e| BenchmarkError::Scene(Box::new(e)))?;
+        Ok(scene)
+    }
+
     /// No change: the nominal rope.
     pub const NONE: RopeChange = RopeChange {
         stiffness: 1.0,
@@ -156,38 +195,7 @@ impl Variant {
     /// # Errors
     /// [`BenchmarkError::Scene`] if the changed rope is invalid.
     pub fn scene(&self, base: &Scene) -> Result<Scene, BenchmarkError> {
-        let mut scene = base.clone();
-        let r = self.rope;
-        let dlo = &mut scene.dlo;
-        let scaled = |v: Positive, f: f32| Positive::new(v.get() * f);
-        dlo.stiffness = match dlo.stiffness {
-            Stiffness::Rigidities { bending, twisting } => Stiffness::Rigidities {
-                bending: scaled(bending, r.stiffness)?,
-                twisting: scaled(twisting, r.stiffness)?,
-            },
-            Stiffness::Moduli { young, shear } => Stiffness::Moduli {
-                young: scaled(young, r.stiffness)?,
-                shear: scaled(shear, r.stiffness)?,
-            },
-        };
-        dlo.mass = match dlo.mass {
-            Mass::Total(m) => Mass::Total(scaled(m, r.mass)?),
-            Mass::LinearDensity(rho) => Mass::LinearDensity(scaled(rho, r.mass)?),
-        };
-        dlo.damping_time = NonNegative::new(dlo.damping_time.get() * r.damping)?;
-        if let Some(length) = r.length {
-            let ratio = length / dlo.length.get();
-            dlo.length = Positive::new(length)?;
-            let fixed = dlo.fixed_end;
-            scene.collect.workspace = scale_about(scene.collect.workspace, fixed, ratio);
-            if let Some(g) = scene.gripper.as_mut() {
-                g.workspace = g.workspace.map(|w| scale_about(w, fixed, ratio));
-            }
-        }
-        scene
-            .validate()
-            .map_err(|e| BenchmarkError::Scene(Box::new(e)))?;
-        Ok(scene)
+        self.rope.scene(base)
     }
 }
 

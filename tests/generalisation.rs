@@ -1,0 +1,41 @@
+//! Trained across ropes, the model on relative unit vectors carries over to a rope length it
+//! never saw better than a constant Jacobian fitted on the same data.
+
+use rapier_dlo::Feature;
+use rapier_dlo::experiments::RunOptions;
+use rapier_dlo::experiments::generalisation::{GeneralisationSpec, run};
+
+mod common;
+
+#[test]
+fn the_relative_model_beats_a_constant_jacobian_on_a_held_out_length() {
+    let base = common::shipped_scene("free_motion.ron");
+    // A small version of the example's study: four ropes, a minute of data each.
+    let spec = GeneralisationSpec {
+        train_lengths: vec![0.3, 0.7],
+        train_stiffness: vec![0.3, 3.0],
+        minutes_per_rope: 1.0,
+        test_minutes: 1.0,
+        neurons: 64,
+        epochs: 30,
+        ..GeneralisationSpec::default()
+    };
+    let target = Feature::new(5).unwrap();
+    let report = run(&base, &spec, target, &RunOptions::default()).unwrap();
+    println!("{}", serde_json::to_string(&report).unwrap());
+    assert_eq!(report.training_ropes.len(), 4);
+    let held = &report.held_out_length;
+    assert_eq!((held.length_m, held.stiffness_factor), (0.5, 1.0));
+    assert!(held.samples > 500);
+    assert!(
+        held.relative < held.constant_jacobian,
+        "relative {} against constant {}",
+        held.relative,
+        held.constant_jacobian
+    );
+    for s in [&report.held_out_length, &report.held_out_stiffness] {
+        for e in [s.world_positions, s.relative, s.constant_jacobian] {
+            assert!(e.is_finite() && e > 0.0, "{s:?}");
+        }
+    }
+}
