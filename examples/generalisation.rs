@@ -1,7 +1,8 @@
 //! Trains on many ropes and tests on ropes none of them was: one model on world-frame feature
 //! positions (the paper's input), one on relative unit vectors, and a constant Jacobian fitted
 //! on the same data, scored by the relative RMS error of their predicted feature velocities on
-//! a held-out rope length and a held-out stiffness.
+//! a held-out rope length and a held-out stiffness (both inside the training range), and on a
+//! length beyond it.
 //!
 //! ```text
 //! cargo run --release --example generalisation -- --out out/generalisation
@@ -77,6 +78,7 @@ fn main() -> anyhow::Result<()> {
     };
     row("length", &report.held_out_length);
     row("stiffness", &report.held_out_stiffness);
+    row("length beyond the range", &report.extrapolated_length);
     println!("wrote {}", path.display());
     Ok(())
 }

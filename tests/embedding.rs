@@ -263,3 +263,61 @@ fn the_plugin_checks_the_invariants_in_the_apps_world() {
     }
     assert!(plugin.invariants().run_maxima().weld_gap_m > 0.01);
 }
+
+#[test]
+fn a_dual_arm_plugin_brings_the_rope_to_a_shape_in_a_foreign_world() {
+    let (scene, model) = common::task_with_model("dual_arm_shape.ron", 5.0, 30.0);
+    let TaskKind::Shape { targets } = tasks::task_of(&scene).unwrap().kind.clone() else {
+        panic!("the dual-arm task is a shape");
+    };
+    let mut app = App::new();
+    let dlo = Dlo::builder(&scene.dlo)
+        .near_gripper(true)
+        .build(app.sets())
+        .unwrap();
+    assert!(dlo.gripper_at(rapier_dlo::scene::HeldEnd::Near).is_some());
+    let controller = AdaptiveController::new(model, tasks::adaptive_params(&scene, true).unwrap());
+    let params = integration_parameters(&scene);
+    let mut plugin = DloPlugin::builder(dlo, controller)
+        .scene(&scene)
+        .build(&params)
+        .unwrap();
+    let goal = rapier_dlo::control::ShapeGoal::new(
+        targets.iter().map(|t| t.0).collect(),
+        targets.iter().map(|t| Vector::from(t.1)).collect(),
+    )
+    .unwrap();
+    let dt = params.dt;
+    let settle = (scene.settle_seconds.get() / dt).round() as usize;
+    let mut commands = Vec::new();
+    for step in 0..settle + (25.0 / dt).round() as usize {
+        if step == settle {
+            plugin.set_shape_goal(goal.clone());
+        }
+        if let Some(u) = plugin
+            .pre_step(&mut app.bodies, &mut app.multibody_joints)
+            .unwrap()
+        {
+            commands.push(u);
+        }
+        app.step(&params);
+    }
+    let error = plugin.error().unwrap();
+    assert!(error < 5e-3, "the shape is {error} m off");
+    assert!(commands.iter().all(|u| u.len() == 12));
+    assert!(
+        commands
+            .iter()
+            .any(|u| u[3..6].iter().any(|w| w.abs() > 1e-4))
+    );
+
+    // A plugin for a near gripper the rope was not built with is refused.
+    let mut other = App::new();
+    let clamped = Dlo::builder(&scene.dlo).build(other.sets()).unwrap();
+    let err = DloPlugin::builder(clamped, common::still_controller())
+        .scene(&scene)
+        .build(&params)
+        .err()
+        .expect("refused");
+    assert!(matches!(err, SimError::NotHeld { .. }), "{err}");
+}

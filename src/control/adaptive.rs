@@ -5,13 +5,15 @@
 //! (eq. 12), discretised per control step. It reads observations and a model; it never touches
 //! Rapier.
 
-use super::servo::{ServoGains, servo_command_stacked, v3};
+use super::servo::{ServoGains, servo_command, servo_command_stacked, v3};
 use super::{ControlError, Controller, Goal, Observation, ShapeGoal};
 use crate::common::Feature;
+use crate::common::GripperKind;
+use crate::learn::Layout;
 use crate::learn::input::feature_polyline_length;
 use crate::learn::linalg::dot4;
 use crate::learn::rbfn::{Rbfn, neuron_exp};
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the adaptive controller (the paper's K_p, L_i, lambda and its remarks).
@@ -74,6 +76,8 @@ impl Default for AdaptiveParams {
 pub struct AdaptiveController {
     model: Rbfn,
     params: AdaptiveParams,
+    /// The model's features and grippers.
+    layout: Layout,
     /// Which command components are angular velocities.
     angular: Vec<bool>,
     /// Output weights (`vec J = weights theta`), updated online: in physical units, except
@@ -135,6 +139,7 @@ impl AdaptiveController {
         AdaptiveController {
             model,
             params,
+            layout,
             angular,
             weights,
             phi: vec![0.0; d],
@@ -200,7 +205,9 @@ impl AdaptiveController {
     /// Activations `theta(phi)` (eq. 4) into `self.theta`, as [`Rbfn::activations`] but with
     /// the distances expanded as `|phi|^2 + |mu|^2 - 2 phi . mu` over transposed centres.
     fn activate(&mut self, features: &[f32], poses: &[f32]) {
-        self.model.encode(features, poses, &mut self.phi);
+        self.model
+            .input
+            .encode(&self.layout, features, poses, &mut self.phi);
         self.model.normalise_input(&self.phi, &mut self.scratch);
         if self.model.angular_by_length {
             self.length = feature_polyline_length(features) as f64;
@@ -235,19 +242,12 @@ impl AdaptiveController {
 
     /// Eq. 12, one step of length `dt`: `w_cj += dt r_dot_c L theta (dy_j + lambda e_wj)`,
     /// `r_dot` and `e_w` in the stored weights' units.
-    fn update(
-        &mut self,
-        feature: usize,
-        r_dot: &DVector<f64>,
-        dy: &Vector3<f64>,
-        e_w: &DVector<f64>,
-        dt: f64,
-    ) {
+    fn update(&mut self, feature: usize, r_dot: &[f64], dy: &Vector3<f64>, e_w: &[f64], dt: f64) {
         let (q, n) = (self.model.q, self.model.n);
         let (l_gain, lambda) = (self.params.l_gain, self.params.lambda);
         let nrm = &self.model.normalisation;
         let energy = 1.0 / (1.0 + dot4(&self.theta64, &self.theta64));
-        for c in 0..n {
+        for (c, &r_c) in r_dot.iter().enumerate() {
             // (command scale, dy scale, e_w scale, weight-step scale) of the law's units.
             let (r_unit, dy_unit, ew_unit, out_scale) = match self.params.update_law {
                 UpdateLaw::Raw => (1.0, 1.0, 1.0, 1.0),
@@ -269,7 +269,7 @@ impl AdaptiveController {
             for j in 0..3 {
                 let gain = out_scale
                     * dt
-                    * (r_dot[c] / r_unit)
+                    * (r_c / r_unit)
                     * l_gain
                     * (dy[j] / dy_unit + lambda * e_w[j] / ew_unit);
                 if gain == 0.0 {
@@ -284,6 +284,61 @@ impl AdaptiveController {
         self.updates += 1;
     }
 
+    /// Feature `i`'s 3x3 Jacobian for one translating gripper (the paper's), without
+    /// allocating.
+    fn jacobian3(&self, i: usize) -> Matrix3<f64> {
+        let q = self.model.q;
+        Matrix3::from_fn(|r, c| {
+            let row = (i * 9 + c * 3 + r) * q;
+            dot4(&self.weights[row..row + q], &self.theta64)
+        })
+    }
+
+    /// Eq. 11 and 12 for one target of the paper's translating gripper, on static 3x3
+    /// matrices: the same arithmetic as [`AdaptiveController::command_targets`], with no
+    /// allocation in the step.
+    fn command_paper(&mut self, obs: &Observation<'_>, t: &Target, command: &mut [f32]) {
+        let i = t.index;
+        let y = v3(&obs.features[3 * i..3 * i + 3]);
+        let y_dot = v3(&obs.feature_velocities[3 * i..3 * i + 3]);
+        let r_dot = v3(obs.last_command);
+        let mut j = self.jacobian3(i);
+        let e_w = y_dot - j * r_dot; // eq. 8
+        self.last_model_error = Some(e_w.norm());
+        if self.update_allowed(obs, r_dot.norm()) {
+            self.update(
+                i,
+                r_dot.as_slice(),
+                &(y - t.position),
+                e_w.as_slice(),
+                obs.period,
+            );
+            j = self.jacobian3(i);
+        }
+        let gains = ServoGains {
+            kp: self.params.kp,
+            truncation: self.params.truncation,
+        };
+        let goal = Goal {
+            feature: Feature::from_index(i),
+            position: glam::DVec3::from_array(t.position.into()).as_vec3(),
+            velocity: glam::DVec3::from_array(t.velocity.into()).as_vec3(),
+        };
+        servo_command(&j, y, &goal, gains, obs.locked, command); // eq. 11
+    }
+
+    /// Whether eq. 12 runs this step: switched on, a command was applied, and no feature moves
+    /// implausibly fast (a simulator glitch, not information about the model).
+    fn update_allowed(&self, obs: &Observation<'_>, command_norm: f64) -> bool {
+        let fastest = obs
+            .feature_velocities
+            .chunks_exact(3)
+            .map(|v| v3(v).norm())
+            .fold(0.0, f64::max);
+        let plausible = fastest.is_finite() && fastest < self.params.max_feature_speed;
+        self.params.online_update && plausible && command_norm > 0.0
+    }
+
     /// Eq. 11 and 12 for the stacked targets.
     fn command_targets(
         &mut self,
@@ -292,7 +347,7 @@ impl AdaptiveController {
         command: &mut [f32],
     ) -> Result<(), ControlError> {
         let n = self.model.n;
-        let pose_dim = self.model.layout().pose_dim();
+        let pose_dim = self.layout.pose_dim();
         if obs.gripper_poses.len() != pose_dim {
             return Err(ControlError::Dimension {
                 what: "gripper poses",
@@ -301,15 +356,15 @@ impl AdaptiveController {
             });
         }
         self.activate(obs.features, obs.gripper_poses);
+        if let [target] = targets
+            && self.model.grippers == [GripperKind::Translating]
+        {
+            self.command_paper(obs, target, command);
+            return Ok(());
+        }
         // The command in the stored weights' units.
         let r_dot = DVector::from_fn(n, |c, _| obs.last_command[c] as f64 * self.column_factor(c));
-        let fastest = obs
-            .feature_velocities
-            .chunks_exact(3)
-            .map(|v| v3(v).norm())
-            .fold(0.0, f64::max);
-        let plausible = fastest.is_finite() && fastest < self.params.max_feature_speed;
-        let update = self.params.online_update && plausible && r_dot.norm() > 0.0;
+        let update = self.update_allowed(obs, r_dot.norm());
         let mut error2 = 0.0;
         for t in targets {
             let i = t.index;
@@ -319,7 +374,13 @@ impl AdaptiveController {
             let e_w = y_dot - self.stored_jacobian(i) * &r_dot; // eq. 8
             error2 += e_w.norm_squared();
             if update {
-                self.update(i, &r_dot, &(y - t.position), &e_w, obs.period);
+                self.update(
+                    i,
+                    r_dot.as_slice(),
+                    &(y - t.position),
+                    e_w.as_slice(),
+                    obs.period,
+                );
             }
         }
         self.last_model_error = Some(error2.sqrt());

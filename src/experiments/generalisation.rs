@@ -58,6 +58,8 @@ pub struct GeneralisationSpec {
     pub held_out_length: f32,
     /// The held-out stiffness factor, and the training length it is tested at, m.
     pub held_out_stiffness: (f32, f32),
+    /// A length outside the training range, m (at stiffness factor 1): extrapolation.
+    pub extrapolated_length: f32,
     /// Simulated minutes of training data per rope.
     pub minutes_per_rope: f64,
     /// Simulated minutes of test data per held-out rope.
@@ -69,13 +71,15 @@ pub struct GeneralisationSpec {
 }
 
 impl Default for GeneralisationSpec {
-    /// Lengths 0.3 to 0.7 m and a 10x stiffness range; held out: 0.5 m, and x0.55 at 0.4 m.
+    /// Lengths 0.3 to 0.7 m and a 10x stiffness range; held out: 0.5 m, x0.55 at 0.4 m, and
+    /// 0.85 m beyond the range.
     fn default() -> Self {
         GeneralisationSpec {
             train_lengths: vec![0.3, 0.4, 0.6, 0.7],
             train_stiffness: vec![0.3, 1.0, 3.0],
             held_out_length: 0.5,
             held_out_stiffness: (0.55, 0.4),
+            extrapolated_length: 0.85,
             minutes_per_rope: 2.0,
             test_minutes: 2.0,
             neurons: 256,
@@ -116,6 +120,8 @@ pub struct GeneralisationReport {
     pub held_out_length: HeldOutScores,
     /// The held-out stiffness.
     pub held_out_stiffness: HeldOutScores,
+    /// The length outside the training range.
+    pub extrapolated_length: HeldOutScores,
 }
 
 fn rope(base: &Scene, length: f32, stiffness: f32) -> Result<Scene, GeneralisationError> {
@@ -236,11 +242,13 @@ pub fn run(
     let held_out_length = score(spec.held_out_length, 1.0)?;
     let (factor, at) = spec.held_out_stiffness;
     let held_out_stiffness = score(at, factor)?;
+    let extrapolated_length = score(spec.extrapolated_length, 1.0)?;
     Ok(GeneralisationReport {
         spec: spec.clone(),
         training_ropes: ropes,
         training_samples: refs.iter().map(|s| s.len()).sum(),
         held_out_length,
         held_out_stiffness,
+        extrapolated_length,
     })
 }

@@ -26,6 +26,8 @@ pub struct Moment {
     pub features: Vec<Vec3>,
     /// The target feature's position and its desired position (tasks).
     pub target: Option<(Vec3, Vec3)>,
+    /// Every target feature's position and its desired position (shape tasks).
+    pub shape_goal: Vec<(Vec3, Vec3)>,
     /// Nailed points.
     pub nails: Vec<Vec3>,
     /// The gripper, if the rope is held.
@@ -529,7 +531,7 @@ fn add_moment(canvas: &mut Canvas, scene: &Scene, moment: &Moment, rope: Rgb, ma
     for &f in &moment.features {
         canvas.marker(f, 3, FEATURE);
     }
-    if let Some((actual, desired)) = moment.target {
+    for &(actual, desired) in moment.target.iter().chain(&moment.shape_goal) {
         canvas.polyline(&[actual, desired], colors::MEASURED, 1);
         // Drawn after the nails: in a sequence the target may sit on a nailed feature.
         canvas.marker(actual, 4, colors::MEASURED);
@@ -562,6 +564,9 @@ fn legend_entries(
     if moment.target.is_some() {
         entries.push(("target feature", colors::MEASURED));
         entries.push(("desired position", colors::SECOND));
+    } else if !moment.shape_goal.is_empty() {
+        entries.push(("target features", colors::MEASURED));
+        entries.push(("desired shape", colors::SECOND));
     }
     if let Some(label) = path {
         entries.push((label, colors::ORANGE));
@@ -569,7 +574,11 @@ fn legend_entries(
     if !moment.nails.is_empty() {
         entries.push(("nails", (0, 0, 0)));
     }
-    entries.push(("clamp, gripper", GRIPPER));
+    entries.push(match (&scene.near_gripper, &scene.gripper) {
+        (Some(_), Some(_)) => ("grippers", GRIPPER),
+        (Some(_), None) => ("gripper", GRIPPER),
+        _ => ("clamp, gripper", GRIPPER),
+    });
     if !scene.obstacles.is_empty() {
         entries.push(("obstacles", colors::OBSTACLE));
     }

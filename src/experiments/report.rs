@@ -177,6 +177,11 @@ pub fn write_task_outputs(
                 )
             })
             .collect(),
+        TaskKind::Shape { .. } => vec![error_panel(
+            "largest distance of a shape feature from its desired position".into(),
+            &|_| true,
+            None,
+        )],
         _ => vec![error_panel(
             "distance of the target point to its desired position".into(),
             &|_| true,
@@ -286,13 +291,28 @@ pub fn write_task_outputs(
 
 /// A snapshot as a 3D moment (the gripper holds the rope's far end).
 fn snapshot_moment(scene: &Scene, snap: &Snapshot) -> Moment {
+    let shape_goal = shape_goal(scene, &snap.features);
     Moment {
         t: snap.t,
         centre_line: snap.centre_line.clone(),
         features: snap.features.clone(),
-        target: Some((snap.features[snap.target.0.index()], snap.target.1)),
+        target: shape_goal
+            .is_empty()
+            .then(|| (snap.features[snap.target.0.index()], snap.target.1)),
+        shape_goal,
         nails: snap.nails.clone(),
         gripper: scene.gripper.as_ref().and(snap.centre_line.last().copied()),
+    }
+}
+
+/// Each target feature of a shape task with its desired position (empty for other tasks).
+fn shape_goal(scene: &Scene, features: &[Vec3]) -> Vec<(Vec3, Vec3)> {
+    match task_of(scene).map(|t| &t.kind) {
+        Ok(TaskKind::Shape { targets }) => targets
+            .iter()
+            .map(|(f, p)| (features[f.index()], Vec3::from(*p)))
+            .collect(),
+        _ => Vec::new(),
     }
 }
 
@@ -324,16 +344,21 @@ fn animation_frames(scene: &Scene, run: &TaskRun) -> Vec<Moment> {
         .filter(|(k, _)| k % every == 0 || *k == last)
         .map(|(_, row)| {
             let centre_line = centre_line_from_poses(&row.link_poses, link_length);
+            let features: Vec<Vec3> = row
+                .features
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2]))
+                .collect();
+            let shape_goal = shape_goal(scene, &features);
             Moment {
                 t: row.t,
                 gripper: scene.gripper.as_ref().and(centre_line.last().copied()),
                 centre_line,
-                features: row
-                    .features
-                    .chunks_exact(3)
-                    .map(|p| Vec3::new(p[0], p[1], p[2]))
-                    .collect(),
-                target: Some((row.dy + row.desired, row.desired)),
+                features,
+                target: shape_goal
+                    .is_empty()
+                    .then(|| (row.dy + row.desired, row.desired)),
+                shape_goal,
                 nails: nails
                     .iter()
                     .filter(|(t, _)| *t <= row.t + 1e-9)

@@ -245,6 +245,19 @@ impl Rbfn {
         }
     }
 
+    /// Whether command component `c` is an angular velocity (as [`Layout::is_angular`],
+    /// without building the layout).
+    fn is_angular(&self, c: usize) -> bool {
+        let mut start = 0;
+        for g in &self.grippers {
+            if c < start + g.command_dim() {
+                return c - start >= 3;
+            }
+            start += g.command_dim();
+        }
+        false
+    }
+
     /// The features and grippers the model is for.
     pub fn layout(&self) -> Layout {
         Layout::new(self.m, self.grippers.clone())
@@ -280,7 +293,7 @@ impl Rbfn {
     /// shape whose rope-length proxy is `length` (only read by angular columns of a model
     /// with [`Rbfn::angular_by_length`]).
     pub fn column_scale(&self, c: usize, length: f32) -> f32 {
-        if !self.layout().is_angular(c) {
+        if !self.is_angular(c) {
             return self.jacobian_scale();
         }
         let scale = self.normalisation.xdot_scale / self.normalisation.rdot_scale_angular;

@@ -29,7 +29,7 @@ use crate::common::rng::derive_seed;
 use crate::control::ControlError;
 use crate::learn::rbfn::{ModelError, Rbfn};
 use crate::learn::train::{TrainError, train};
-use crate::scene::{Scene, SceneError, ValueError};
+use crate::scene::{InputRepresentation, Scene, SceneError, ValueError};
 use crate::sim::SimError;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -359,23 +359,49 @@ pub fn run_benchmark(
     shard: Shard,
     options: &RunOptions<'_>,
 ) -> Result<Vec<RunRecord>, BenchmarkError> {
-    let needs_model = spec.controllers.iter().any(|c| c.uses_model());
+    // The model inputs the selected controllers need (world positions first).
+    let mut inputs: Vec<InputRepresentation> = Vec::new();
+    for c in spec.controllers.iter().filter(|c| c.uses_model()) {
+        if !inputs.contains(&c.input()) {
+            inputs.push(c.input());
+        }
+    }
+    inputs.sort_by_key(|i| *i != InputRepresentation::WorldPositions);
     // Every variant is measured against the model of the nominal rope: given models must be it.
     let nominal = crate::scene::Provenance::of(&spec.scene);
     for (_, model) in &spec.models {
         model.check_provenance(&nominal, "the benchmark's nominal rope")?;
     }
-    let mut models: BTreeMap<u64, Rbfn> = spec
+    // Models by (minutes of data, input is relative).
+    let mut models: BTreeMap<(u64, bool), Rbfn> = spec
         .models
         .iter()
-        .map(|(minutes, model)| (minutes.to_bits(), model.clone()))
+        .map(|(minutes, model)| {
+            let relative = model.input == InputRepresentation::Relative;
+            ((minutes.to_bits(), relative), model.clone())
+        })
         .collect();
+    let key = |minutes: f64, input: InputRepresentation| {
+        (minutes.to_bits(), input == InputRepresentation::Relative)
+    };
     for v in &spec.variants {
-        let key = v.model_minutes.to_bits();
-        if needs_model && !models.contains_key(&key) {
-            let data = collect(&spec.scene, v.model_minutes, options)?;
-            let (model, _) = train(&[&data], &spec.scene.training, options.progress)?;
-            models.insert(key, model);
+        let missing: Vec<InputRepresentation> = inputs
+            .iter()
+            .copied()
+            .filter(|i| !models.contains_key(&key(v.model_minutes, *i)))
+            .collect();
+        if missing.is_empty() {
+            continue;
+        }
+        // Both inputs learn from the same data.
+        let data = collect(&spec.scene, v.model_minutes, options)?;
+        for input in missing {
+            let training = crate::scene::TrainSpec {
+                input,
+                ..spec.scene.training.clone()
+            };
+            let (model, _) = train(&[&data], &training, options.progress)?;
+            models.insert(key(v.model_minutes, input), model);
         }
     }
     let scenes: Vec<Scene> = spec
@@ -384,7 +410,10 @@ pub fn run_benchmark(
         .map(|v| v.scene(&spec.scene))
         .collect::<Result<_, _>>()?;
     for (v, scene) in spec.variants.iter().zip(&scenes) {
-        if let Some(model) = models.get(&v.model_minutes.to_bits()) {
+        for model in inputs
+            .iter()
+            .filter_map(|i| models.get(&key(v.model_minutes, *i)))
+        {
             model.check_dimensions(
                 scene.features.count.get(),
                 3,
@@ -450,7 +479,7 @@ pub fn run_benchmark(
     mine.par_iter()
         .map(|p| {
             let v = &spec.variants[p.variant];
-            let model = models.get(&v.model_minutes.to_bits());
+            let model = models.get(&key(v.model_minutes, p.controller.input()));
             let record = run_one(
                 p.index,
                 p.controller,

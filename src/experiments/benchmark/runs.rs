@@ -65,6 +65,7 @@ impl Driver {
             ControllerKind::AdaptiveNetworkUnits => adaptive(UpdateLaw::NetworkUnits, true),
             ControllerKind::AdaptiveRaw => adaptive(UpdateLaw::Raw, true),
             ControllerKind::OfflineRbfn => adaptive(UpdateLaw::EnergyNormalised, false),
+            ControllerKind::AdaptiveRelative => adaptive(UpdateLaw::EnergyNormalised, true),
             ControllerKind::Broyden => Ok(Driver::Observer(Box::new(Broyden::new(
                 gains, 0.5, 1e-4, prior,
             )))),

@@ -2,7 +2,7 @@
 
 use super::BenchmarkError;
 use crate::common::Feature;
-use crate::scene::{Aabb, Mass, NonNegative, Positive, Scene, Stiffness};
+use crate::scene::{Aabb, InputRepresentation, Mass, NonNegative, Positive, Scene, Stiffness};
 
 /// How a variant's rope differs from the one the offline model was trained on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -218,6 +218,9 @@ pub enum ControllerKind {
     AdaptiveRaw,
     /// The offline RBFN alone (no online update).
     OfflineRbfn,
+    /// The paper's adaptive RBFN (as [`ControllerKind::Adaptive`]) on a model whose input is
+    /// the relative unit vectors between features instead of their world positions.
+    AdaptiveRelative,
     /// Broyden rank-one updates of the local Jacobian.
     Broyden,
     /// Sliding-window weighted least squares.
@@ -230,11 +233,12 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     /// Every controller, in output order.
-    pub const ALL: [ControllerKind; 8] = [
+    pub const ALL: [ControllerKind; 9] = [
         ControllerKind::Adaptive,
         ControllerKind::AdaptiveNetworkUnits,
         ControllerKind::AdaptiveRaw,
         ControllerKind::OfflineRbfn,
+        ControllerKind::AdaptiveRelative,
         ControllerKind::Broyden,
         ControllerKind::LeastSquares,
         ControllerKind::DiminishingRigidity,
@@ -248,6 +252,7 @@ impl ControllerKind {
             ControllerKind::AdaptiveNetworkUnits => "adaptive-network-units",
             ControllerKind::AdaptiveRaw => "adaptive-raw-si",
             ControllerKind::OfflineRbfn => "offline-rbfn",
+            ControllerKind::AdaptiveRelative => "adaptive-relative-input",
             ControllerKind::Broyden => "broyden",
             ControllerKind::LeastSquares => "least-squares",
             ControllerKind::DiminishingRigidity => "diminishing-rigidity",
@@ -280,6 +285,15 @@ impl ControllerKind {
                 | ControllerKind::AdaptiveNetworkUnits
                 | ControllerKind::AdaptiveRaw
                 | ControllerKind::OfflineRbfn
+                | ControllerKind::AdaptiveRelative
         )
+    }
+
+    /// The input representation of the model it uses.
+    pub fn input(self) -> InputRepresentation {
+        match self {
+            ControllerKind::AdaptiveRelative => InputRepresentation::Relative,
+            _ => InputRepresentation::WorldPositions,
+        }
     }
 }
