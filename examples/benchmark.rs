@@ -113,7 +113,7 @@ fn main() -> anyhow::Result<()> {
         "{:<26} {:<26} {:>5} {:>8} {:>9} {:>9} {:>10} {:>9}",
         "variant", "controller", "runs", "success", "median s", "p90 s", "final mm", "step us"
     );
-    for c in summary.cells.iter().filter(|c| c.task == "fixed_target") {
+    for c in summary.cells.iter().filter(|c| c.task != "path") {
         let t = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1}"));
         println!(
             "{:<26} {:<26} {:>5} {:>7.0}% {:>9} {:>9} {:>10.2} {:>9.1}",

@@ -39,15 +39,7 @@ fn main() -> anyhow::Result<()> {
     let reporter = support::Reporter::new();
     let base = Scene::load(&args.scene)?;
     let spec = if args.quick {
-        GeneralisationSpec {
-            train_lengths: vec![0.3, 0.7],
-            train_stiffness: vec![0.3, 3.0],
-            minutes_per_rope: 1.0,
-            test_minutes: 1.0,
-            neurons: 64,
-            epochs: 30,
-            ..GeneralisationSpec::default()
-        }
+        GeneralisationSpec::quick()
     } else {
         GeneralisationSpec::default()
     };

@@ -186,3 +186,25 @@ fn bad_input_is_refused_by_name() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_dual_arm_rope_gets_shape_goals_and_the_learned_controllers_reach_them() {
+    let scene = common::shipped_scene("dual_arm_shape.ron");
+    // The classic estimators here are 3 x 3: a dual-arm benchmark runs the learned ones.
+    let full = BenchmarkSpec::full(scene.clone());
+    assert!(!full.controllers.is_empty() && full.controllers.iter().all(|c| c.uses_model()));
+    let mut spec = BenchmarkSpec::quick(scene)
+        .select(
+            &["adaptive".into(), "adaptive-relative-input".into()],
+            &["nominal".into(), "length 0.6 m".into()],
+        )
+        .unwrap();
+    spec.targets = 2;
+    let records = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap();
+    assert_eq!(records.len(), 2 * 2 * 2);
+    for r in &records {
+        assert_eq!(r.task, "shape");
+        assert!(r.blow_up.is_none(), "{r:?}");
+        assert!(r.success && r.final_error_m < 5e-3, "{r:?}");
+    }
+}

@@ -10,16 +10,8 @@ mod common;
 #[test]
 fn the_relative_model_beats_a_constant_jacobian_on_a_held_out_length() {
     let base = common::shipped_scene("free_motion.ron");
-    // A small version of the example's study: four ropes, a minute of data each.
-    let spec = GeneralisationSpec {
-        train_lengths: vec![0.3, 0.7],
-        train_stiffness: vec![0.3, 3.0],
-        minutes_per_rope: 1.0,
-        test_minutes: 1.0,
-        neurons: 64,
-        epochs: 30,
-        ..GeneralisationSpec::default()
-    };
+    // The example's `--quick` study: four ropes, a minute of data each.
+    let spec = GeneralisationSpec::quick();
     let target = Feature::new(5).unwrap();
     let report = run(&base, &spec, target, &RunOptions::default()).unwrap();
     println!("{}", serde_json::to_string(&report).unwrap());

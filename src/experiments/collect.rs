@@ -204,30 +204,12 @@ fn collect_episode(
     data.t.reserve(samples);
     data.x.reserve(samples * m * 3);
     data.xdot.reserve(samples * m * 3);
-    let grippers: Vec<(HeldEnd, GripperKind)> =
-        world.grippers().iter().map(|g| (g.end, g.kind)).collect();
-    let starts: Vec<Quat> = grippers
-        .iter()
-        .map(|(end, _)| gripper_pose(&world, *end).rotation)
-        .collect();
+    let starts = gripper_orientations(&world);
     let mut command = vec![0.0f32; meta.n];
     for k in 0..samples {
         if k % steps_per_target == 0 {
             let horizon = steps_per_target as f32 * period;
-            command.clear();
-            for ((end, kind), start) in grippers.iter().zip(&starts) {
-                let pose = gripper_pose(&world, *end);
-                let mut spec = spec.clone();
-                if *end == HeldEnd::Near {
-                    spec.workspace = spec.near_workspace.expect("checked above");
-                }
-                let v = random_target_velocity(&mut rng, &spec, pose.translation, horizon);
-                command.extend(v.to_array());
-                if *kind == GripperKind::SixDof {
-                    let w = random_target_rotation(&mut rng, &spec, *start, pose.rotation, horizon);
-                    command.extend(w.to_array());
-                }
-            }
+            random_command(&mut rng, spec, &world, &starts, horizon, &mut command);
         }
         let applied = world.step_command(&command).map_err(sim_error)?.to_vec();
         data.t.push(world.time() as f32);
@@ -241,6 +223,49 @@ fn collect_episode(
         }
     }
     Ok(data)
+}
+
+/// The orientations of `world`'s grippers now, in command order: where
+/// [`random_command`]'s rotations are drawn around.
+pub fn gripper_orientations(world: &DloWorld) -> Vec<Quat> {
+    world
+        .grippers()
+        .iter()
+        .map(|g| gripper_pose(world, g.end).rotation)
+        .collect()
+}
+
+/// The open-loop command of data collection for every gripper of `world` over the next
+/// `horizon` seconds, written into `command`: each to a random target of its workspace
+/// ([`random_target_velocity`], `spec.near_workspace` for the near end) and each rotating one
+/// towards a random orientation near its start in `starts` ([`random_target_rotation`]).
+///
+/// # Panics
+/// When the world has a near gripper and `spec.near_workspace` is `None` ([`collect`] checks).
+pub fn random_command(
+    rng: &mut Rng,
+    spec: &CollectSpec,
+    world: &DloWorld,
+    starts: &[Quat],
+    horizon: f32,
+    command: &mut Vec<f32>,
+) {
+    command.clear();
+    for (g, start) in world.grippers().iter().zip(starts) {
+        let pose = gripper_pose(world, g.end);
+        let mut spec = spec.clone();
+        if g.end == HeldEnd::Near {
+            spec.workspace = spec
+                .near_workspace
+                .expect("a workspace for the near gripper");
+        }
+        let v = random_target_velocity(rng, &spec, pose.translation, horizon);
+        command.extend(v.to_array());
+        if g.kind == GripperKind::SixDof {
+            let w = random_target_rotation(rng, &spec, *start, pose.rotation, horizon);
+            command.extend(w.to_array());
+        }
+    }
 }
 
 fn gripper_pose(world: &DloWorld, end: HeldEnd) -> rapier3d::math::Pose {

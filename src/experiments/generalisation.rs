@@ -88,6 +88,22 @@ impl Default for GeneralisationSpec {
     }
 }
 
+impl GeneralisationSpec {
+    /// A small version: two lengths (0.3, 0.7 m) by two stiffnesses (x0.3, x3), a minute of
+    /// data each, 64 neurons, 30 epochs; seconds instead of tens of seconds.
+    pub fn quick() -> Self {
+        GeneralisationSpec {
+            train_lengths: vec![0.3, 0.7],
+            train_stiffness: vec![0.3, 3.0],
+            minutes_per_rope: 1.0,
+            test_minutes: 1.0,
+            neurons: 64,
+            epochs: 30,
+            ..GeneralisationSpec::default()
+        }
+    }
+}
+
 /// Relative RMS errors of the predicted feature velocities (all features) on one held-out rope.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct HeldOutScores {

@@ -188,11 +188,20 @@ pub struct BenchmarkSpec {
 impl BenchmarkSpec {
     /// The full benchmark on `scene`: every variant and controller, 30 targets per variant,
     /// 5 paths on the nominal rope and the two lengths' ropes.
+    ///
+    /// A rope held by other grippers than the paper's one translating gripper gets desired
+    /// shapes instead of targets and paths, and only the controllers with a learned model
+    /// (the classic estimators here estimate 3 x 3 Jacobians).
     pub fn full(scene: Scene) -> BenchmarkSpec {
+        let papers = scene.near_gripper.is_none()
+            && scene.gripper_kinds() == [crate::common::GripperKind::Translating];
         BenchmarkSpec {
             scene,
             variants: Variant::all(),
-            controllers: ControllerKind::ALL.to_vec(),
+            controllers: ControllerKind::ALL
+                .into_iter()
+                .filter(|c| papers || c.uses_model())
+                .collect(),
             targets: 30,
             nearest_of: None,
             paths: 5,
@@ -252,20 +261,24 @@ impl BenchmarkSpec {
     }
 }
 
-/// A goal of one run: a fixed point, or a path of `(time s, position)` waypoints.
+/// A goal of one run: a fixed point, a path of `(time s, position)` waypoints, or a desired
+/// shape of every feature.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Goalpost {
     /// A fixed target.
     Point(Vec3),
     /// A path to follow from the feature's settled position.
     Path(Vec<(f32, Vec3)>),
+    /// Every feature at its position (ropes held by other grippers than the paper's).
+    Shape(Vec<Vec3>),
 }
 
 impl Goalpost {
-    /// The desired position and velocity at `t`.
+    /// The desired position and velocity at `t` (of the last feature, for a shape).
     pub fn at(&self, t: f64) -> (Vec3, Vec3) {
         match self {
             Goalpost::Point(p) => (*p, Vec3::ZERO),
+            Goalpost::Shape(s) => (s.last().copied().unwrap_or(Vec3::ZERO), Vec3::ZERO),
             Goalpost::Path(w) => {
                 let as_scene: Vec<(f32, [f32; 3])> =
                     w.iter().map(|(t, p)| (*t, p.to_array())).collect();
@@ -274,10 +287,10 @@ impl Goalpost {
         }
     }
 
-    /// The position gain: the paper's task 1 for points, task 2 for paths.
+    /// The position gain: the paper's task 1 for points and shapes, task 2 for paths.
     pub fn kp(&self) -> f64 {
         match self {
-            Goalpost::Point(_) => 0.2,
+            Goalpost::Point(_) | Goalpost::Shape(_) => 0.2,
             Goalpost::Path(_) => 0.5,
         }
     }
@@ -286,6 +299,7 @@ impl Goalpost {
         match self {
             Goalpost::Point(_) => "fixed_target",
             Goalpost::Path(_) => "path",
+            Goalpost::Shape(_) => "shape",
         }
     }
 
@@ -293,6 +307,7 @@ impl Goalpost {
         let p = match self {
             Goalpost::Point(p) => *p,
             Goalpost::Path(w) => w.last().map_or(Vec3::ZERO, |w| w.1),
+            Goalpost::Shape(s) => s.last().copied().unwrap_or(Vec3::ZERO),
         };
         format!("({:.4} {:.4} {:.4})", p.x, p.y, p.z)
     }
@@ -414,10 +429,8 @@ pub fn run_benchmark(
             .iter()
             .filter_map(|i| models.get(&key(v.model_minutes, *i)))
         {
-            model.check_dimensions(
-                scene.features.count.get(),
-                3,
-                3,
+            model.check_layout(
+                &crate::learn::Layout::new(scene.features.count.get(), scene.gripper_kinds()),
                 &format!("variant `{}`", v.name),
             )?;
         }
@@ -448,7 +461,8 @@ pub fn run_benchmark(
             .points
             .iter()
             .map(|p| Goalpost::Point(*p))
-            .chain(r.paths.iter().map(|p| Goalpost::Path(p.clone())));
+            .chain(r.paths.iter().map(|p| Goalpost::Path(p.clone())))
+            .chain(r.shapes.iter().map(|s| Goalpost::Shape(s.clone())));
         let variant = &spec.variants[vi];
         for (gi, goal) in goals.enumerate() {
             for &controller in &spec.controllers {

@@ -19,7 +19,7 @@ pub struct Cell {
     pub controller: String,
     /// The variant.
     pub variant: String,
-    /// `fixed_target` or `path`.
+    /// `fixed_target`, `shape` or `path`.
     pub task: String,
     /// Runs in the cell.
     pub runs: usize,
@@ -81,7 +81,7 @@ pub fn summarise(records: &[RunRecord]) -> Summary {
     let controllers = first_seen(records.iter().map(|r| r.controller.as_str()));
     let variants = first_seen(records.iter().map(|r| r.variant.as_str()));
     let mut cells = Vec::new();
-    for task in ["fixed_target", "path"] {
+    for task in ["fixed_target", "shape", "path"] {
         for v in &variants {
             for c in &controllers {
                 let runs: Vec<&RunRecord> = records
@@ -101,7 +101,7 @@ pub fn summarise(records: &[RunRecord]) -> Summary {
                     .collect();
                 times.sort_by(f64::total_cmp);
                 let model: Vec<f64> = runs.iter().filter_map(|r| r.rms_model_error).collect();
-                let is_fixed = task == "fixed_target";
+                let is_fixed = task != "path";
                 cells.push(Cell {
                     controller: c.clone(),
                     variant: v.clone(),
@@ -266,7 +266,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Vec<RunRecord>, BenchmarkError> {
     Ok(all)
 }
 
-const PALETTE: [(u8, u8, u8); 8] = [
+const PALETTE: [(u8, u8, u8); 10] = [
     (31, 119, 180),
     (255, 127, 14),
     (44, 160, 44),
@@ -275,6 +275,8 @@ const PALETTE: [(u8, u8, u8); 8] = [
     (140, 86, 75),
     (227, 119, 194),
     (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
 ];
 
 /// Writes `runs.csv`, `summary.json`, `success_rate.png` and `time_to_goal.png` into `dir`;
@@ -319,9 +321,7 @@ pub fn write_outputs(dir: &Path, records: &[RunRecord]) -> Result<Vec<PathBuf>, 
                             .cells
                             .iter()
                             .filter(|cell| {
-                                &cell.controller == c
-                                    && &cell.variant == v
-                                    && cell.task == "fixed_target"
+                                &cell.controller == c && &cell.variant == v && cell.task != "path"
                             })
                             .filter_map(|cell| value(cell).map(|y| ((ci + 1) as f64, y)))
                             .collect();

@@ -7,7 +7,7 @@ use crate::common::Feature;
 use crate::common::rng::Rng;
 use crate::control::{
     AdaptiveController, AdaptiveParams, Broyden, ControlError, Controller, DiminishingRigidity,
-    GivenJacobian, Goal, Observation, ServoGains, UpdateLaw, WindowedLeastSquares,
+    GivenJacobian, Goal, Observation, ServoGains, ShapeGoal, UpdateLaw, WindowedLeastSquares,
 };
 use crate::learn::rbfn::Rbfn;
 use crate::scene::Scene;
@@ -193,9 +193,21 @@ pub fn run_one(
     let feature = variant.feature;
     let length = world.dlo().constants().length;
     let duration = match goalpost {
-        Goalpost::Point(_) => time_limit_s,
+        Goalpost::Point(_) | Goalpost::Shape(_) => time_limit_s,
         Goalpost::Path(p) => p.last().map_or(0.0, |w| w.0 as f64) + 2.0,
     };
+    let shape_goal = match goalpost {
+        Goalpost::Shape(shape) => Some(
+            ShapeGoal::new(
+                (0..shape.len()).map(Feature::from_index).collect(),
+                shape.clone(),
+            )
+            .map_err(|source| BenchmarkError::Control { run: index, source })?,
+        ),
+        _ => None,
+    };
+    // Point-like goals end once settled, and are given up when lost.
+    let reaches = !matches!(goalpost, Goalpost::Path(_));
     let mut record = RunRecord {
         index,
         controller: kind.name().into(),
@@ -209,13 +221,19 @@ pub fn run_one(
     let mut idle_since = None::<f64>;
     let (mut model_sq, mut model_n, mut track_sq, mut steps) = (0.0, 0usize, 0.0, 0usize);
     let mut controller_seconds = 0.0;
-    let mut last_command = Vec3::ZERO;
-    let mut command = [0.0f32; 3];
+    let n = world.command().len();
+    let mut last_command = vec![0.0f32; n];
+    let mut command = vec![0.0f32; n];
     loop {
         let t = world.time();
         let (desired, desired_velocity) = goalpost.at(t);
-        let y = world.features()[feature.index()];
-        let error = (y - desired).as_dvec3().length();
+        let error = match &shape_goal {
+            Some(goal) => goal.error(world.flat_features()).unwrap_or(f32::INFINITY) as f64,
+            None => {
+                let y = world.features()[feature.index()];
+                (y - desired).as_dvec3().length()
+            }
+        };
         record.final_error_m = error;
         if let Goalpost::Path(_) = goalpost {
             track_sq += error * error;
@@ -223,7 +241,7 @@ pub fn run_one(
         if error < tolerance_m {
             record.time_to_goal_s.get_or_insert(t);
             let since = *within_since.get_or_insert(t);
-            if matches!(goalpost, Goalpost::Point(_)) && t - since >= SETTLED_S - 1e-9 {
+            if reaches && t - since >= SETTLED_S - 1e-9 {
                 break;
             }
         } else {
@@ -233,16 +251,14 @@ pub fn run_one(
         if t >= duration - 1e-9 {
             break;
         }
-        let idle = last_command == Vec3::ZERO && error >= tolerance_m && steps > 0;
+        let idle = last_command.iter().all(|u| *u == 0.0) && error >= tolerance_m && steps > 0;
         let idle_for = if idle {
             t - *idle_since.get_or_insert(t)
         } else {
             idle_since = None;
             0.0
         };
-        if matches!(goalpost, Goalpost::Point(_))
-            && (error > start + LOST_BY_M || idle_for >= STALLED_S - 1e-9)
-        {
+        if reaches && (error > start + LOST_BY_M || idle_for >= STALLED_S - 1e-9) {
             record.lost = true;
             break;
         }
@@ -272,7 +288,7 @@ pub fn run_one(
             period,
             features,
             feature_velocities,
-            last_command: &last_command.to_array(),
+            last_command: &last_command,
             gripper_poses: &poses,
             locked: &locked,
         };
@@ -282,21 +298,23 @@ pub fn run_one(
             velocity: desired_velocity,
         };
         let clock = Instant::now();
-        driver
-            .controller()
-            .command(&obs, &goal, &mut command)
-            .map_err(|e: ControlError| BenchmarkError::Control {
-                run: index,
-                source: e,
-            })?;
+        let controller = driver.controller();
+        match &shape_goal {
+            Some(shape) => controller.command_shape(&obs, shape, &mut command),
+            None => controller.command(&obs, &goal, &mut command),
+        }
+        .map_err(|e: ControlError| BenchmarkError::Control {
+            run: index,
+            source: e,
+        })?;
         controller_seconds += clock.elapsed().as_secs_f64();
         if let Some(e) = driver.controller().model_error() {
             model_sq += e * e;
             model_n += 1;
         }
         steps += 1;
-        last_command = match world.step_control(Vec3::from_array(command)) {
-            Ok(applied) => applied,
+        match world.step_command(&command) {
+            Ok(applied) => last_command.copy_from_slice(applied),
             Err(e) if e.is_physics_failure() => {
                 record.blow_up = Some(e.to_string());
                 break;
@@ -306,7 +324,7 @@ pub fn run_one(
     }
     record.success = record.blow_up.is_none()
         && match goalpost {
-            Goalpost::Point(_) => record.time_to_goal_s.is_some(),
+            Goalpost::Point(_) | Goalpost::Shape(_) => record.time_to_goal_s.is_some(),
             Goalpost::Path(_) => record.final_error_m < tolerance_m,
         };
     if let Goalpost::Path(_) = goalpost {

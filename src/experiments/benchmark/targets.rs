@@ -4,8 +4,8 @@
 use super::BenchmarkError;
 use super::variants::Variant;
 use crate::common::rng::Rng;
-use crate::experiments::collect::random_target_velocity;
-use crate::scene::Scene;
+use crate::experiments::collect::{gripper_orientations, random_command, random_target_velocity};
+use crate::scene::{CollectSpec, Scene};
 use crate::sim::DloWorld;
 use glam::Vec3;
 
@@ -22,13 +22,18 @@ pub struct Reachable {
     pub points: Vec<Vec3>,
     /// Paths of the feature from its settled position: `(time s, position)` waypoints.
     pub paths: Vec<Vec<(f32, Vec3)>>,
+    /// Desired shapes (every feature's position) for ropes held by other grippers than the
+    /// paper's: where open-loop motion of every gripper took the rope.
+    pub shapes: Vec<Vec<Vec3>>,
     /// Where the feature starts, settled.
     pub start: Vec3,
 }
 
 impl Reachable {
-    /// Keeps the `count` targets nearest the start, in the order they were drawn.
+    /// Keeps the `count` targets nearest the start, in the order they were drawn (and the
+    /// first `count` shapes).
     pub fn keep_nearest(&mut self, count: usize) {
+        self.shapes.truncate(count);
         let mut order: Vec<usize> = (0..self.points.len()).collect();
         let d = |i: usize| (self.points[i] - self.start).length();
         order.sort_by(|&a, &b| d(a).total_cmp(&d(b)).then(a.cmp(&b)));
@@ -38,9 +43,84 @@ impl Reachable {
     }
 }
 
+fn is_papers(world: &DloWorld) -> bool {
+    matches!(
+        world.grippers(),
+        [g] if g.kind == crate::common::GripperKind::Translating
+            && g.end == crate::scene::HeldEnd::Far
+    )
+}
+
+/// `count` shapes, each where two random segments of every gripper's open-loop motion (as in
+/// data collection) take the settled rope, keeping those whose features moved at least
+/// [`MIN_DISTANCE_M`].
+fn shapes(
+    settled: impl Fn() -> Result<DloWorld, BenchmarkError>,
+    variant: &Variant,
+    spec: &CollectSpec,
+    count: usize,
+    rng: &mut Rng,
+) -> Result<Vec<Vec<Vec3>>, BenchmarkError> {
+    let mut out = Vec::new();
+    let mut tries = 0;
+    while out.len() < count {
+        if tries >= 20 * count.max(1) {
+            return Err(BenchmarkError::Targets {
+                variant: variant.name.into(),
+                found: out.len(),
+                wanted: count,
+            });
+        }
+        tries += 1;
+        let mut world = settled()?;
+        let start = world.features().to_vec();
+        let period = world.control_period();
+        let steps = ((spec.period.get() / period).round() as usize).max(1);
+        let starts = gripper_orientations(&world);
+        let mut command = Vec::new();
+        let mut failed = false;
+        'motion: for _ in 0..2 {
+            random_command(
+                rng,
+                spec,
+                &world,
+                &starts,
+                steps as f32 * period,
+                &mut command,
+            );
+            for _ in 0..steps {
+                match world.step_command(&command) {
+                    Ok(_) => {}
+                    // Two grippers can pull the rope taut: that motion reached no shape.
+                    Err(e) if e.is_physics_failure() => {
+                        failed = true;
+                        break 'motion;
+                    }
+                    Err(e) => return Err(e.into()),
+                }
+            }
+        }
+        if failed {
+            continue;
+        }
+        let shape = world.features().to_vec();
+        let moved = shape
+            .iter()
+            .zip(&start)
+            .map(|(a, b)| (*a - *b).length())
+            .fold(0.0, f32::max);
+        if moved >= MIN_DISTANCE_M {
+            out.push(shape);
+        }
+    }
+    Ok(out)
+}
+
 /// Moves the gripper of `scene`'s rope open-loop to random points of its `collect` workspace
 /// (one every `collect.period` seconds, at most `collect.speed_limit`), with the midpoint
-/// nailed from the start if the variant nails it, and records the variant's feature.
+/// nailed from the start if the variant nails it, and records the variant's feature. A rope
+/// held by other grippers than the paper's gets `points` desired shapes instead (and no
+/// points or paths).
 ///
 /// # Errors
 /// [`BenchmarkError::Sim`] if the motion blows up; [`BenchmarkError::Targets`] if too few
@@ -70,8 +150,13 @@ pub fn reachable(
     let mut out = Reachable {
         points: Vec::new(),
         paths: Vec::new(),
+        shapes: Vec::new(),
         start,
     };
+    if !is_papers(&world) {
+        out.shapes = shapes(settled, variant, spec, points, &mut rng)?;
+        return Ok(out);
+    }
     let mut segments = 0;
     while out.points.len() < points {
         if segments >= 20 * points.max(1) {

@@ -48,7 +48,15 @@ impl RopeChange {
             dlo.length = Positive::new(length)?;
             let fixed = dlo.fixed_end;
             scene.collect.workspace = scale_about(scene.collect.workspace, fixed, ratio);
-            if let Some(g) = scene.gripper.as_mut() {
+            scene.collect.near_workspace = scene
+                .collect
+                .near_workspace
+                .map(|w| scale_about(w, fixed, ratio));
+            for g in scene
+                .gripper
+                .iter_mut()
+                .chain(scene.near_gripper.iter_mut())
+            {
                 g.workspace = g.workspace.map(|w| scale_about(w, fixed, ratio));
             }
         }
