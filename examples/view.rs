@@ -13,20 +13,21 @@
 //! back from its link poses (`links.csv`, or a task's `links_online.csv`, `--offline` for
 //! `links_offline.csv`). The rope's capsules and the obstacles are the testbed's own
 //! colliders; drawn over them: the features (blue points), the target feature and its desired
-//! point (red), the desired path, the nails (black), the gripper and the clamp (axes). One
-//! control period per frame. Keys are the testbed's: T pauses and resumes, S steps one period,
-//! R restarts; the panel shows the task and model errors and switches the online update.
+//! point (red; every target and its point for a shape), the desired path, the nails (black),
+//! the grippers and the clamp (axes). One control period per frame. Keys are the testbed's:
+//! T pauses and resumes, S steps one period, R restarts; the panel shows the task and model
+//! errors and switches the online update.
 
 use anyhow::Context;
 use clap::Parser;
 use kiss3d::color::Color;
 use kiss3d::glamx::Vec3 as ViewVec3;
-use rapier_dlo::Scene;
 use rapier_dlo::control::AdaptiveController;
 use rapier_dlo::experiments::tasks::{TaskRunner, adaptive_params};
 use rapier_dlo::experiments::{RunOptions, model_cache};
-use rapier_dlo::scene::TaskKind;
+use rapier_dlo::scene::{HeldEnd, TaskKind};
 use rapier_dlo::sim::{DloWorld, Script};
+use rapier_dlo::{Feature, Scene};
 use rapier_testbed3d::{ExampleEntry, TestbedViewer, egui};
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::PhysicsWorld;
@@ -232,7 +233,12 @@ fn draw_axes(viewer: &mut TestbedViewer, at: Vector, size: f32) {
 fn draw_overlays(viewer: &mut TestbedViewer, scene: &Scene, run: &Run) {
     let world = &run.world;
     let size = 0.06 * scene.dlo.length.get();
-    draw_axes(viewer, Vector::from(scene.dlo.fixed_end), size);
+    // The clamp, or the gripper holding the near end where it has moved to.
+    let near = world
+        .dlo()
+        .gripper_pose(&world.bodies, HeldEnd::Near)
+        .map_or(Vector::from(scene.dlo.fixed_end), |p| p.translation);
+    draw_axes(viewer, near, size);
     if let Some(gripper) = world.gripper_position() {
         draw_axes(viewer, gripper, size);
     }
@@ -251,16 +257,25 @@ fn draw_overlays(viewer: &mut TestbedViewer, scene: &Scene, run: &Run) {
         }
     }
     if let Driver::Task { runner, .. } = &run.driver {
-        let (feature, desired) = runner.goal(run.time());
-        window.draw_point(v(world.features()[feature.index()] + lift), TARGET, 12.0);
-        window.draw_point(v(desired), TARGET, 16.0);
-        window.draw_line(
-            v(world.features()[feature.index()]),
-            v(desired),
-            TARGET,
-            1.5,
-            false,
-        );
+        // A shape task's every target, else the active one.
+        let goals: Vec<(Feature, Vector)> = match scene.task.as_ref().map(|t| &t.kind) {
+            Some(TaskKind::Shape { targets }) => targets
+                .iter()
+                .map(|(f, p)| (*f, Vector::from(*p)))
+                .collect(),
+            _ => vec![runner.goal(run.time())],
+        };
+        for (feature, desired) in goals {
+            window.draw_point(v(world.features()[feature.index()] + lift), TARGET, 12.0);
+            window.draw_point(v(desired), TARGET, 16.0);
+            window.draw_line(
+                v(world.features()[feature.index()]),
+                v(desired),
+                TARGET,
+                1.5,
+                false,
+            );
+        }
         for nail in runner.nail_points() {
             window.draw_point(v(*nail), NAIL, 14.0);
         }

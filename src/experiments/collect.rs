@@ -14,7 +14,7 @@ use crate::common::rng::{Rng, derive_seed};
 use crate::learn::dataset::{
     DATASET_FORMAT_VERSION, DataSource, Dataset, DatasetMeta, DroppedEpisode,
 };
-use crate::scene::{CollectSpec, HeldEnd, Provenance, Scene, bounds, dataset_values};
+use crate::scene::{CollectSpec, HeldEnd, Provenance, Scene, bounds};
 use crate::sim::{DloWorld, SimError};
 use glam::Quat;
 use rapier3d::math::Vector;
@@ -102,7 +102,7 @@ pub fn collect(
         }
         Ok(_) => {}
     }
-    let values = dataset_values(minutes, rate as f64, scene.features.count.get());
+    let values = scene.dataset_values(minutes);
     if !(minutes > 0.0
         && minutes <= bounds::MAX_MINUTES as f64
         && values <= bounds::MAX_DATASET_VALUES)

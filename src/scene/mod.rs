@@ -43,7 +43,6 @@ pub use physics::{DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, multibo
 pub use provenance::Provenance;
 pub use task::{ControllerSpec, TaskKind, TaskSpec, UpdateLawSpec};
 pub use validate::bounds;
-pub(crate) use validate::dataset_values;
 pub use values::{Aabb, Count, NonNegative, Positive, ValueError, Vec3};
 
 pub(crate) use values::{dot, norm, normalize};

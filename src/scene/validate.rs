@@ -413,11 +413,7 @@ impl Scene {
             if got > bounds::MAX_MINUTES {
                 return too_big(field, "minutes", got as f64, bounds::MAX_MINUTES as f64);
             }
-            let values = dataset_values(
-                got as f64,
-                self.collect.sample_rate_hz.get() as f64,
-                self.features.count.get(),
-            );
+            let values = self.dataset_values(got as f64);
             if values > bounds::MAX_DATASET_VALUES {
                 return too_big(field, "data set values", values, bounds::MAX_DATASET_VALUES);
             }
@@ -439,10 +435,19 @@ impl Scene {
     }
 }
 
-/// Numbers held by a data set of `minutes` sampled at `rate_hz` with `m` features: per row
-/// the time, episode, gripper position and velocity, and `3 m` positions and velocities.
-pub(crate) fn dataset_values(minutes: f64, rate_hz: f64, m: usize) -> f64 {
-    minutes * 60.0 * rate_hz * (8.0 + 6.0 * m as f64)
+impl Scene {
+    /// Numbers held by `minutes` of this scene's data collection: per row the time, the
+    /// episode, every gripper's pose and command components, and the `3 m` feature positions
+    /// and velocities.
+    pub(crate) fn dataset_values(&self, minutes: f64) -> f64 {
+        let grippers: usize = self
+            .gripper_kinds()
+            .iter()
+            .map(|k| k.pose_dim() + k.command_dim())
+            .sum();
+        let per_row = 2 + grippers + 6 * self.features.count.get();
+        minutes * 60.0 * self.collect.sample_rate_hz.get() as f64 * per_row as f64
+    }
 }
 
 impl DloSpec {
