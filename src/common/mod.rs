@@ -1,7 +1,8 @@
 //! The bottom layer: small pieces every other layer may use, importing nothing of the crate.
 //!
 //! - [`Feature`]: the one feature numbering (1-based, as in the paper) used everywhere.
-//! - [`GripperKind`]: what a gripper commands (3 or 6 velocity components).
+//! - [`GripperKind`]: what a gripper commands (3 or 6 velocity components); [`gripper_kinds`]:
+//!   the sums over a list of them.
 //! - [`rng`]: the seeded generator behind every random choice, so runs are reproducible.
 //! - [`steps_per_control`]: the one rule tying the control rate to the physics step.
 //! - [`progress`]: how long computations report progress (the library never prints).
@@ -11,6 +12,7 @@
 mod feature;
 pub mod fs;
 mod gripper;
+pub mod gripper_kinds;
 pub mod hash;
 pub mod progress;
 pub mod rng;

@@ -8,7 +8,7 @@
 use super::servo::{ServoGains, servo_command, servo_command_stacked, v3};
 use super::{ControlError, Controller, Goal, Observation, ShapeGoal};
 use crate::common::Feature;
-use crate::common::GripperKind;
+use crate::common::gripper_kinds;
 use crate::learn::Layout;
 use crate::learn::input::feature_polyline_length;
 use crate::learn::linalg::dot4;
@@ -357,7 +357,7 @@ impl AdaptiveController {
         }
         self.activate(obs.features, obs.gripper_poses);
         if let [target] = targets
-            && self.model.grippers == [GripperKind::Translating]
+            && gripper_kinds::is_papers(&self.model.grippers)
         {
             self.command_paper(obs, target, command);
             return Ok(());

@@ -125,7 +125,7 @@ pub fn collect(
         format_version: DATASET_FORMAT_VERSION,
         m: scene.features.count.get(),
         l: 3,
-        n: scene.gripper_kinds().iter().map(|k| k.command_dim()).sum(),
+        n: crate::common::gripper_kinds::command_dim(&scene.gripper_kinds()),
         grippers: scene.gripper_kinds(),
         sample_period: period,
         episodes,

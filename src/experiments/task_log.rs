@@ -11,7 +11,7 @@ use std::path::Path;
 /// grippers their command and pose columns as in data sets (`u1_vx, .., g1_x, ..`).
 pub fn log_header(layout: &Layout) -> String {
     let mut h = String::from("t,target,yd_x,yd_y,yd_z,dy_x,dy_y,dy_z,dy_norm");
-    if *layout == Layout::paper(layout.m) {
+    if crate::common::gripper_kinds::is_papers(&layout.grippers) {
         h.push_str(",u_x,u_y,u_z,r_x,r_y,r_z");
     } else {
         for name in layout

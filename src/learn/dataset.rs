@@ -329,7 +329,7 @@ impl Dataset {
 
     /// Pose components per row.
     pub fn pose_dim(&self) -> usize {
-        self.meta.grippers.iter().map(|g| g.pose_dim()).sum()
+        crate::common::gripper_kinds::pose_dim(&self.meta.grippers)
     }
 
     /// Simulated seconds of data.

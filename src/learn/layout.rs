@@ -5,6 +5,7 @@
 //! and pose components, and the CSV column names that follow from them. Pure data.
 
 pub use crate::common::GripperKind;
+use crate::common::gripper_kinds as kinds;
 use std::fmt::Write as _;
 
 /// The dimensions of a sample: `m` features of 3 coordinates and the grippers, in command
@@ -41,12 +42,12 @@ impl Layout {
 
     /// Command components n.
     pub fn n(&self) -> usize {
-        self.grippers.iter().map(|g| g.command_dim()).sum()
+        kinds::command_dim(&self.grippers)
     }
 
     /// Pose components of all grippers.
     pub fn pose_dim(&self) -> usize {
-        self.grippers.iter().map(|g| g.pose_dim()).sum()
+        kinds::pose_dim(&self.grippers)
     }
 
     /// Feature coordinates `m l`.
@@ -56,23 +57,12 @@ impl Layout {
 
     /// Grippers that rotate.
     pub fn rotating_grippers(&self) -> usize {
-        self.grippers
-            .iter()
-            .filter(|g| **g == GripperKind::SixDof)
-            .count()
+        kinds::rotating(&self.grippers)
     }
 
     /// Whether command component `c` is an angular velocity (rad/s).
     pub fn is_angular(&self, c: usize) -> bool {
-        let mut start = 0;
-        for g in &self.grippers {
-            let end = start + g.command_dim();
-            if c < end {
-                return c - start >= 3;
-            }
-            start = end;
-        }
-        false
+        kinds::is_angular(&self.grippers, c)
     }
 
     /// The orientation quaternions `[qx, qy, qz, qw]` of the rotating grippers in `poses` (one

@@ -12,6 +12,7 @@
 use super::input::{InputRepresentation, feature_polyline_length};
 use super::layout::{GripperKind, Layout};
 use crate::common::fs::{WriteError, write_atomically};
+use crate::common::gripper_kinds;
 use crate::scene::Provenance;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -245,19 +246,6 @@ impl Rbfn {
         }
     }
 
-    /// Whether command component `c` is an angular velocity (as [`Layout::is_angular`],
-    /// without building the layout).
-    fn is_angular(&self, c: usize) -> bool {
-        let mut start = 0;
-        for g in &self.grippers {
-            if c < start + g.command_dim() {
-                return c - start >= 3;
-            }
-            start += g.command_dim();
-        }
-        false
-    }
-
     /// The features and grippers the model is for.
     pub fn layout(&self) -> Layout {
         Layout::new(self.m, self.grippers.clone())
@@ -265,12 +253,7 @@ impl Rbfn {
 
     /// Input dimension `d`: `m l` shape values and 6 per rotating gripper.
     pub fn input_dim(&self) -> usize {
-        let rotating = self
-            .grippers
-            .iter()
-            .filter(|g| **g == GripperKind::SixDof)
-            .count();
-        self.m * self.l + 6 * rotating
+        self.m * self.l + 6 * gripper_kinds::rotating(&self.grippers)
     }
 
     /// The network input `phi` of an observation (physical units, before normalisation):
@@ -293,7 +276,7 @@ impl Rbfn {
     /// shape whose rope-length proxy is `length` (only read by angular columns of a model
     /// with [`Rbfn::angular_by_length`]).
     pub fn column_scale(&self, c: usize, length: f32) -> f32 {
-        if !self.is_angular(c) {
+        if !gripper_kinds::is_angular(&self.grippers, c) {
             return self.jacobian_scale();
         }
         let scale = self.normalisation.xdot_scale / self.normalisation.rdot_scale_angular;

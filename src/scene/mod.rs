@@ -132,6 +132,13 @@ impl Scene {
         self.grippers().iter().map(|(_, g)| g.kind).collect()
     }
 
+    /// Whether the rope is held the paper's way: clamped at its near end, one translating
+    /// gripper at the far one.
+    pub fn holds_the_papers_way(&self) -> bool {
+        self.near_gripper.is_none()
+            && crate::common::gripper_kinds::is_papers(&self.gripper_kinds())
+    }
+
     /// Reads and validates a scene file. Relative paths in it (`task.model`,
     /// `task.model_from`) are resolved against the file's directory.
     ///

@@ -43,7 +43,7 @@ impl Provenance {
         let kinds = scene.gripper_kinds();
         // Only grippers other than the paper's enter the fingerprint, so the fingerprints of
         // ropes held the paper's way (and the model caches keyed by them) stay as they were.
-        if kinds != [crate::common::GripperKind::Translating] || scene.near_gripper.is_some() {
+        if !scene.holds_the_papers_way() {
             features.push_str(&format!("/near {}/{kinds:?}", scene.near_gripper.is_some()));
         }
         Provenance {
@@ -52,7 +52,7 @@ impl Provenance {
             dims: [
                 scene.features.count.get(),
                 3,
-                kinds.iter().map(|k| k.command_dim()).sum(),
+                crate::common::gripper_kinds::command_dim(&kinds),
             ],
         }
     }

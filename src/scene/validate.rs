@@ -2,6 +2,7 @@
 
 use super::{DloSpec, InitialShape, Motion, Scene, SceneError, TaskKind};
 use super::{dot, norm, normalize};
+use crate::common::gripper_kinds;
 
 /// The error of a check failed by a scene or rod built in code (no file, no position).
 fn in_memory((field, message): (String, String)) -> SceneError {
@@ -440,11 +441,8 @@ impl Scene {
     /// episode, every gripper's pose and command components, and the `3 m` feature positions
     /// and velocities.
     pub(crate) fn dataset_values(&self, minutes: f64) -> f64 {
-        let grippers: usize = self
-            .gripper_kinds()
-            .iter()
-            .map(|k| k.pose_dim() + k.command_dim())
-            .sum();
+        let kinds = self.gripper_kinds();
+        let grippers = gripper_kinds::pose_dim(&kinds) + gripper_kinds::command_dim(&kinds);
         let per_row = 2 + grippers + 6 * self.features.count.get();
         minutes * 60.0 * self.collect.sample_rate_hz.get() as f64 * per_row as f64
     }

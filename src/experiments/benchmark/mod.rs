@@ -193,8 +193,7 @@ impl BenchmarkSpec {
     /// shapes instead of targets and paths, and only the controllers with a learned model
     /// (the classic estimators here estimate 3 x 3 Jacobians).
     pub fn full(scene: Scene) -> BenchmarkSpec {
-        let papers = scene.near_gripper.is_none()
-            && scene.gripper_kinds() == [crate::common::GripperKind::Translating];
+        let papers = scene.holds_the_papers_way();
         BenchmarkSpec {
             scene,
             variants: Variant::all(),

@@ -43,14 +43,6 @@ impl Reachable {
     }
 }
 
-fn is_papers(world: &DloWorld) -> bool {
-    matches!(
-        world.grippers(),
-        [g] if g.kind == crate::common::GripperKind::Translating
-            && g.end == crate::scene::HeldEnd::Far
-    )
-}
-
 /// `count` shapes, each where two random segments of every gripper's open-loop motion (as in
 /// data collection) take the settled rope, keeping those whose features moved at least
 /// [`MIN_DISTANCE_M`].
@@ -153,7 +145,7 @@ pub fn reachable(
         shapes: Vec::new(),
         start,
     };
-    if !is_papers(&world) {
+    if !scene.holds_the_papers_way() {
         out.shapes = shapes(settled, variant, spec, points, &mut rng)?;
         return Ok(out);
     }
