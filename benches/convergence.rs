@@ -3,9 +3,9 @@
 //! every control step. `cargo bench --bench convergence` (about 2 minutes).
 
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::RunOptions;
-use rapier_dlo::experiments::scripted::{feature_rms_distance, run_scripted};
 use rapier_dlo::scene::{Count, Positive};
+use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::scripted::{feature_rms_distance, run_scripted};
 use std::path::Path;
 
 /// Feature positions at every control step of the scene at `dt` with `substeps`.

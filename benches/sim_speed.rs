@@ -20,10 +20,10 @@
 //! against the dense one up to 100 links), and the dense solver is not run.
 
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::RunOptions;
-use rapier_dlo::experiments::plot::{Mark, Panel, Series, colors, draw_grid};
-use rapier_dlo::experiments::scripted::{feature_rms_distance, run_scripted};
 use rapier_dlo::scene::{Count, MultibodySolver, NonNegative, Positive};
+use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::plot::{Mark, Panel, Series, colors, draw_grid};
+use rapier_dlo_experiments::scripted::{feature_rms_distance, run_scripted};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

@@ -8,13 +8,13 @@
 //! Without a Python that imports torch, only the Rust side is measured.
 
 use rapier_dlo::Scene;
-use rapier_dlo::common::progress::NO_PROGRESS;
+use rapier_dlo::collect::collect;
 use rapier_dlo::common::rng::Rng;
-use rapier_dlo::experiments::{RunOptions, collect::collect};
 use rapier_dlo::learn::kmeans;
 use rapier_dlo::learn::train::{TrainData, TrainReport, fit, kmeans_config, with_threads};
 use rapier_dlo::learn::{Dataset, Rbfn};
 use rapier_dlo::scene::Count;
+use rapier_dlo_experiments::RunOptions;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -102,7 +102,7 @@ fn main() {
                 &train_data,
                 &spec,
                 &mut Rng::new(seed),
-                NO_PROGRESS,
+                &(),
                 &mut report,
             )
             .expect("fit");

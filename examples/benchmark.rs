@@ -16,8 +16,8 @@ mod support;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::RunOptions;
-use rapier_dlo::experiments::benchmark::{
+use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::benchmark::{
     BenchmarkSpec, Shard, merge, run_benchmark, summarise, write_outputs,
 };
 use std::path::PathBuf;

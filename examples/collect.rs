@@ -9,7 +9,8 @@ use clap::Parser;
 mod support;
 
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::{RunOptions, collect::collect};
+use rapier_dlo::collect::collect;
+use rapier_dlo_experiments::RunOptions;
 use std::path::PathBuf;
 
 /// Collect random open-loop gripper motion data.

@@ -10,8 +10,9 @@
 mod support;
 
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::{RunOptions, collect::collect, report, tasks};
+use rapier_dlo::collect::collect;
 use rapier_dlo::learn::train;
+use rapier_dlo_experiments::{RunOptions, report, tasks};
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {

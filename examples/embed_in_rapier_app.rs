@@ -1,36 +1,45 @@
-//! A DLO and the adaptive controller inside an app's own Rapier world.
+//! A DLO and the adaptive controller inside an app's own Rapier world, with nothing but the
+//! library: this file builds as a stand-alone app that depends on `rapier3d = "0.36"` and
+//! `rapier-dlo` alone (CI builds it so, outside this workspace, on the published rapier3d).
 //!
 //! The app builds its own pipeline and sets with bodies of its own (a floor and a few balls
 //! dropping on it), adds a DLO to them with `Dlo::builder`, wraps it in a `DloPlugin` with the
 //! paper's controller, and runs task 1 (5th feature to a point) in its own stepping loop.
 //!
 //! ```text
-//! cargo run --release --example embed_in_rapier_app
+//! cargo run --release --example embed_in_rapier_app [-- MODEL.ron]
 //! ```
-//! The model is task 1's (`scenes/task1_fixed_target.ron`): made and cached on first use.
-
-mod support;
+//! The rope, its features, the goal and the controller's gains come from task 1's scene
+//! (`scenes/task1_fixed_target.ron`). The model is `MODEL.ron` when given (e.g. written by the
+//! `train` example); otherwise the app collects the task's minutes of open-loop data and trains
+//! one itself, a few seconds.
 
 use rapier_dlo::Scene;
-use rapier_dlo::control::{AdaptiveController, Goal};
-use rapier_dlo::experiments::{RunOptions, model_cache, tasks};
+use rapier_dlo::collect::collect;
+use rapier_dlo::control::{AdaptiveController, AdaptiveParams, Goal};
+use rapier_dlo::learn::{Rbfn, train};
 use rapier_dlo::plugin::DloPlugin;
 use rapier_dlo::scene::TaskKind;
-use rapier_dlo::sim::{Dlo, RapierSets, integration_parameters};
+use rapier_dlo::sim::{Dlo, RapierSets, RunOptions, integration_parameters};
 use rapier3d::prelude::*;
+use std::error::Error;
 
-fn main() -> anyhow::Result<()> {
+fn main() -> Result<(), Box<dyn Error>> {
     // What the DLO is and which model drives it come from task 1's scene; everything else
     // below is the app's.
-    let reporter = support::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
     let scene = Scene::load("scenes/task1_fixed_target.ron")?;
-    let model = model_cache::ensure_model(&scene, &options)?;
-    let TaskKind::FixedTarget { feature, position } = tasks::task_of(&scene)?.kind.clone() else {
-        anyhow::bail!("task 1 is a fixed-target task");
+    let task = scene.task.as_ref().ok_or("task 1's scene has a task")?;
+    let TaskKind::FixedTarget { feature, position } = task.kind.clone() else {
+        return Err("task 1 is a fixed-target task".into());
+    };
+    let model = match std::env::args_os().nth(1) {
+        Some(path) => Rbfn::load(path.as_ref())?,
+        None => {
+            let minutes = task.model_minutes.get();
+            println!("collecting {minutes} simulated minutes of data and training the RBFN");
+            let data = collect(&scene, minutes as f64, &RunOptions::default())?;
+            train(&[&data], &scene.training, &|_| {})?.0
+        }
     };
 
     // The app's own world.
@@ -65,7 +74,8 @@ fn main() -> anyhow::Result<()> {
         multibody_joints: &mut multibody_joints,
     })?;
     let params = integration_parameters(&scene);
-    let controller = AdaptiveController::new(model, tasks::adaptive_params(&scene, true)?);
+    let controller =
+        AdaptiveController::new(model, AdaptiveParams::from_spec(&task.controller, true));
     let mut plugin = DloPlugin::builder(dlo, controller)
         .scene(&scene)
         .build(&params)?;
@@ -116,9 +126,12 @@ fn main() -> anyhow::Result<()> {
         error * 1e3,
         plugin.controller().updates()
     );
-    anyhow::ensure!(
-        error < 5e-3,
-        "the embedded controller did not reach the goal"
-    );
+    if error.is_nan() || error >= 5e-3 {
+        return Err(format!(
+            "the embedded controller did not reach the goal: {:.2} mm away after 40 s",
+            error * 1e3
+        )
+        .into());
+    }
     Ok(())
 }

@@ -14,8 +14,8 @@ use clap::Parser;
 use rapier_dlo::Feature;
 use rapier_dlo::Scene;
 use rapier_dlo::common::fs::write_atomically;
-use rapier_dlo::experiments::RunOptions;
-use rapier_dlo::experiments::generalisation::{GeneralisationSpec, HeldOutScores, run};
+use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::generalisation::{GeneralisationSpec, HeldOutScores, run};
 use std::path::PathBuf;
 
 mod support;

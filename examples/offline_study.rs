@@ -11,11 +11,12 @@ use anyhow::Context;
 use clap::Parser;
 mod support;
 
-use rapier_dlo::experiments::plot::{Panel, Series, colors, draw_grid};
-use rapier_dlo::experiments::{RunOptions, collect::collect as collect_data};
+use rapier_dlo::collect::collect as collect_data;
 use rapier_dlo::learn::eval::{ConstantJacobian, Metrics, Predictions, evaluate};
 use rapier_dlo::learn::{Dataset, train};
 use rapier_dlo::{Feature, Scene};
+use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::plot::{Panel, Series, colors, draw_grid};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -9,7 +9,7 @@
 mod support;
 
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::{RunOptions, model_cache, tasks};
+use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
 
 fn main() -> anyhow::Result<()> {
     let scene = Scene::load("scenes/task1_fixed_target.ron")?;

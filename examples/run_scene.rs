@@ -15,7 +15,7 @@ use clap::Parser;
 mod support;
 
 use rapier_dlo::Scene;
-use rapier_dlo::experiments::{RunOptions, model_cache, report, scripted, tasks};
+use rapier_dlo_experiments::{RunOptions, model_cache, report, scripted, tasks};
 use std::path::PathBuf;
 
 /// Run a rapier-dlo scene headless.

@@ -13,8 +13,8 @@
 
 use clap::Parser;
 use rapier_dlo::Scene;
+use rapier_dlo::collect::random_target_velocity;
 use rapier_dlo::common::rng::Rng;
-use rapier_dlo::experiments::collect::random_target_velocity;
 use rapier_dlo::sim::DloWorld;
 use rapier3d::math::Vector;
 use rapier3d::prelude::MultibodyJointHandle;
@@ -93,7 +93,7 @@ fn main() -> anyhow::Result<()> {
 /// The largest accumulated angular coordinate of any of the rod's spherical joints, rad.
 fn largest_joint_coordinate(world: &DloWorld) -> f32 {
     let root = MultibodyJointHandle(world.dlo().links()[0].0);
-    let Some((mb, _)) = world.multibody_joints.get(root) else {
+    let Some((mb, _)) = world.physics.multibody_joints.get(root) else {
         return 0.0;
     };
     (1..mb.num_links())
@@ -111,6 +111,6 @@ fn largest_norm_error(world: &DloWorld) -> f32 {
         .dlo()
         .links()
         .iter()
-        .map(|&h| (world.bodies[h].rotation().length() - 1.0).abs())
+        .map(|&h| (world.physics.bodies[h].rotation().length() - 1.0).abs())
         .fold(0.0, f32::max)
 }

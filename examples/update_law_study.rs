@@ -13,10 +13,10 @@ mod support;
 use nalgebra::Vector3;
 use rapier_dlo::Scene;
 use rapier_dlo::control::{AdaptiveController, Controller, Goal, Observation, UpdateLaw};
-use rapier_dlo::experiments::benchmark::oracle_jacobian;
-use rapier_dlo::experiments::{RunOptions, model_cache, tasks};
 use rapier_dlo::scene::TaskKind;
 use rapier_dlo::sim::DloWorld;
+use rapier_dlo_experiments::benchmark::oracle_jacobian;
+use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
 use rapier3d::math::Vector;
 
 fn main() -> anyhow::Result<()> {

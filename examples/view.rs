@@ -23,14 +23,13 @@ use clap::Parser;
 use kiss3d::color::Color;
 use kiss3d::glamx::Vec3 as ViewVec3;
 use rapier_dlo::control::AdaptiveController;
-use rapier_dlo::experiments::tasks::{TaskRunner, adaptive_params};
-use rapier_dlo::experiments::{RunOptions, model_cache};
 use rapier_dlo::scene::{HeldEnd, TaskKind};
 use rapier_dlo::sim::{DloWorld, Script};
 use rapier_dlo::{Feature, Scene};
+use rapier_dlo_experiments::tasks::{TaskRunner, adaptive_params};
+use rapier_dlo_experiments::{RunOptions, model_cache};
 use rapier_testbed3d::{ExampleEntry, TestbedViewer, egui};
 use rapier3d::math::{Pose, Rotation, Vector};
-use rapier3d::prelude::PhysicsWorld;
 use std::path::{Path, PathBuf};
 
 mod support;
@@ -160,7 +159,7 @@ impl Run {
                             Vector::new(pose[0], pose[1], pose[2]),
                             Rotation::from_xyzw(pose[3], pose[4], pose[5], pose[6]),
                         );
-                        world.bodies[*link].set_position(position, false);
+                        world.physics.bodies[*link].set_position(position, false);
                     }
                     *next += 1;
                 } else {
@@ -205,15 +204,6 @@ fn read_link_poses(path: &Path) -> anyhow::Result<Vec<Vec<f32>>> {
         .collect()
 }
 
-/// Moves the world's sets into the viewer's `PhysicsWorld` and back: the viewer draws and
-/// picks from it, the DLO world steps it.
-fn swap_sets(world: &mut DloWorld, shown: &mut PhysicsWorld) {
-    std::mem::swap(&mut world.bodies, &mut shown.bodies);
-    std::mem::swap(&mut world.colliders, &mut shown.colliders);
-    std::mem::swap(&mut world.impulse_joints, &mut shown.impulse_joints);
-    std::mem::swap(&mut world.multibody_joints, &mut shown.multibody_joints);
-}
-
 fn v(p: Vector) -> ViewVec3 {
     ViewVec3::new(p.x, p.y, p.z)
 }
@@ -236,7 +226,7 @@ fn draw_overlays(viewer: &mut TestbedViewer, scene: &Scene, run: &Run) {
     // The clamp, or the gripper holding the near end where it has moved to.
     let near = world
         .dlo()
-        .gripper_pose(&world.bodies, HeldEnd::Near)
+        .gripper_pose(&world.physics.bodies, HeldEnd::Near)
         .map_or(Vector::from(scene.dlo.fixed_end), |p| p.translation);
     draw_axes(viewer, near, size);
     if let Some(gripper) = world.gripper_position() {
@@ -341,11 +331,10 @@ async fn run(args: Args) -> anyhow::Result<()> {
         viewer.clear_scene();
         let mut run = Run::new(&scene, &args, &reporter)
             .with_context(|| format!("{}", args.scene.display()))?;
-        let mut shown = PhysicsWorld::default();
-        swap_sets(&mut run.world, &mut shown);
-        viewer.set_world(&mut shown);
+        // The testbed draws the DLO world's own Rapier world; the run steps it.
+        viewer.set_world(&mut run.world.physics);
         let links: Vec<_> = run.world.dlo().links().to_vec();
-        for (handle, collider) in shown.colliders.iter() {
+        for (handle, collider) in run.world.physics.colliders.iter() {
             let on_rope = collider.parent().is_some_and(|b| links.contains(&b));
             viewer.set_initial_collider_color(handle, if on_rope { ROPE } else { OBSTACLE });
         }
@@ -353,11 +342,8 @@ async fn run(args: Args) -> anyhow::Result<()> {
         let at = Vector::from(scene.dlo.fixed_end) + 0.45 * length * Vector::X;
         viewer.set_up_axis(ViewVec3::Z);
         viewer.look_at(v(at + length * Vector::new(0.3, -1.6, 0.9)), v(at));
-        swap_sets(&mut run.world, &mut shown);
         loop {
-            swap_sets(&mut run.world, &mut shown);
-            let open = viewer.render_frame(&mut shown).await;
-            swap_sets(&mut run.world, &mut shown);
+            let open = viewer.render_frame(&mut run.world.physics).await;
             if !open {
                 break;
             }

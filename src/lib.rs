@@ -1,62 +1,37 @@
-//! # rapier-dlo
+//! # rapier-dlo-experiments
 //!
-//! Learn and control deformable linear objects (ropes, cables, sutures) in the Rapier physics
-//! engine, after Yu et al., "Adaptive Control for Robotic Manipulation of Deformable Linear
-//! Objects with Offline and Online Learning of Unknown Models".
+//! The experiment harness of [rapier-dlo](rapier_dlo): the paper's studies and tasks, the
+//! unknown-rope benchmark, scripted runs, their logs, reports, plots, perspective pictures and
+//! animations. It is built from the library's public API only (cargo enforces that: the library
+//! is another crate), and nothing in the library imports it; an app that embeds the rope does
+//! not compile it.
 //!
-//! ## Layers
+//! - [`benchmark`]: the paper's controller against the classic Jacobian estimators on ropes
+//!   the model has not seen.
+//! - [`generalisation`]: training across ropes, scored on a held-out length and stiffness.
+//! - [`model_cache`]: a task's model, loaded or made and cached on first use.
+//! - [`tasks`]: the paper's three tasks, run with any controller.
+//! - [`task_log`]: the CSV log of a task run.
+//! - [`scripted`]: scripted (open-loop) runs with a trajectory CSV and a summary.
+//! - [`report`], [`plot`], [`render3d`]: task summaries, error and path plots, snapshots,
+//!   perspective 3D pictures and animations.
 //!
-//! Data flows one way: scene → simulation → features → controller → gripper command.
-//!
-//! | layer | owns | may import |
-//! |---|---|---|
-//! | [`common`] | feature numbering, seeded RNG, progress reports, atomic writes | nothing |
-//! | [`scene`] | the RON scene format, defaults, validation | `common` |
-//! | [`sim`] | the Rapier rod, obstacles, features, command limits, the stepping core, a headless world | `common`, `scene`, Rapier |
-//! | [`learn`] | the RBFN, its training and evaluation, data set and model files | `common`, `scene` |
-//! | [`control`] | the [`control::Controller`] trait, observations, goals, the adaptive controller | `common`, `learn` |
-//! | [`plugin`] | a DLO and a controller inside someone else's Rapier world | all of the above |
-//! | [`experiments`] | data collection, model cache, the paper's tasks, scripted runs, reports | all of the above |
-//!
-//! `learn` and `control` never import Rapier; `sim` never imports `learn` or `control`; nothing
-//! imports `experiments`. `tests/architecture.rs` checks these rules.
-//!
-//! ## Quick start
-//!
-//! A scene file describes a rod and its world; [`sim::DloWorld`] simulates it headless at the
-//! control rate, and feature positions come out of every control step:
-//!
-//! ```
-//! use rapier_dlo::{Feature, Scene, sim::DloWorld};
-//! use rapier3d::math::Vector;
-//!
-//! let scene = Scene::from_ron_str("inline.ron", "(dlo: (links: 12), settle_seconds: 0.5)")?;
-//! let mut world = DloWorld::new(&scene)?;
-//! let before = world.features()[Feature::new(10).unwrap().index()];
-//! for _ in 0..10 {
-//!     world.step_control(Vector::new(0.0, 0.0, 0.02))?; // lift the gripper at 2 cm/s
-//! }
-//! let after = world.features()[9];
-//! assert!((after.z - before.z - 0.02).abs() < 2e-3);
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
-//!
-//! Learning and control: [`experiments::collect::collect`] records open-loop data,
-//! [`learn::train()`] fits the RBFN, [`control::AdaptiveController`] drives a feature with it,
-//! inside a headless run ([`experiments::tasks::run_task`]) or your own Rapier app
-//! ([`plugin::DloPlugin`]; the README's embedding example below is compiled as a test).
+//! Every run takes [`RunOptions`] (the library's): the app's own objects to add to each world
+//! it builds, and where progress goes. Data collection is the library's
+//! ([`rapier_dlo::collect`]).
 #![warn(missing_docs)]
 
-pub mod common;
-pub mod control;
-pub mod experiments;
-pub mod learn;
-pub mod plugin;
-pub mod scene;
-pub mod sim;
+pub mod benchmark;
+pub mod generalisation;
+pub mod model_cache;
+pub mod plot;
+pub mod render3d;
+pub mod report;
+pub mod scripted;
+pub mod task_log;
+pub mod tasks;
 
-pub use common::Feature;
-pub use scene::{Scene, SceneError};
+pub use rapier_dlo::sim::RunOptions;
 
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]

@@ -1,6 +1,8 @@
-//! The layering rules of the crate hold: each layer imports only the layers below it, the
-//! learning and control layers never touch Rapier, and no module imports another that imports
-//! it back. Read from the source text, so a new import that breaks a rule fails here.
+//! The layering rules of the library crate (`crates/rapier-dlo`) hold: each layer imports only
+//! the layers below it, the learning and control layers never touch Rapier, and no module
+//! imports another that imports it back. Read from the source text, so a new import that breaks
+//! a rule fails here. That the library never imports the experiment harness, and that it builds
+//! without the harness's plotting and command-line crates, cargo enforces: they are two crates.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -11,12 +13,9 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("scene", &["common"]),
     ("sim", &["common", "scene"]),
     ("learn", &["common", "scene"]),
-    ("control", &["common", "learn"]),
+    ("control", &["common", "scene", "learn"]),
+    ("collect", &["common", "scene", "sim", "learn"]),
     ("plugin", &["common", "scene", "sim", "learn", "control"]),
-    (
-        "experiments",
-        &["common", "scene", "sim", "learn", "control", "plugin"],
-    ),
 ];
 
 /// Layers that must not depend on the physics engine.
@@ -30,7 +29,7 @@ struct Source {
 }
 
 fn sources() -> Vec<Source> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/rapier-dlo/src");
     let mut files = Vec::new();
     walk(&root, &mut files);
     files

@@ -2,11 +2,11 @@
 #![allow(dead_code)]
 
 use rapier_dlo::Scene;
-use rapier_dlo::common::progress::NO_PROGRESS;
+use rapier_dlo::collect::collect;
 use rapier_dlo::control::{ControlError, Controller, Goal, Observation};
-use rapier_dlo::experiments::{RunOptions, collect::collect};
 use rapier_dlo::learn::{Rbfn, train};
 use rapier_dlo::scene::{Count, Positive};
+use rapier_dlo_experiments::RunOptions;
 use std::path::PathBuf;
 
 /// Path of a file in the crate's `scenes/` directory.
@@ -39,8 +39,7 @@ pub fn learning_scene() -> Scene {
 pub fn task_with_model(name: &str, minutes: f64, duration: f32) -> (Scene, Rbfn) {
     let mut scene = shipped_scene(name);
     let data = collect(&scene, minutes, &RunOptions::default()).unwrap_or_else(|e| panic!("{e}"));
-    let (model, _) =
-        train(&[&data], &scene.training, NO_PROGRESS).unwrap_or_else(|e| panic!("{e}"));
+    let (model, _) = train(&[&data], &scene.training, &()).unwrap_or_else(|e| panic!("{e}"));
     let task = scene.task.as_mut().expect("a task scene");
     task.duration = Positive::new(duration).unwrap();
     task.model = "<trained in the test>".into();

@@ -1,0 +1,39 @@
+//! The simulation layer: the DLO as a Rapier multibody, its obstacles, features and gripper.
+//!
+//! Owns everything that touches Rapier. It reads [`crate::scene`] descriptions and never imports
+//! the learning or control layers: what comes out is feature positions and velocities, what goes
+//! in is a gripper velocity (a twist for a rotating gripper).
+//!
+//! - [`Dlo`] ([`rod`]): the rod's bodies and joints inside *your* sets; nails.
+//! - [`add_obstacle`]: scene obstacles as parry colliders in any world.
+//! - [`FeatureTracker`]: feature arc lengths, positions, finite-difference velocities.
+//! - [`CommandLimits`]: speed limits, workspace box and locked axes of a gripper's command.
+//! - [`grippers`]: the controlled grippers, and the flat command and pose vectors.
+//! - [`DloStepper`]: the one stepping core (springs, features, limits, gripper velocity).
+//! - [`InvariantMonitor`]: joint and weld gaps, weld angle, nail drift, link speeds.
+//! - [`DloWorld`]: a headless world around the core, stepped at the control rate.
+//! - [`Script`]: open-loop gripper scripts.
+
+mod error;
+mod features;
+pub mod grippers;
+mod invariants;
+mod limits;
+mod obstacles;
+pub mod rod;
+mod script;
+mod stepper;
+mod world;
+
+pub use error::SimError;
+pub use features::{FeatureTracker, feature_arc_lengths};
+pub use grippers::{ControlledGripper, scene_grippers};
+pub use invariants::{InvariantMonitor, InvariantReading};
+pub use limits::CommandLimits;
+pub use obstacles::{add_obstacle, obstacle_collider};
+pub use rod::{DEFAULT_DLO_GROUP, Dlo, DloBuilder, DloError, NailId, RapierSets, RodConstants};
+pub use script::Script;
+pub use stepper::DloStepper;
+#[allow(deprecated)]
+pub use world::NO_SETUP;
+pub use world::{DloWorld, RunOptions, WorldSetup, integration_parameters};

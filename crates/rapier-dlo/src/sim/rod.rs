@@ -1,0 +1,911 @@
+//! The deformable linear object as a Rapier multibody: capsules joined by spherical joints with
+//! implicit bending and twisting springs.
+//!
+//! This module owns the Rapier objects of one DLO (its links, the fixed anchor, the kinematic
+//! gripper and its weld, the nails) and nothing else: it is given the caller's body, collider and
+//! joint sets and only touches the handles it created there. That is what lets a DLO live inside
+//! someone else's Rapier app (see [`Dlo::builder`]).
+//!
+//! # Discretisation
+//! A rod of length `L`, bending rigidity `EI` and twisting rigidity `GJ` is cut into `N` links
+//! of length `l = L / N`. Each joint stands for a length `l` of rod, so its angular spring has
+//! stiffness `EI / l` (bending axes) and `GJ / l` (twist, the link axis). The clamp at the fixed
+//! end stands for half a link and gets `2 EI / l`: with the links' masses lumped at their centres
+//! this makes the static tip deflection of a cantilever the trapezoidal rule of the beam integral,
+//! exact as `N` grows and within a few percent at `N = 20`. Damping is Kelvin-Voigt:
+//! each joint's damping is `damping_time` times its stiffness.
+//!
+//! Rapier integrates the joint springs on the joint's accumulated angular coordinates, which
+//! drift away from the true relative rotation once a joint has turned about several axes.
+//! [`Dlo::prepare_step`] re-centres each spring's rest value every step so the restoring torque
+//! is always `-k log(R)` of the actual relative rotation `R`, and renormalises `R`, whose norm
+//! Rapier lets drift.
+//!
+//! # Pieces
+//! A rod may be cut into several multibodies ([`DloBuilder::multibody_links`]): each piece
+//! after the first has a free root, joined to the previous piece's last link by a spherical
+//! impulse joint whose angular motors are the joint's spring and damper. Off by default: the
+//! joints between pieces are solved iteratively and hold a stiff rod less well than one
+//! multibody does (the README's speed section has the measurements).
+//!
+//! # Solvers
+//! Each multibody's mass matrix is factorised densely (Rapier's own path, `O(N³)`) or by the
+//! articulated-body recursion of the patched Rapier (`O(N)`, [`DloBuilder::multibody_solver`]);
+//! the second is what makes ropes of a hundred links and more run faster than real time.
+
+use crate::scene::{
+    DEFAULT_MULTIBODY_LINKS, DloSpec, HeldEnd, InitialShape, Mass, MultibodySolver, SceneError,
+    Stiffness, Vec3, multibody_pieces,
+};
+use rapier3d::math::{Pose, Rotation, Vector};
+use rapier3d::prelude::*;
+
+/// The default collision group of a DLO's links ([`DloBuilder::collision_group`]): links never
+/// collide with each other, and touch everything outside this group.
+pub const DEFAULT_DLO_GROUP: Group = Group::GROUP_32;
+
+/// An error while building or changing a DLO.
+#[derive(Debug, thiserror::Error)]
+pub enum DloError {
+    /// Rapier refused a multibody joint (e.g. a body already in another multibody).
+    #[error("rapier refused the multibody joint of link {link}")]
+    JointRefused {
+        /// The link index.
+        link: usize,
+    },
+    /// An arc-length position outside the DLO.
+    #[error("arc length {s} m is outside the DLO (0..={length} m)")]
+    OutOfRange {
+        /// The requested arc length.
+        s: f32,
+        /// The DLO's length.
+        length: f32,
+    },
+    /// A nail handle that is not (or no longer) nailed.
+    #[error("nail {0} is not active")]
+    UnknownNail(usize),
+    /// The rod's description is invalid (it was built in code and never validated).
+    #[error("invalid DLO description: {0}")]
+    Spec(#[source] Box<SceneError>),
+    /// The articulated multibody solver was asked for, but this build of the crate has no
+    /// access to it: it lives in the patched rapier3d of rapier-dlo's `vendor/rapier3d`.
+    #[error(
+        "physics.multibody_solver: `Articulated` needs rapier-dlo's cargo feature \
+         `articulated-solver` and the patched rapier3d it calls: add \
+         `features = [\"articulated-solver\"]` to your `rapier-dlo` dependency and \
+         `[patch.crates-io] rapier3d = {{ path = \"RAPIER_DLO/vendor/rapier3d\" }}` to your \
+         workspace's Cargo.toml, or use `Dense`"
+    )]
+    SolverUnavailable,
+}
+
+/// Physical constants of the discretised rod, derived from a [`DloSpec`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RodConstants {
+    /// Number of links N.
+    pub links: usize,
+    /// Length of one link, m.
+    pub link_length: f32,
+    /// Total length, m.
+    pub length: f32,
+    /// Radius, m.
+    pub radius: f32,
+    /// Mass of one link, kg.
+    pub link_mass: f32,
+    /// Bending rigidity EI, N m^2.
+    pub bending_rigidity: f32,
+    /// Twisting rigidity GJ, N m^2.
+    pub twisting_rigidity: f32,
+    /// Kelvin-Voigt relaxation time, s.
+    pub damping_time: f32,
+}
+
+impl RodConstants {
+    /// Derives the constants of the discretised rod.
+    pub fn from_spec(spec: &DloSpec) -> Self {
+        let links = spec.links.get();
+        let length = spec.length.get();
+        let radius = spec.radius.get();
+        let total_mass = match spec.mass {
+            Mass::LinearDensity(rho) => rho.get() * length,
+            Mass::Total(m) => m.get(),
+        };
+        let (bending_rigidity, twisting_rigidity) = match spec.stiffness {
+            Stiffness::Rigidities { bending, twisting } => (bending.get(), twisting.get()),
+            Stiffness::Moduli { young, shear } => {
+                let i = std::f32::consts::PI * radius.powi(4) / 4.0;
+                (young.get() * i, shear.get() * 2.0 * i)
+            }
+        };
+        RodConstants {
+            links,
+            link_length: length / links as f32,
+            length,
+            radius,
+            link_mass: total_mass / links as f32,
+            bending_rigidity,
+            twisting_rigidity,
+            damping_time: spec.damping_time.get(),
+        }
+    }
+
+    /// Angular spring stiffness of joint `j` (0 = the clamp at the fixed end) as
+    /// `(twist, bend)` in N m / rad.
+    pub fn joint_stiffness(&self, j: usize) -> (f32, f32) {
+        let span = if j == 0 { 0.5 } else { 1.0 } * self.link_length;
+        (self.twisting_rigidity / span, self.bending_rigidity / span)
+    }
+}
+
+/// The sets of the Rapier world a DLO is added to.
+pub struct RapierSets<'a> {
+    /// Rigid bodies.
+    pub bodies: &'a mut RigidBodySet,
+    /// Colliders.
+    pub colliders: &'a mut ColliderSet,
+    /// Impulse joints (the gripper weld and nails live here).
+    pub impulse_joints: &'a mut ImpulseJointSet,
+    /// Multibody joints (the rod itself lives here).
+    pub multibody_joints: &'a mut MultibodyJointSet,
+}
+
+impl RapierSets<'_> {
+    /// The same sets, borrowed again for a shorter time (to pass them on and keep them).
+    pub fn reborrow(&mut self) -> RapierSets<'_> {
+        RapierSets {
+            bodies: self.bodies,
+            colliders: self.colliders,
+            impulse_joints: self.impulse_joints,
+            multibody_joints: self.multibody_joints,
+        }
+    }
+}
+
+/// Identifies a nail made by [`Dlo::nail`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct NailId(pub usize);
+
+#[derive(Clone, Copy, Debug)]
+struct Nail {
+    joint: ImpulseJointHandle,
+    link: usize,
+    local: Vector,
+    world: Vector,
+}
+
+/// How a DLO is added to a Rapier world: made by [`Dlo::builder`], finished by
+/// [`DloBuilder::build`].
+#[derive(Clone, Debug)]
+#[must_use = "a builder does nothing until `build` is called"]
+pub struct DloBuilder {
+    spec: DloSpec,
+    gripper: bool,
+    near_gripper: bool,
+    group: Group,
+    multibody_links: usize,
+    solver: MultibodySolver,
+}
+
+impl DloBuilder {
+    /// Whether the far end is welded to a velocity-based kinematic body, the controlled
+    /// gripper (default), or left free (`false`, e.g. a cantilever).
+    pub fn gripper(mut self, held: bool) -> Self {
+        self.gripper = held;
+        self
+    }
+
+    /// Whether the near end is held by a velocity-based kinematic body too (a second
+    /// controlled gripper), or clamped in place (`false`, the default). Held, the clamp's body
+    /// becomes a dynamic free root of the rod with a link's mass, welded to the gripper.
+    pub fn near_gripper(mut self, held: bool) -> Self {
+        self.near_gripper = held;
+        self
+    }
+
+    /// The collision group the links belong to (default [`DEFAULT_DLO_GROUP`]). Links never
+    /// collide with each other and touch every collider outside this group; pick a group your
+    /// app does not use.
+    pub fn collision_group(mut self, group: Group) -> Self {
+        self.group = group;
+        self
+    }
+
+    /// The most links one Rapier multibody holds (default [`crate::scene::DEFAULT_MULTIBODY_LINKS`]). A
+    /// longer rod is cut into [`multibody_pieces`] multibodies, joined by spherical impulse
+    /// joints whose angular motors are the same springs and dampers as the multibody joints:
+    /// a multibody's step costs about the cube of its links, so a long rod in pieces costs
+    /// far less. The joints between pieces are solved by Rapier's iterations: give the
+    /// pipeline's `num_internal_pgs_iterations` a multiple of the pieces (the scenes use
+    /// `16 x pieces`; see the README's speed section for what that holds).
+    pub fn multibody_links(mut self, links: usize) -> Self {
+        self.multibody_links = links.max(1);
+        self
+    }
+
+    /// How each multibody's mass matrix is factorised (default [`MultibodySolver::Dense`]).
+    /// [`MultibodySolver::Articulated`] costs time linear in the links instead of cubic.
+    pub fn multibody_solver(mut self, solver: MultibodySolver) -> Self {
+        self.solver = solver;
+        self
+    }
+
+    /// Adds the DLO to the given sets and returns the handles of what it created there.
+    ///
+    /// The DLO starts in the shape of its spec's `shape` with its joints at the corresponding
+    /// angles (springs rest at a straight rod), so let it settle before measuring.
+    ///
+    /// # Errors
+    /// [`DloError::Spec`] when the description is invalid (checked as on scene load: a radius
+    /// that does not fit in a link, a zero direction, a straight rod held at both ends);
+    /// [`DloError::JointRefused`] if Rapier refuses a joint.
+    pub fn build(self, sets: RapierSets<'_>) -> Result<Dlo, DloError> {
+        self.spec
+            .validate(self.gripper)
+            .map_err(|e| DloError::Spec(Box::new(e)))?;
+        Dlo::build(
+            &self.spec,
+            (self.near_gripper, self.gripper),
+            self.group,
+            self.multibody_links,
+            self.solver,
+            sets,
+        )
+    }
+}
+
+/// One DLO inside a Rapier world: handles to what it created there.
+///
+/// ```
+/// use rapier3d::prelude::*;
+/// use rapier_dlo::scene::DloSpec;
+/// use rapier_dlo::sim::{Dlo, RapierSets};
+///
+/// let (mut bodies, mut colliders) = (RigidBodySet::new(), ColliderSet::new());
+/// let (mut impulse_joints, mut multibody_joints) = (ImpulseJointSet::new(), MultibodyJointSet::new());
+/// let dlo = Dlo::builder(&DloSpec::default())
+///     .collision_group(Group::GROUP_8)
+///     .build(RapierSets {
+///         bodies: &mut bodies,
+///         colliders: &mut colliders,
+///         impulse_joints: &mut impulse_joints,
+///         multibody_joints: &mut multibody_joints,
+///     })?;
+/// assert_eq!(dlo.links().len(), 20);
+/// assert!(dlo.gripper().is_some());
+/// # Ok::<(), rapier_dlo::sim::DloError>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct Dlo {
+    constants: RodConstants,
+    anchor: RigidBodyHandle,
+    links: Vec<RigidBodyHandle>,
+    gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
+    /// The kinematic gripper holding the near end and its weld to the anchor, if held.
+    near_gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
+    /// The fixed body nails attach to, made on the first nail.
+    nail_base: Option<RigidBodyHandle>,
+    nails: Vec<Option<Nail>>,
+    /// First link of each multibody, from the fixed end; the first is 0.
+    segment_starts: Vec<usize>,
+}
+
+impl Dlo {
+    /// A builder for the DLO of `spec`, held by a gripper at the far end, in
+    /// [`DEFAULT_DLO_GROUP`].
+    pub fn builder(spec: &DloSpec) -> DloBuilder {
+        DloBuilder {
+            spec: spec.clone(),
+            gripper: true,
+            near_gripper: false,
+            group: DEFAULT_DLO_GROUP,
+            multibody_links: DEFAULT_MULTIBODY_LINKS,
+            solver: MultibodySolver::default(),
+        }
+    }
+
+    fn build(
+        spec: &DloSpec,
+        (with_near_gripper, with_gripper): (bool, bool),
+        group: Group,
+        multibody_links: usize,
+        solver: MultibodySolver,
+        sets: RapierSets<'_>,
+    ) -> Result<Dlo, DloError> {
+        if solver == MultibodySolver::Articulated && !cfg!(feature = "articulated-solver") {
+            return Err(DloError::SolverUnavailable);
+        }
+        let c = RodConstants::from_spec(spec);
+        let h = 0.5 * c.link_length;
+        let (root_rotation, per_joint_turn) = initial_frame(spec);
+        let inertia_axis = 0.5 * c.link_mass * c.radius * c.radius;
+        let inertia_perp =
+            c.link_mass * (3.0 * c.radius * c.radius + c.link_length * c.link_length) / 12.0;
+        let mprops = MassProperties::new(
+            Vector::ZERO,
+            c.link_mass,
+            Vector::new(inertia_axis, inertia_perp, inertia_perp),
+        );
+        let root_pose = Pose::from_parts(v(spec.fixed_end), root_rotation);
+        // A held near end: the clamp's body is free, welded to a kinematic gripper (a
+        // kinematic multibody root would move the rod without its velocity).
+        let anchor = sets.bodies.insert(if with_near_gripper {
+            RigidBodyBuilder::dynamic()
+                .additional_mass_properties(mprops)
+                .can_sleep(false)
+                .pose(root_pose)
+                .build()
+        } else {
+            RigidBodyBuilder::fixed().pose(root_pose).build()
+        });
+        let groups = InteractionGroups::new(group, !group, InteractionTestMode::And);
+
+        let segment_starts: Vec<usize> = (0..c.links).step_by(multibody_links.max(1)).collect();
+        debug_assert_eq!(
+            segment_starts.len(),
+            multibody_pieces(c.links, multibody_links)
+        );
+        let mut links = Vec::with_capacity(c.links);
+        let mut parent = anchor;
+        for i in 0..c.links {
+            // Poses are overwritten by forward kinematics below; only the topology matters here.
+            let body = sets.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .additional_mass_properties(mprops)
+                    .can_sleep(false)
+                    .build(),
+            );
+            sets.colliders.insert_with_parent(
+                ColliderBuilder::capsule_x(h, c.radius)
+                    .density(0.0)
+                    .friction(spec.friction.get())
+                    .collision_groups(groups)
+                    .build(),
+                body,
+                sets.bodies,
+            );
+            let anchor1 = if i == 0 {
+                Vector::ZERO
+            } else {
+                Vector::new(h, 0.0, 0.0)
+            };
+            let joint = SphericalJointBuilder::new()
+                .local_anchor1(anchor1)
+                .local_anchor2(Vector::new(-h, 0.0, 0.0))
+                .contacts_enabled(false);
+            if let Some(piece) = segment_starts.iter().position(|&s| s == i && i > 0) {
+                // Rapier's motors on a joint that touches a multibody measure each angle as
+                // the quaternion component sin(angle / 2) (the rigid-body path uses the angle
+                // itself), so there twice the stiffness gives the rod's torque `k * angle`.
+                // A piece is a multibody unless it is one link after the first piece.
+                let piece_len = |k: usize| {
+                    segment_starts.get(k + 1).copied().unwrap_or(c.links) - segment_starts[k]
+                };
+                let multibody = |k: usize| k == 0 || piece_len(k) > 1;
+                let scale = if multibody(piece - 1) || multibody(piece) {
+                    2.0
+                } else {
+                    1.0
+                };
+                let (k_twist, k_bend) = c.joint_stiffness(i);
+                let (k_twist, k_bend) = (scale * k_twist, scale * k_bend);
+                let mut junction = joint.build();
+                for (axis, k) in [
+                    (JointAxis::AngX, k_twist),
+                    (JointAxis::AngY, k_bend),
+                    (JointAxis::AngZ, k_bend),
+                ] {
+                    junction
+                        .set_motor_model(axis, MotorModel::ForceBased)
+                        .set_motor_position(axis, 0.0, k, c.damping_time * k / scale);
+                }
+                sets.impulse_joints.insert(parent, body, junction, true);
+            } else {
+                sets.multibody_joints
+                    .insert(parent, body, joint, true)
+                    .ok_or(DloError::JointRefused { link: i })?;
+            }
+            links.push(body);
+            parent = body;
+        }
+
+        let mut dlo = Dlo {
+            constants: c,
+            anchor,
+            links,
+            gripper: None,
+            near_gripper: None,
+            nail_base: None,
+            nails: Vec::new(),
+            segment_starts,
+        };
+        dlo.configure_multibodies(sets.multibody_joints, sets.bodies, per_joint_turn, solver);
+
+        if with_gripper {
+            let last = &sets.bodies[*dlo.links.last().expect("at least one link")];
+            let tip = *last.position() * Vector::new(h, 0.0, 0.0);
+            let gripper = sets.bodies.insert(
+                RigidBodyBuilder::kinematic_velocity_based()
+                    .pose(Pose::from_parts(tip, last.position().rotation))
+                    .build(),
+            );
+            let weld = FixedJointBuilder::new()
+                .local_anchor1(Vector::ZERO)
+                .local_anchor2(Vector::new(h, 0.0, 0.0));
+            let weld = sets
+                .impulse_joints
+                .insert(gripper, *dlo.links.last().unwrap(), weld, true);
+            dlo.gripper = Some((gripper, weld));
+        }
+        if with_near_gripper {
+            let held = sets.bodies[anchor].position().to_owned();
+            let gripper = sets.bodies.insert(
+                RigidBodyBuilder::kinematic_velocity_based()
+                    .pose(held)
+                    .build(),
+            );
+            let weld = FixedJointBuilder::new()
+                .local_anchor1(Vector::ZERO)
+                .local_anchor2(Vector::ZERO);
+            let weld = sets.impulse_joints.insert(gripper, anchor, weld, true);
+            dlo.near_gripper = Some((gripper, weld));
+        }
+        Ok(dlo)
+    }
+
+    /// Sets the initial joint angles, springs and damping, and places the links, one
+    /// multibody after the other so each starts where the one before it ends.
+    fn configure_multibodies(
+        &self,
+        multibodies: &mut MultibodyJointSet,
+        bodies: &mut RigidBodySet,
+        per_joint_turn: f32,
+        solver: MultibodySolver,
+    ) {
+        let c = self.constants;
+        let h = 0.5 * c.link_length;
+        for (k, range) in self.segments().enumerate() {
+            if k > 0 {
+                // The root continues the rod from the previous link's end, turned like a joint.
+                let previous = *bodies[self.links[range.start - 1]].position();
+                let root = previous
+                    * Pose::from_translation(Vector::new(h, 0.0, 0.0))
+                    * Pose::from_parts(Vector::ZERO, Rotation::from_rotation_z(per_joint_turn))
+                    * Pose::from_translation(Vector::new(h, 0.0, 0.0));
+                bodies[self.links[range.start]].set_position(root, true);
+            }
+            let Some((mb, _)) =
+                multibodies.get_mut(MultibodyJointHandle(self.links[range.start].0))
+            else {
+                // A one-link piece is a free body, not a multibody.
+                continue;
+            };
+            mb.set_self_contacts_enabled(false);
+            #[cfg(feature = "articulated-solver")]
+            mb.set_articulated_solver(solver == MultibodySolver::Articulated);
+            #[cfg(not(feature = "articulated-solver"))]
+            let _ = solver; // checked in `build`: only `Dense` gets here
+            // Collapses the fixed root's DoFs (or frees a dynamic one, placed where it now
+            // is) so the generalised indices below are final.
+            mb.forward_kinematics(bodies, true);
+            let first_id = if k == 0 { 1 } else { 0 };
+            let jointed = range.clone().skip(usize::from(k > 0));
+            for j in jointed.clone() {
+                let link = mb
+                    .link_mut(j - range.start + first_id)
+                    .expect("one multibody link per DLO link");
+                let turn = if j == 0 { 0.5 } else { 1.0 } * per_joint_turn;
+                link.joint.apply_displacement(&[0.0, 0.0, turn]);
+                let (k_twist, k_bend) = c.joint_stiffness(j);
+                link.joint.set_spring(3, k_twist, 0.0);
+                link.joint.set_spring(4, k_bend, 0.0);
+                link.joint.set_spring(5, k_bend, 0.0);
+            }
+            mb.forward_kinematics(bodies, true);
+            mb.update_rigid_bodies(bodies, true);
+            let ids: Vec<usize> = jointed
+                .clone()
+                .map(|j| mb.link(j - range.start + first_id).unwrap().assembly_id())
+                .collect();
+            let damping = mb.damping_mut();
+            // Rapier gives every new angular DoF a damping of 0.1 N m s/rad; on a piece's free
+            // root that is a drag against the world that holds a light rope back.
+            if k > 0 {
+                damping.rows_mut(0, 6).fill(0.0);
+            }
+            for (j, &id) in jointed.zip(&ids) {
+                let (k_twist, k_bend) = c.joint_stiffness(j);
+                damping[id] = c.damping_time * k_twist;
+                damping[id + 1] = c.damping_time * k_bend;
+                damping[id + 2] = c.damping_time * k_bend;
+            }
+        }
+    }
+
+    /// The links of each multibody, from the fixed end.
+    fn segments(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        let n = self.links.len();
+        self.segment_starts
+            .iter()
+            .enumerate()
+            .map(move |(k, &start)| start..self.segment_starts.get(k + 1).copied().unwrap_or(n))
+    }
+
+    /// Call once before every physics step: re-centres the joint springs on the true relative
+    /// rotations (see the module docs). Allocates nothing.
+    pub fn prepare_step(&self, multibodies: &mut MultibodyJointSet) {
+        let c = self.constants;
+        for (k, range) in self.segments().enumerate() {
+            let Some((mb, _)) =
+                multibodies.get_mut(MultibodyJointHandle(self.links[range.start].0))
+            else {
+                continue;
+            };
+            let first_id = if k == 0 { 1 } else { 0 };
+            if k > 0
+                && let Some(root) = mb.link_mut(0)
+            {
+                renormalise_joint_rotation(&mut root.joint);
+            }
+            for j in range.clone().skip(usize::from(k > 0)) {
+                let Some(link) = mb.link_mut(j - range.start + first_id) else {
+                    return;
+                };
+                renormalise_joint_rotation(&mut link.joint);
+                let q = link.joint.coords();
+                let log = link.joint.joint_rot().to_scaled_axis();
+                let (k_twist, k_bend) = c.joint_stiffness(j);
+                link.joint.set_spring(3, k_twist, q[3] - log.x);
+                link.joint.set_spring(4, k_bend, q[4] - log.y);
+                link.joint.set_spring(5, k_bend, q[5] - log.z);
+            }
+        }
+    }
+
+    /// The rod constants.
+    pub fn constants(&self) -> &RodConstants {
+        &self.constants
+    }
+
+    /// How many Rapier multibodies the rod is cut into (see [`DloBuilder::multibody_links`]).
+    pub fn multibody_pieces(&self) -> usize {
+        self.segment_starts.len()
+    }
+
+    /// Handles of the links, from the fixed end to the gripper.
+    pub fn links(&self) -> &[RigidBodyHandle] {
+        &self.links
+    }
+
+    /// The body holding the first end (the multibody root): fixed, or a free body welded to
+    /// the near gripper when that end is held.
+    pub fn anchor(&self) -> RigidBodyHandle {
+        self.anchor
+    }
+
+    /// The kinematic gripper body, if the far end is held.
+    pub fn gripper(&self) -> Option<RigidBodyHandle> {
+        self.gripper.map(|g| g.0)
+    }
+
+    /// The kinematic gripper body holding `end`, if it is held.
+    pub fn gripper_at(&self, end: HeldEnd) -> Option<RigidBodyHandle> {
+        match end {
+            HeldEnd::Near => self.near_gripper.map(|g| g.0),
+            HeldEnd::Far => self.gripper.map(|g| g.0),
+        }
+    }
+
+    /// The pose of the gripper holding `end`, if it is held.
+    pub fn gripper_pose(&self, bodies: &RigidBodySet, end: HeldEnd) -> Option<Pose> {
+        self.gripper_at(end).map(|g| *bodies[g].position())
+    }
+
+    /// Sets the linear and angular velocity of the gripper holding `end` (world frame). Without
+    /// that gripper, does nothing.
+    pub fn set_gripper_twist(
+        &self,
+        bodies: &mut RigidBodySet,
+        end: HeldEnd,
+        linear: Vector,
+        angular: Vector,
+    ) {
+        if let Some(g) = self.gripper_at(end) {
+            let body = &mut bodies[g];
+            body.set_linvel(linear, true);
+            body.set_angvel(angular, true);
+        }
+    }
+
+    /// Every link's pose, from the fixed end, appended to `out` as 7 numbers per link: the
+    /// position of its centre and its orientation as a unit quaternion `x, y, z, w` (the link's
+    /// local x axis runs along the rope).
+    pub fn link_poses(&self, bodies: &RigidBodySet, out: &mut Vec<f32>) {
+        for h in &self.links {
+            let pose = bodies[*h].position();
+            let (t, q) = (pose.translation, pose.rotation);
+            out.extend_from_slice(&[t.x, t.y, t.z, q.x, q.y, q.z, q.w]);
+        }
+    }
+
+    /// World position of the point at arc length `s` (clamped to the DLO).
+    pub fn point_at(&self, bodies: &RigidBodySet, s: f32) -> Vector {
+        let (link, local) = self.locate(s);
+        *bodies[self.links[link]].position() * local
+    }
+
+    /// World positions of the points at the given arc lengths, written into `out`.
+    pub fn points_at(&self, bodies: &RigidBodySet, arc_lengths: &[f32], out: &mut [Vector]) {
+        for (o, &s) in out.iter_mut().zip(arc_lengths) {
+            *o = self.point_at(bodies, s);
+        }
+    }
+
+    fn locate(&self, s: f32) -> (usize, Vector) {
+        let c = &self.constants;
+        let s = s.clamp(0.0, c.length);
+        let link = ((s / c.link_length) as usize).min(c.links - 1);
+        let x = s - (link as f32 + 0.5) * c.link_length;
+        (link, Vector::new(x, 0.0, 0.0))
+    }
+
+    /// The gripper's position, if held.
+    pub fn gripper_position(&self, bodies: &RigidBodySet) -> Option<Vector> {
+        self.gripper.map(|(g, _)| bodies[g].translation())
+    }
+
+    /// Sets the gripper's linear velocity (the control input). Without a gripper, does nothing.
+    pub fn set_gripper_velocity(&self, bodies: &mut RigidBodySet, velocity: Vector) {
+        if let Some((g, _)) = self.gripper {
+            bodies[g].set_linvel(velocity, true);
+        }
+    }
+
+    /// Distance between a gripper and the end of the DLO it holds, the larger of the two
+    /// with two grippers (0 without a gripper).
+    pub fn gripper_gap(&self, bodies: &RigidBodySet) -> f32 {
+        let far = self.gripper.map_or(0.0, |(g, _)| {
+            let end = self.point_at(bodies, self.constants.length);
+            (bodies[g].translation() - end).length()
+        });
+        let near = self.near_gripper.map_or(0.0, |(g, _)| {
+            (bodies[g].translation() - bodies[self.anchor].translation()).length()
+        });
+        far.max(near)
+    }
+
+    /// Rotation between a gripper and the body it holds, radians, the larger of the two with
+    /// two grippers (0 without a gripper). Each weld was made with both at the same
+    /// orientation, so any angle is the weld giving way.
+    pub fn gripper_angle(&self, bodies: &RigidBodySet) -> f32 {
+        let angle = |g: RigidBodyHandle, held: RigidBodyHandle| {
+            let relative = (bodies[g].rotation().inverse() * *bodies[held].rotation()).normalize();
+            // atan2 keeps small angles exact where acos of a dot product near 1 rounds them to 0.
+            2.0 * relative.xyz().length().atan2(relative.w.abs())
+        };
+        let last = *self.links.last().expect("at least one link");
+        let far = self.gripper.map_or(0.0, |(g, _)| angle(g, last));
+        let near = self
+            .near_gripper
+            .map_or(0.0, |(g, _)| angle(g, self.anchor));
+        far.max(near)
+    }
+
+    /// Largest distance between the end of a link and the start of the next one.
+    pub fn max_joint_gap(&self, bodies: &RigidBodySet) -> f32 {
+        let h = 0.5 * self.constants.link_length;
+        let mut gap: f32 = 0.0;
+        for pair in self.links.windows(2) {
+            let a = *bodies[pair[0]].position() * Vector::new(h, 0.0, 0.0);
+            let b = *bodies[pair[1]].position() * Vector::new(-h, 0.0, 0.0);
+            gap = gap.max((a - b).length());
+        }
+        let root = bodies[self.anchor].translation();
+        let first = *bodies[self.links[0]].position() * Vector::new(-h, 0.0, 0.0);
+        gap.max((root - first).length())
+    }
+
+    /// Nails the point at arc length `s` to the world where it is now.
+    pub fn nail(
+        &mut self,
+        s: f32,
+        bodies: &mut RigidBodySet,
+        impulse_joints: &mut ImpulseJointSet,
+    ) -> Result<NailId, DloError> {
+        if !(0.0..=self.constants.length).contains(&s) {
+            return Err(DloError::OutOfRange {
+                s,
+                length: self.constants.length,
+            });
+        }
+        let (link, local) = self.locate(s);
+        let world = *bodies[self.links[link]].position() * local;
+        let joint = SphericalJointBuilder::new()
+            .local_anchor1(world)
+            .local_anchor2(local)
+            .contacts_enabled(false);
+        let base = *self
+            .nail_base
+            .get_or_insert_with(|| bodies.insert(RigidBodyBuilder::fixed()));
+        let joint = impulse_joints.insert(base, self.links[link], joint, true);
+        self.nails.push(Some(Nail {
+            joint,
+            link,
+            local,
+            world,
+        }));
+        Ok(NailId(self.nails.len() - 1))
+    }
+
+    /// Removes a nail.
+    pub fn release(
+        &mut self,
+        nail: NailId,
+        impulse_joints: &mut ImpulseJointSet,
+    ) -> Result<(), DloError> {
+        let n = self
+            .nails
+            .get_mut(nail.0)
+            .and_then(Option::take)
+            .ok_or(DloError::UnknownNail(nail.0))?;
+        impulse_joints.remove(n.joint, true);
+        Ok(())
+    }
+
+    /// How far a nailed point has moved from where it was nailed.
+    pub fn nail_drift(&self, nail: NailId, bodies: &RigidBodySet) -> Result<f32, DloError> {
+        let n = self
+            .nails
+            .get(nail.0)
+            .copied()
+            .flatten()
+            .ok_or(DloError::UnknownNail(nail.0))?;
+        let now = *bodies[self.links[n.link]].position() * n.local;
+        Ok((now - n.world).length())
+    }
+
+    /// Takes the DLO out of the world: its links, anchor, gripper, nail base, their colliders
+    /// and joints. Nothing else in the sets is touched.
+    pub fn remove(
+        self,
+        sets: RapierSets<'_>,
+        islands: &mut IslandManager,
+        soft_bodies: &mut SoftBodySet,
+    ) {
+        let bodies = self
+            .links
+            .iter()
+            .rev()
+            .copied()
+            .chain(self.gripper.map(|g| g.0))
+            .chain(self.near_gripper.map(|g| g.0))
+            .chain(self.nail_base)
+            .chain([self.anchor]);
+        for body in bodies {
+            sets.bodies.remove(
+                body,
+                islands,
+                sets.colliders,
+                sets.impulse_joints,
+                sets.multibody_joints,
+                soft_bodies,
+                true,
+            );
+        }
+    }
+
+    /// Whether every body of the DLO is still enabled and finite. Rapier disables a body whose
+    /// state went non-finite (and rolls its pose back), so a blow-up shows here even though
+    /// every position stays finite.
+    pub fn is_healthy(&self, bodies: &RigidBodySet) -> bool {
+        self.links
+            .iter()
+            .chain(self.gripper.as_ref().map(|g| &g.0))
+            .chain(self.near_gripper.as_ref().map(|g| &g.0))
+            .chain([&self.anchor])
+            .all(|h| {
+                bodies
+                    .get(*h)
+                    .is_some_and(|b| b.is_enabled() && b.position().is_finite())
+            })
+    }
+
+    /// Ids of the nails currently in place.
+    pub fn active_nails(&self) -> impl Iterator<Item = NailId> + '_ {
+        self.nails
+            .iter()
+            .enumerate()
+            .filter_map(|(i, n)| n.map(|_| NailId(i)))
+    }
+}
+
+/// Rapier 0.36 integrates a spherical joint's rotation as `exp(w dt) * R` in `f32` and never
+/// renormalises it, so the quaternion's norm drifts (by about 1e-4 per simulated minute here)
+/// and every link pose computed from it is scaled by the square of that norm: over an hour the
+/// gripper weld gap triples. The joint's rotation has no public setter, so the joint is rebuilt
+/// from the normalised rotation (its accumulated coordinates restart at `log R`, which the
+/// springs are re-centred on anyway). Velocities live in the multibody, not the joint, and are
+/// untouched.
+fn renormalise_joint_rotation(joint: &mut MultibodyJoint) {
+    let rotation = joint.joint_rot();
+    if (rotation.length_squared() - 1.0).abs() <= 1e-6 {
+        return;
+    }
+    // Free linear coordinates (a free root's position) are kept; locked ones are not coordinates.
+    let locked = joint.data.locked_axes.bits();
+    let mut displacement = [0.0; 6];
+    let mut n = 0;
+    for axis in 0..3 {
+        if locked & (1 << axis) == 0 {
+            displacement[n] = joint.coords()[axis];
+            n += 1;
+        }
+    }
+    let rotation = rotation.normalize().to_scaled_axis();
+    displacement[n..n + 3].copy_from_slice(&rotation.to_array());
+    let mut fresh = MultibodyJoint::new(joint.data, joint.kinematic);
+    fresh.apply_displacement(&displacement[..n + 3]);
+    *joint = fresh;
+}
+
+fn v(a: Vec3) -> Vector {
+    Vector::new(a[0], a[1], a[2])
+}
+
+/// The root frame (local x along the DLO's first tangent, local y the side it turns towards)
+/// and the turn of each joint about local z.
+fn initial_frame(spec: &DloSpec) -> (Rotation, f32) {
+    let chord = v(spec.direction).normalize();
+    let (tangent, turn_towards, bend) = match spec.shape {
+        InitialShape::Straight => (chord, chord.any_orthonormal_vector(), 0.0),
+        InitialShape::Arc { bend_deg, bulge } => {
+            let bend = bend_deg.get().to_radians();
+            let side = v(bulge) - chord * v(bulge).dot(chord);
+            let side = side.normalize();
+            // Leave towards the bulge by half the bend, then turn back across the chord.
+            let tangent = chord * (0.5 * bend).cos() + side * (0.5 * bend).sin();
+            let across = side * (0.5 * bend).cos() - chord * (0.5 * bend).sin();
+            (tangent, -across, bend)
+        }
+    };
+    let x = tangent;
+    let y = (turn_towards - x * turn_towards.dot(x)).normalize();
+    let z = x.cross(y);
+    let rotation = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(x, y, z));
+    (rotation, bend / spec.links.get() as f32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An app on the published rapier3d gets a typed error that says what to add; this
+    /// workspace, which turns the feature on, gets the solver.
+    #[test]
+    fn the_articulated_solver_needs_its_feature() {
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut impulse_joints = ImpulseJointSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+        let built = Dlo::builder(&DloSpec::default())
+            .multibody_solver(MultibodySolver::Articulated)
+            .build(RapierSets {
+                bodies: &mut bodies,
+                colliders: &mut colliders,
+                impulse_joints: &mut impulse_joints,
+                multibody_joints: &mut multibody_joints,
+            });
+        if cfg!(feature = "articulated-solver") {
+            assert!(built.is_ok(), "{:?}", built.err());
+        } else {
+            let Err(error) = built else {
+                panic!("the articulated solver was built without its feature")
+            };
+            assert!(matches!(error, DloError::SolverUnavailable));
+            let message = error.to_string();
+            for needed in ["articulated-solver", "[patch.crates-io]", "vendor/rapier3d"] {
+                assert!(message.contains(needed), "{message}");
+            }
+            assert!(bodies.is_empty(), "nothing is added to the app's world");
+        }
+    }
+}

@@ -1,0 +1,540 @@
+//! The unknown-DLO benchmark: the paper's controller and the Jacobian estimators labs already
+//! use, on ropes the offline model has not seen.
+//!
+//! An offline model is trained on the nominal rope of a base scene (task 1's), then deployed
+//! unchanged on [`Variant`]s: other stiffness, length, mass or damping, a midpoint nailed
+//! mid-run, models from too little data, and a camera's noisy, late features. Every goal comes
+//! from open-loop motion of the rope it is used on ([`targets`]), so each is reachable. Each
+//! run is a fixed target at the paper's task-1 gains from the settled shape (or a path, at
+//! task 2's gain), for every [`ControllerKind`].
+//!
+//! Runs are independent, run in parallel with rayon and are bit-identical for a seed whatever
+//! the thread count (wall times aside). [`Shard`] runs one slice of the run list; [`merge`]
+//! combines slices, so a large sweep can run as a job array on any batch scheduler.
+
+mod output;
+mod runs;
+pub mod targets;
+mod variants;
+
+pub use output::{merge, read_runs, summarise, write_outputs};
+pub use runs::{RIGIDITY_PER_M, oracle_jacobian, run_one};
+pub use variants::{Camera, ControllerKind, RopeChange, Variant};
+
+use glam::Vec3;
+use rapier_dlo::collect::{CollectError, collect};
+use rapier_dlo::common::fs::WriteError;
+use rapier_dlo::common::progress::{Progress, Stage};
+use rapier_dlo::common::rng::derive_seed;
+use rapier_dlo::control::ControlError;
+use rapier_dlo::learn::rbfn::{ModelError, Rbfn};
+use rapier_dlo::learn::train::{TrainError, train};
+use rapier_dlo::scene::{InputRepresentation, Scene, SceneError, ValueError};
+use rapier_dlo::sim::RunOptions;
+use rapier_dlo::sim::SimError;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// An error of the benchmark.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchmarkError {
+    /// A controller name that does not exist.
+    #[error("unknown controller `{name}`; known: {}", known.join(", "))]
+    UnknownController {
+        /// The name given.
+        name: String,
+        /// The names that exist.
+        known: Vec<String>,
+    },
+    /// A variant name that does not exist.
+    #[error("unknown variant `{name}`; known: {}", known.join(", "))]
+    UnknownVariant {
+        /// The name given.
+        name: String,
+        /// The names that exist.
+        known: Vec<String>,
+    },
+    /// A shard that is not `K/N` with `1 <= K <= N`.
+    #[error("shard `{0}` must be K/N with 1 <= K <= N (e.g. 2/8)")]
+    Shard(String),
+    /// A variant's rope is invalid.
+    #[error("variant rope: {0}")]
+    Scene(#[source] Box<SceneError>),
+    /// A scaled value is out of range.
+    #[error("variant value: {0}")]
+    Value(#[from] ValueError),
+    /// Too few reachable targets came out of the open-loop motion.
+    #[error("variant `{variant}`: only {found} of {wanted} targets far enough from the start")]
+    Targets {
+        /// The variant.
+        variant: String,
+        /// Targets found.
+        found: usize,
+        /// Targets wanted.
+        wanted: usize,
+    },
+    /// The simulation failed outside a run (building a world, making targets).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A controller refused a step.
+    #[error("run {run}: {source}")]
+    Control {
+        /// The run's index.
+        run: usize,
+        /// What the controller said.
+        source: ControlError,
+    },
+    /// The model does not fit the rope.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// Collecting training data failed.
+    #[error(transparent)]
+    Collect(#[from] CollectError),
+    /// Training failed.
+    #[error(transparent)]
+    Train(#[from] TrainError),
+    /// An output file could not be written.
+    #[error(transparent)]
+    Write(#[from] WriteError),
+    /// A runs file to merge is unreadable or malformed.
+    #[error("{file}:{line}: {message}")]
+    Runs {
+        /// The file.
+        file: PathBuf,
+        /// 1-based line (0: the file as a whole).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] super::plot::PlotError),
+    /// A controller that needs the offline model was run without one.
+    #[error("controller `{0}` needs an offline model")]
+    NoModel(&'static str),
+}
+
+/// One slice `K/N` of the run list: runs `K-1, K-1+N, K-1+2N, ...`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 1-based index of the slice.
+    pub index: usize,
+    /// Number of slices.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole run list.
+    pub const ALL: Shard = Shard { index: 1, count: 1 };
+
+    /// Parses `K/N`.
+    ///
+    /// # Errors
+    /// [`BenchmarkError::Shard`] unless `1 <= K <= N`.
+    pub fn parse(text: &str) -> Result<Shard, BenchmarkError> {
+        let bad = || BenchmarkError::Shard(text.into());
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if index == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    fn contains(&self, run: usize) -> bool {
+        run % self.count == self.index - 1
+    }
+}
+
+/// What to run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchmarkSpec {
+    /// The base scene: the nominal rope, its workspaces, collection and training settings.
+    pub scene: Scene,
+    /// The variants, in output order.
+    pub variants: Vec<Variant>,
+    /// The controllers, in output order.
+    pub controllers: Vec<ControllerKind>,
+    /// Fixed targets per variant.
+    pub targets: usize,
+    /// Draw this many candidate targets per variant and keep the `targets` nearest to the
+    /// feature's start (`None`: keep the first `targets` drawn).
+    pub nearest_of: Option<usize>,
+    /// Paths per variant, on the variants named in `path_variants`.
+    pub paths: usize,
+    /// The variants that also get paths.
+    pub path_variants: Vec<String>,
+    /// Seconds a fixed-target run may take.
+    pub time_limit_s: f64,
+    /// Distance within which a target counts as reached, m.
+    pub tolerance_m: f64,
+    /// Seed of the targets and the camera noise.
+    pub seed: u64,
+    /// Control periods between two finite-difference Jacobians of the oracle (1: every
+    /// period). The rope's shape moves little in 0.2 s and the oracle is most of the
+    /// benchmark's cost (four forked simulations per refresh).
+    pub oracle_refresh: usize,
+    /// Offline models to deploy, by the minutes of data they stand for; a variant whose
+    /// minutes have no model here gets one collected and trained on the nominal rope.
+    pub models: Vec<(f64, Rbfn)>,
+}
+
+impl BenchmarkSpec {
+    /// The full benchmark on `scene`: every variant and controller, 30 targets per variant,
+    /// 5 paths on the nominal rope and the two lengths' ropes.
+    ///
+    /// A rope held by other grippers than the paper's one translating gripper gets desired
+    /// shapes instead of targets and paths, and only the controllers with a learned model
+    /// (the classic estimators here estimate 3 x 3 Jacobians).
+    pub fn full(scene: Scene) -> BenchmarkSpec {
+        let papers = scene.holds_the_papers_way();
+        BenchmarkSpec {
+            scene,
+            variants: Variant::all(),
+            controllers: ControllerKind::ALL
+                .into_iter()
+                .filter(|c| papers || c.uses_model())
+                .collect(),
+            targets: 30,
+            nearest_of: None,
+            paths: 5,
+            path_variants: vec![
+                "nominal".into(),
+                "length 0.6 m".into(),
+                "stiffness x0.25".into(),
+            ],
+            time_limit_s: 30.0,
+            tolerance_m: 0.005,
+            seed: 2024,
+            oracle_refresh: 2,
+            models: Vec::new(),
+        }
+    }
+
+    /// The quick benchmark: 3 variants (nominal, length 0.6 m, stiffness x4) x 8 targets x all
+    /// controllers, one path on the nominal rope. A smoke test: its targets are the 8 nearest
+    /// the start among the full benchmark's 30, so its runs are short; the full run measures.
+    pub fn quick(scene: Scene) -> BenchmarkSpec {
+        let keep = ["nominal", "length 0.6 m", "stiffness x4"];
+        BenchmarkSpec {
+            variants: Variant::all()
+                .into_iter()
+                .filter(|v| keep.contains(&v.name))
+                .collect(),
+            targets: 8,
+            nearest_of: Some(30),
+            paths: 1,
+            path_variants: vec!["nominal".into()],
+            ..BenchmarkSpec::full(scene)
+        }
+    }
+
+    /// Keeps only the named controllers and variants (all when a list is empty).
+    ///
+    /// # Errors
+    /// [`BenchmarkError::UnknownController`] or [`BenchmarkError::UnknownVariant`].
+    pub fn select(
+        mut self,
+        controllers: &[String],
+        variants: &[String],
+    ) -> Result<BenchmarkSpec, BenchmarkError> {
+        if !controllers.is_empty() {
+            self.controllers = controllers
+                .iter()
+                .map(|c| ControllerKind::named(c))
+                .collect::<Result<_, _>>()?;
+        }
+        if !variants.is_empty() {
+            self.variants = variants
+                .iter()
+                .map(|v| Variant::named(v))
+                .collect::<Result<_, _>>()?;
+        }
+        Ok(self)
+    }
+}
+
+/// A goal of one run: a fixed point, a path of `(time s, position)` waypoints, or a desired
+/// shape of every feature.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Goalpost {
+    /// A fixed target.
+    Point(Vec3),
+    /// A path to follow from the feature's settled position.
+    Path(Vec<(f32, Vec3)>),
+    /// Every feature at its position (ropes held by other grippers than the paper's).
+    Shape(Vec<Vec3>),
+}
+
+impl Goalpost {
+    /// The desired position and velocity at `t` (of the last feature, for a shape).
+    pub fn at(&self, t: f64) -> (Vec3, Vec3) {
+        match self {
+            Goalpost::Point(p) => (*p, Vec3::ZERO),
+            Goalpost::Shape(s) => (s.last().copied().unwrap_or(Vec3::ZERO), Vec3::ZERO),
+            Goalpost::Path(w) => {
+                let as_scene: Vec<(f32, [f32; 3])> =
+                    w.iter().map(|(t, p)| (*t, p.to_array())).collect();
+                super::tasks::path_goal(&as_scene, t)
+            }
+        }
+    }
+
+    /// The position gain: the paper's task 1 for points and shapes, task 2 for paths.
+    pub fn kp(&self) -> f64 {
+        match self {
+            Goalpost::Point(_) | Goalpost::Shape(_) => 0.2,
+            Goalpost::Path(_) => 0.5,
+        }
+    }
+
+    fn task(&self) -> &'static str {
+        match self {
+            Goalpost::Point(_) => "fixed_target",
+            Goalpost::Path(_) => "path",
+            Goalpost::Shape(_) => "shape",
+        }
+    }
+
+    fn id(&self) -> String {
+        let p = match self {
+            Goalpost::Point(p) => *p,
+            Goalpost::Path(w) => w.last().map_or(Vec3::ZERO, |w| w.1),
+            Goalpost::Shape(s) => s.last().copied().unwrap_or(Vec3::ZERO),
+        };
+        format!("({:.4} {:.4} {:.4})", p.x, p.y, p.z)
+    }
+}
+
+/// What one run measured: one row of `runs.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Position in the run list.
+    pub index: usize,
+    /// The controller's name.
+    pub controller: String,
+    /// The variant's name.
+    pub variant: String,
+    /// `fixed_target` or `path`.
+    pub task: String,
+    /// The target (or the path's end) as text.
+    pub target: String,
+    /// Reached within tolerance before the time limit (paths: ended within tolerance), with
+    /// no blow-up.
+    pub success: bool,
+    /// First time within tolerance (fixed targets only).
+    pub time_to_goal_s: Option<f64>,
+    /// Distance from the goal at the end.
+    pub final_error_m: f64,
+    /// RMS distance from the path over the run (paths only).
+    pub rms_tracking_error_m: Option<f64>,
+    /// RMS of the model error `||e_w||` the controller reported, m/s (controllers that have a
+    /// model of the Jacobian).
+    pub rms_model_error: Option<f64>,
+    /// Mean wall time of one controller call, microseconds (not deterministic).
+    pub step_us: f64,
+    /// Control steps run.
+    pub steps: usize,
+    /// Simulated seconds.
+    pub sim_seconds: f64,
+    /// The physics failure that ended the run, if any: a non-finite state or a broken
+    /// invariant (see [`rapier_dlo::sim::InvariantMonitor`]).
+    pub blow_up: Option<String>,
+    /// The run was stopped as lost: the target got over 10 cm further from its goal than it
+    /// started, or the controller commanded nothing for 2 s away from the goal.
+    pub lost: bool,
+}
+
+/// One planned run.
+struct Planned {
+    index: usize,
+    variant: usize,
+    goal: Goalpost,
+    controller: ControllerKind,
+    /// Seeds the run's camera noise: fixed by the variant, goal and controller, so a run is
+    /// the same whatever else was selected.
+    seed: u64,
+}
+
+/// Runs the benchmark's slice `shard` on the current rayon pool; returns its records in
+/// run-list order.
+///
+/// # Errors
+/// [`BenchmarkError`] naming the step that failed: training a model, making a variant's
+/// targets, or a run whose controller refused a step. Blow-ups inside runs are recorded.
+pub fn run_benchmark(
+    spec: &BenchmarkSpec,
+    shard: Shard,
+    options: &RunOptions<'_>,
+) -> Result<Vec<RunRecord>, BenchmarkError> {
+    // The model inputs the selected controllers need (world positions first).
+    let mut inputs: Vec<InputRepresentation> = Vec::new();
+    for c in spec.controllers.iter().filter(|c| c.uses_model()) {
+        if !inputs.contains(&c.input()) {
+            inputs.push(c.input());
+        }
+    }
+    inputs.sort_by_key(|i| *i != InputRepresentation::WorldPositions);
+    // Every variant is measured against the model of the nominal rope: given models must be it.
+    let nominal = rapier_dlo::scene::Provenance::of(&spec.scene);
+    for (_, model) in &spec.models {
+        model.check_provenance(&nominal, "the benchmark's nominal rope")?;
+    }
+    // Models by (minutes of data, input is relative).
+    let mut models: BTreeMap<(u64, bool), Rbfn> = spec
+        .models
+        .iter()
+        .map(|(minutes, model)| {
+            let relative = model.input == InputRepresentation::Relative;
+            ((minutes.to_bits(), relative), model.clone())
+        })
+        .collect();
+    let key = |minutes: f64, input: InputRepresentation| {
+        (minutes.to_bits(), input == InputRepresentation::Relative)
+    };
+    for v in &spec.variants {
+        let missing: Vec<InputRepresentation> = inputs
+            .iter()
+            .copied()
+            .filter(|i| !models.contains_key(&key(v.model_minutes, *i)))
+            .collect();
+        if missing.is_empty() {
+            continue;
+        }
+        // Both inputs learn from the same data.
+        let data = collect(&spec.scene, v.model_minutes, options)?;
+        for input in missing {
+            let training = rapier_dlo::scene::TrainSpec {
+                input,
+                ..spec.scene.training.clone()
+            };
+            let (model, _) = train(&[&data], &training, options.progress)?;
+            models.insert(key(v.model_minutes, input), model);
+        }
+    }
+    let scenes: Vec<Scene> = spec
+        .variants
+        .iter()
+        .map(|v| v.scene(&spec.scene))
+        .collect::<Result<_, _>>()?;
+    for (v, scene) in spec.variants.iter().zip(&scenes) {
+        for model in inputs
+            .iter()
+            .filter_map(|i| models.get(&key(v.model_minutes, *i)))
+        {
+            model.check_layout(
+                &rapier_dlo::learn::Layout::new(scene.features.count.get(), scene.gripper_kinds()),
+                &format!("variant `{}`", v.name),
+            )?;
+        }
+    }
+    let reachable: Vec<targets::Reachable> = spec
+        .variants
+        .par_iter()
+        .zip(&scenes)
+        .map(|(v, scene)| {
+            let paths = if spec.path_variants.iter().any(|p| p == v.name) {
+                spec.paths
+            } else {
+                0
+            };
+            // Variants on the same rope share targets: the seed depends on the rope only.
+            let rope_seed = derive_seed(spec.seed, rope_key(v));
+            let drawn = spec.nearest_of.unwrap_or(spec.targets).max(spec.targets);
+            let mut r = targets::reachable(scene, v, drawn, paths, rope_seed)?;
+            if spec.nearest_of.is_some() {
+                r.keep_nearest(spec.targets);
+            }
+            Ok::<_, BenchmarkError>(r)
+        })
+        .collect::<Result<_, _>>()?;
+    let mut plan = Vec::new();
+    for (vi, r) in reachable.iter().enumerate() {
+        let goals = r
+            .points
+            .iter()
+            .map(|p| Goalpost::Point(*p))
+            .chain(r.paths.iter().map(|p| Goalpost::Path(p.clone())))
+            .chain(r.shapes.iter().map(|s| Goalpost::Shape(s.clone())));
+        let variant = &spec.variants[vi];
+        for (gi, goal) in goals.enumerate() {
+            for &controller in &spec.controllers {
+                // A controller that ignores the model does exactly on a "model" variant what
+                // it does on the same rope with the nominal model: run it there only.
+                if !controller.uses_model() && variant.differs_only_in_model() {
+                    continue;
+                }
+                let seed = [
+                    name_key(variant.name),
+                    gi as u64,
+                    name_key(controller.name()),
+                ]
+                .iter()
+                .fold(spec.seed, |acc, k| derive_seed(acc, *k));
+                plan.push(Planned {
+                    index: plan.len(),
+                    variant: vi,
+                    goal: goal.clone(),
+                    controller,
+                    seed,
+                });
+            }
+        }
+    }
+    let mine: Vec<&Planned> = plan.iter().filter(|p| shard.contains(p.index)).collect();
+    let done = AtomicU64::new(0);
+    mine.par_iter()
+        .map(|p| {
+            let v = &spec.variants[p.variant];
+            let model = models.get(&key(v.model_minutes, p.controller.input()));
+            let record = run_one(
+                p.index,
+                p.controller,
+                v,
+                &scenes[p.variant],
+                model,
+                &p.goal,
+                spec.time_limit_s,
+                spec.tolerance_m,
+                spec.oracle_refresh,
+                p.seed,
+            );
+            options.progress.report(Progress {
+                stage: Stage::Runs,
+                done: done.fetch_add(1, Ordering::Relaxed) + 1,
+                total: mine.len() as u64,
+                seconds_per_unit: 0.0,
+                loss: None,
+            });
+            record
+        })
+        .collect()
+}
+
+/// A stable number for a name (FNV-1a).
+fn name_key(name: &str) -> u64 {
+    name.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// A key for a variant's rope and what happens to it, so variants that differ only in the
+/// model or the camera get the same targets.
+fn rope_key(v: &Variant) -> u64 {
+    let r = v.rope;
+    let bits = [
+        r.stiffness.to_bits() as u64,
+        r.length.map_or(0, |l| l.to_bits() as u64),
+        r.mass.to_bits() as u64,
+        r.damping.to_bits() as u64,
+        v.nail_midpoint_at_s.map_or(0, f64::to_bits),
+        v.feature.number() as u64,
+    ];
+    bits.iter().fold(0u64, |acc, b| derive_seed(acc, *b))
+}

@@ -1,0 +1,342 @@
+//! One benchmark run: a controller, a rope, a goal, from the settled shape until the goal is
+//! held or the time limit passes.
+
+use super::variants::{Camera, ControllerKind, Variant};
+use super::{BenchmarkError, Goalpost, RunRecord};
+use glam::Vec3;
+use nalgebra::Matrix3;
+use rapier_dlo::common::Feature;
+use rapier_dlo::common::rng::Rng;
+use rapier_dlo::control::{
+    AdaptiveController, AdaptiveParams, Broyden, ControlError, Controller, DiminishingRigidity,
+    GivenJacobian, Goal, Observation, ServoGains, ShapeGoal, UpdateLaw, WindowedLeastSquares,
+};
+use rapier_dlo::learn::rbfn::Rbfn;
+use rapier_dlo::scene::Scene;
+use rapier_dlo::sim::{DloWorld, SimError};
+use std::time::Instant;
+
+/// The gripper speed of the oracle's finite differences, m/s: 1 mm per control period.
+const ORACLE_PROBE_SPEED: f32 = 0.01;
+/// Seconds within tolerance after which a fixed-target run counts as settled and stops.
+const SETTLED_S: f64 = 0.5;
+/// A fixed-target run is lost, and stops, once the target is this much further from its goal
+/// than at the start (m): no controller here recovers from that within the time limit.
+const LOST_BY_M: f64 = 0.1;
+/// A fixed-target run is lost, and stops, after the controller has commanded nothing for this
+/// long away from the goal (s): a quasi-static rope does not move by itself.
+const STALLED_S: f64 = 2.0;
+/// Berenson's rigidity for the diminishing-rigidity model and the estimators' prior, 1/m.
+pub const RIGIDITY_PER_M: f64 = 4.0;
+
+/// A controller of the benchmark: the oracle's Jacobian comes from the simulation, so it is
+/// kept apart from the controllers that see only observations.
+enum Driver {
+    Observer(Box<dyn Controller + Send>),
+    Oracle(GivenJacobian),
+}
+
+impl Driver {
+    fn new(
+        kind: ControllerKind,
+        model: Option<&Rbfn>,
+        gains: ServoGains,
+        world: &DloWorld,
+    ) -> Result<Driver, BenchmarkError> {
+        let adaptive = |update_law, online_update| {
+            let params = AdaptiveParams {
+                kp: gains.kp,
+                truncation: gains.truncation,
+                online_update,
+                update_law,
+                ..AdaptiveParams::default()
+            };
+            let model = model.ok_or(BenchmarkError::NoModel(kind.name()))?;
+            Ok(Driver::Observer(Box::new(AdaptiveController::new(
+                model.clone(),
+                params,
+            ))))
+        };
+        let length = world.dlo().constants().length;
+        let prior =
+            DiminishingRigidity::new(gains, RIGIDITY_PER_M, world.feature_arc_lengths(), length);
+        match kind {
+            ControllerKind::Adaptive => adaptive(UpdateLaw::EnergyNormalised, true),
+            ControllerKind::AdaptiveNetworkUnits => adaptive(UpdateLaw::NetworkUnits, true),
+            ControllerKind::AdaptiveRaw => adaptive(UpdateLaw::Raw, true),
+            ControllerKind::OfflineRbfn => adaptive(UpdateLaw::EnergyNormalised, false),
+            ControllerKind::AdaptiveRelative => adaptive(UpdateLaw::EnergyNormalised, true),
+            ControllerKind::Broyden => Ok(Driver::Observer(Box::new(Broyden::new(
+                gains, 0.5, 1e-4, prior,
+            )))),
+            ControllerKind::LeastSquares => Ok(Driver::Observer(Box::new(
+                WindowedLeastSquares::new(gains, 20, 0.95, 1e-6, prior),
+            ))),
+            ControllerKind::DiminishingRigidity => Ok(Driver::Observer(Box::new(prior))),
+            ControllerKind::Oracle => Ok(Driver::Oracle(GivenJacobian::new(
+                gains,
+                "oracle (finite differences)",
+            ))),
+        }
+    }
+
+    fn controller(&mut self) -> &mut dyn Controller {
+        match self {
+            Driver::Observer(c) => c.as_mut(),
+            Driver::Oracle(c) => c,
+        }
+    }
+}
+
+/// The true local Jacobian of `feature` by finite differences of the simulation: forks of the
+/// world moved by a small gripper velocity along each axis for one control period, against a
+/// fork held still (which removes the rope's own drift).
+///
+/// # Errors
+/// [`SimError`] if a fork blows up.
+pub fn oracle_jacobian(world: &DloWorld, feature: Feature) -> Result<Matrix3<f64>, SimError> {
+    let period = world.control_period() as f64;
+    let moved = |u: Vec3| -> Result<Vec3, SimError> {
+        let mut fork = world.fork();
+        fork.step_control(u)?;
+        Ok(fork.features()[feature.index()])
+    };
+    let still = moved(Vec3::ZERO)?;
+    let mut j = Matrix3::zeros();
+    for c in 0..3 {
+        let mut u = Vec3::ZERO;
+        u[c] = ORACLE_PROBE_SPEED;
+        let dy = (moved(u)? - still).as_dvec3() / (ORACLE_PROBE_SPEED as f64 * period);
+        j.set_column(c, &nalgebra::Vector3::new(dy.x, dy.y, dy.z));
+    }
+    Ok(j)
+}
+
+/// What the controller sees: exact features, or a camera's noisy and late ones.
+struct Eyes {
+    camera: Option<(Camera, Rng)>,
+    /// Measured shapes, newest last (camera only).
+    history: Vec<Vec<f32>>,
+    seen: Vec<f32>,
+    seen_before: Option<Vec<f32>>,
+    velocity: Vec<f32>,
+}
+
+impl Eyes {
+    fn new(camera: Option<Camera>, seed: u64) -> Eyes {
+        Eyes {
+            camera: camera.map(|c| (c, Rng::new(seed))),
+            history: Vec::new(),
+            seen: Vec::new(),
+            seen_before: None,
+            velocity: Vec::new(),
+        }
+    }
+
+    /// Looks at the world; returns the positions and velocities the controller gets.
+    fn look<'a>(&'a mut self, world: &'a DloWorld) -> (&'a [f32], &'a [f32]) {
+        let Some((camera, rng)) = self.camera.as_mut() else {
+            return (world.flat_features(), world.flat_feature_velocities());
+        };
+        let measured: Vec<f32> = world
+            .flat_features()
+            .iter()
+            .map(|p| p + camera.noise_m * rng.normal() as f32)
+            .collect();
+        self.history.push(measured);
+        let lag = camera.latency_steps.min(self.history.len() - 1);
+        let seen = self.history[self.history.len() - 1 - lag].clone();
+        self.history
+            .drain(..self.history.len().saturating_sub(camera.latency_steps + 1));
+        let period = world.control_period();
+        self.velocity = match &self.seen_before {
+            Some(before) => seen
+                .iter()
+                .zip(before)
+                .map(|(a, b)| (a - b) / period)
+                .collect(),
+            None => vec![0.0; seen.len()],
+        };
+        self.seen_before = Some(seen.clone());
+        self.seen = seen;
+        (&self.seen, &self.velocity)
+    }
+}
+
+/// Runs `kind` on the rope of `scene` towards `goalpost` from the settled shape.
+///
+/// # Errors
+/// [`BenchmarkError::Sim`] when the world cannot be built, [`BenchmarkError::Control`] when
+/// the controller refuses a step. A blow-up during the run ends it and is recorded.
+#[allow(clippy::too_many_arguments)]
+pub fn run_one(
+    index: usize,
+    kind: ControllerKind,
+    variant: &Variant,
+    scene: &Scene,
+    model: Option<&Rbfn>,
+    goalpost: &Goalpost,
+    time_limit_s: f64,
+    tolerance_m: f64,
+    oracle_refresh: usize,
+    seed: u64,
+) -> Result<RunRecord, BenchmarkError> {
+    let mut world = DloWorld::new(scene)?;
+    let period = world.control_period() as f64;
+    let gains = ServoGains {
+        kp: goalpost.kp(),
+        truncation: 0.01,
+    };
+    let mut driver = Driver::new(kind, model, gains, &world)?;
+    let mut eyes = Eyes::new(variant.camera, seed);
+    let locked = world.locked();
+    let feature = variant.feature;
+    let length = world.dlo().constants().length;
+    let duration = match goalpost {
+        Goalpost::Point(_) | Goalpost::Shape(_) => time_limit_s,
+        Goalpost::Path(p) => p.last().map_or(0.0, |w| w.0 as f64) + 2.0,
+    };
+    let shape_goal = match goalpost {
+        Goalpost::Shape(shape) => Some(
+            ShapeGoal::new(
+                (0..shape.len()).map(Feature::from_index).collect(),
+                shape.clone(),
+            )
+            .map_err(|source| BenchmarkError::Control { run: index, source })?,
+        ),
+        _ => None,
+    };
+    // Point-like goals end once settled, and are given up when lost.
+    let reaches = !matches!(goalpost, Goalpost::Path(_));
+    let mut record = RunRecord {
+        index,
+        controller: kind.name().into(),
+        variant: variant.name.into(),
+        task: goalpost.task().into(),
+        target: goalpost.id(),
+        ..RunRecord::default()
+    };
+    let (mut nailed, mut within_since) = (false, None::<f64>);
+    let mut initial_error = None;
+    let mut idle_since = None::<f64>;
+    let (mut model_sq, mut model_n, mut track_sq, mut steps) = (0.0, 0usize, 0.0, 0usize);
+    let mut controller_seconds = 0.0;
+    let n = world.command().len();
+    let mut last_command = vec![0.0f32; n];
+    let mut command = vec![0.0f32; n];
+    loop {
+        let t = world.time();
+        let (desired, desired_velocity) = goalpost.at(t);
+        let error = match &shape_goal {
+            Some(goal) => goal.error(world.flat_features()).unwrap_or(f32::INFINITY) as f64,
+            None => {
+                let y = world.features()[feature.index()];
+                (y - desired).as_dvec3().length()
+            }
+        };
+        record.final_error_m = error;
+        if let Goalpost::Path(_) = goalpost {
+            track_sq += error * error;
+        }
+        if error < tolerance_m {
+            record.time_to_goal_s.get_or_insert(t);
+            let since = *within_since.get_or_insert(t);
+            if reaches && t - since >= SETTLED_S - 1e-9 {
+                break;
+            }
+        } else {
+            within_since = None;
+        }
+        let start = *initial_error.get_or_insert(error);
+        if t >= duration - 1e-9 {
+            break;
+        }
+        let idle = last_command.iter().all(|u| *u == 0.0) && error >= tolerance_m && steps > 0;
+        let idle_for = if idle {
+            t - *idle_since.get_or_insert(t)
+        } else {
+            idle_since = None;
+            0.0
+        };
+        if reaches && (error > start + LOST_BY_M || idle_for >= STALLED_S - 1e-9) {
+            record.lost = true;
+            break;
+        }
+        if let Some(at) = variant.nail_midpoint_at_s
+            && !nailed
+            && t >= at - 1e-9
+        {
+            world.nail_at(0.5 * length)?;
+            nailed = true;
+        }
+        if let Driver::Oracle(c) = &mut driver
+            && steps.is_multiple_of(oracle_refresh.max(1))
+        {
+            match oracle_jacobian(&world, feature) {
+                Ok(j) => c.set_jacobian(j),
+                Err(e) if e.is_physics_failure() => {
+                    record.blow_up = Some(format!("oracle probe: {e}"));
+                    break;
+                }
+                Err(e) => return Err(e.into()),
+            }
+        }
+        let (features, feature_velocities) = eyes.look(&world);
+        let poses = world.gripper_poses();
+        let obs = Observation {
+            time: t,
+            period,
+            features,
+            feature_velocities,
+            last_command: &last_command,
+            gripper_poses: &poses,
+            locked: &locked,
+        };
+        let goal = Goal {
+            feature,
+            position: desired,
+            velocity: desired_velocity,
+        };
+        let clock = Instant::now();
+        let controller = driver.controller();
+        match &shape_goal {
+            Some(shape) => controller.command_shape(&obs, shape, &mut command),
+            None => controller.command(&obs, &goal, &mut command),
+        }
+        .map_err(|e: ControlError| BenchmarkError::Control {
+            run: index,
+            source: e,
+        })?;
+        controller_seconds += clock.elapsed().as_secs_f64();
+        if let Some(e) = driver.controller().model_error() {
+            model_sq += e * e;
+            model_n += 1;
+        }
+        steps += 1;
+        match world.step_command(&command) {
+            Ok(applied) => last_command.copy_from_slice(applied),
+            Err(e) if e.is_physics_failure() => {
+                record.blow_up = Some(e.to_string());
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        };
+    }
+    record.success = record.blow_up.is_none()
+        && match goalpost {
+            Goalpost::Point(_) | Goalpost::Shape(_) => record.time_to_goal_s.is_some(),
+            Goalpost::Path(_) => record.final_error_m < tolerance_m,
+        };
+    if let Goalpost::Path(_) = goalpost {
+        // A path starts where the feature is: "time to goal" means nothing there.
+        record.time_to_goal_s = None;
+    }
+    record.sim_seconds = world.time();
+    record.steps = steps;
+    record.step_us = controller_seconds * 1e6 / steps.max(1) as f64;
+    record.rms_model_error = (model_n > 0).then(|| (model_sq / model_n as f64).sqrt());
+    if let Goalpost::Path(_) = goalpost {
+        record.rms_tracking_error_m = Some((track_sq / (steps + 1) as f64).sqrt());
+    }
+    Ok(record)
+}

@@ -1,0 +1,307 @@
+//! The ropes and conditions the benchmark deploys a model on, and the controllers it compares.
+
+use super::BenchmarkError;
+use rapier_dlo::common::Feature;
+use rapier_dlo::scene::{Aabb, InputRepresentation, Mass, NonNegative, Positive, Scene, Stiffness};
+
+/// How a variant's rope differs from the one the offline model was trained on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RopeChange {
+    /// Factor on the bending and twisting stiffness.
+    pub stiffness: f32,
+    /// The rope's length, m (`None`: the nominal length). Features are re-spaced along it and
+    /// every workspace is scaled about the fixed end by the length ratio.
+    pub length: Option<f32>,
+    /// Factor on the mass.
+    pub mass: f32,
+    /// Factor on the damping time.
+    pub damping: f32,
+}
+
+impl RopeChange {
+    /// The base scene with this rope. The result is validated.
+    ///
+    /// # Errors
+    /// [`BenchmarkError::Scene`] if the changed rope is invalid.
+    pub fn scene(&self, base: &Scene) -> Result<Scene, BenchmarkError> {
+        let mut scene = base.clone();
+        let r = *self;
+        let dlo = &mut scene.dlo;
+        let scaled = |v: Positive, f: f32| Positive::new(v.get() * f);
+        dlo.stiffness = match dlo.stiffness {
+            Stiffness::Rigidities { bending, twisting } => Stiffness::Rigidities {
+                bending: scaled(bending, r.stiffness)?,
+                twisting: scaled(twisting, r.stiffness)?,
+            },
+            Stiffness::Moduli { young, shear } => Stiffness::Moduli {
+                young: scaled(young, r.stiffness)?,
+                shear: scaled(shear, r.stiffness)?,
+            },
+        };
+        dlo.mass = match dlo.mass {
+            Mass::Total(m) => Mass::Total(scaled(m, r.mass)?),
+            Mass::LinearDensity(rho) => Mass::LinearDensity(scaled(rho, r.mass)?),
+        };
+        dlo.damping_time = NonNegative::new(dlo.damping_time.get() * r.damping)?;
+        if let Some(length) = r.length {
+            let ratio = length / dlo.length.get();
+            dlo.length = Positive::new(length)?;
+            let fixed = dlo.fixed_end;
+            scene.collect.workspace = scale_about(scene.collect.workspace, fixed, ratio);
+            scene.collect.near_workspace = scene
+                .collect
+                .near_workspace
+                .map(|w| scale_about(w, fixed, ratio));
+            for g in scene
+                .gripper
+                .iter_mut()
+                .chain(scene.near_gripper.iter_mut())
+            {
+                g.workspace = g.workspace.map(|w| scale_about(w, fixed, ratio));
+            }
+        }
+        scene
+            .validate()
+            .map_err(|e| BenchmarkError::Scene(Box::new(e)))?;
+        Ok(scene)
+    }
+
+    /// No change: the nominal rope.
+    pub const NONE: RopeChange = RopeChange {
+        stiffness: 1.0,
+        length: None,
+        mass: 1.0,
+        damping: 1.0,
+    };
+}
+
+/// What a camera gives a real robot instead of exact feature positions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Standard deviation of the Gaussian noise on every coordinate, m.
+    pub noise_m: f32,
+    /// Control periods between a measurement and the controller seeing it.
+    pub latency_steps: usize,
+}
+
+/// One condition of the benchmark: a rope (changed or not), the offline model deployed on it,
+/// and what happens during the run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Variant {
+    /// Name in outputs and on the command line.
+    pub name: &'static str,
+    /// The rope.
+    pub rope: RopeChange,
+    /// Minutes of data the offline model was trained on (always on the nominal rope).
+    pub model_minutes: f64,
+    /// Nail the rope's midpoint this many seconds into each run (the model changes mid-task,
+    /// as in task 3).
+    pub nail_midpoint_at_s: Option<f64>,
+    /// Camera noise and latency, if the controller sees the features through one.
+    pub camera: Option<Camera>,
+    /// The target feature (the paper's task 1: the 5th; beyond the nail when there is one).
+    pub feature: Feature,
+}
+
+const FIFTH: Feature = Feature::from_index(4);
+
+impl Variant {
+    const fn rope(name: &'static str, rope: RopeChange) -> Variant {
+        Variant {
+            name,
+            rope,
+            model_minutes: 5.0,
+            nail_midpoint_at_s: None,
+            camera: None,
+            feature: FIFTH,
+        }
+    }
+
+    /// Every variant of the full benchmark, the nominal rope first.
+    pub fn all() -> Vec<Variant> {
+        let n = RopeChange::NONE;
+        vec![
+            Variant::rope("nominal", n),
+            Variant::rope(
+                "stiffness x0.25",
+                RopeChange {
+                    stiffness: 0.25,
+                    ..n
+                },
+            ),
+            Variant::rope(
+                "stiffness x4",
+                RopeChange {
+                    stiffness: 4.0,
+                    ..n
+                },
+            ),
+            Variant::rope(
+                "length 0.4 m",
+                RopeChange {
+                    length: Some(0.4),
+                    ..n
+                },
+            ),
+            Variant::rope(
+                "length 0.6 m",
+                RopeChange {
+                    length: Some(0.6),
+                    ..n
+                },
+            ),
+            Variant::rope("mass x2", RopeChange { mass: 2.0, ..n }),
+            Variant::rope("damping x5", RopeChange { damping: 5.0, ..n }),
+            Variant {
+                nail_midpoint_at_s: Some(1.0),
+                feature: Feature::from_index(7),
+                ..Variant::rope("midpoint nailed", n)
+            },
+            Variant {
+                model_minutes: 0.5,
+                ..Variant::rope("model 0.5 min", n)
+            },
+            Variant {
+                model_minutes: 1.0,
+                ..Variant::rope("model 1 min", n)
+            },
+            Variant {
+                camera: Some(Camera {
+                    noise_m: 0.001,
+                    latency_steps: 1,
+                }),
+                ..Variant::rope("camera 1 mm + 1 step late", n)
+            },
+        ]
+    }
+
+    /// Whether only the offline model differs from the nominal rope's conditions.
+    pub fn differs_only_in_model(&self) -> bool {
+        self.rope == RopeChange::NONE
+            && self.nail_midpoint_at_s.is_none()
+            && self.camera.is_none()
+            && self.feature == FIFTH
+            && self.model_minutes != 5.0
+    }
+
+    /// The variant named `name`.
+    ///
+    /// # Errors
+    /// [`BenchmarkError::UnknownVariant`] listing the known names.
+    pub fn named(name: &str) -> Result<Variant, BenchmarkError> {
+        Variant::all()
+            .into_iter()
+            .find(|v| v.name == name)
+            .ok_or_else(|| BenchmarkError::UnknownVariant {
+                name: name.into(),
+                known: Variant::all().iter().map(|v| v.name.to_string()).collect(),
+            })
+    }
+
+    /// The base scene with this variant's rope. The result is validated.
+    ///
+    /// # Errors
+    /// [`BenchmarkError::Scene`] if the changed rope is invalid.
+    pub fn scene(&self, base: &Scene) -> Result<Scene, BenchmarkError> {
+        self.rope.scene(base)
+    }
+}
+
+/// `b` scaled by `ratio` about `fixed`.
+fn scale_about(b: Aabb, fixed: [f32; 3], ratio: f32) -> Aabb {
+    Aabb {
+        min: std::array::from_fn(|i| fixed[i] + (b.min[i] - fixed[i]) * ratio),
+        max: std::array::from_fn(|i| fixed[i] + (b.max[i] - fixed[i]) * ratio),
+    }
+}
+
+/// The controllers the benchmark compares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ControllerKind {
+    /// The paper's adaptive RBFN, eq. 12 in SI units normalised by `1 + theta^T theta`.
+    Adaptive,
+    /// The paper's adaptive RBFN, eq. 12 in the network's normalised units.
+    AdaptiveNetworkUnits,
+    /// The paper's adaptive RBFN, eq. 12 literally in SI units.
+    AdaptiveRaw,
+    /// The offline RBFN alone (no online update).
+    OfflineRbfn,
+    /// The paper's adaptive RBFN (as [`ControllerKind::Adaptive`]) on a model whose input is
+    /// the relative unit vectors between features instead of their world positions.
+    AdaptiveRelative,
+    /// Broyden rank-one updates of the local Jacobian.
+    Broyden,
+    /// Sliding-window weighted least squares.
+    LeastSquares,
+    /// Berenson's diminishing rigidity.
+    DiminishingRigidity,
+    /// The true local Jacobian by finite differences of the simulation.
+    Oracle,
+}
+
+impl ControllerKind {
+    /// Every controller, in output order.
+    pub const ALL: [ControllerKind; 9] = [
+        ControllerKind::Adaptive,
+        ControllerKind::AdaptiveNetworkUnits,
+        ControllerKind::AdaptiveRaw,
+        ControllerKind::OfflineRbfn,
+        ControllerKind::AdaptiveRelative,
+        ControllerKind::Broyden,
+        ControllerKind::LeastSquares,
+        ControllerKind::DiminishingRigidity,
+        ControllerKind::Oracle,
+    ];
+
+    /// The name in outputs and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Adaptive => "adaptive",
+            ControllerKind::AdaptiveNetworkUnits => "adaptive-network-units",
+            ControllerKind::AdaptiveRaw => "adaptive-raw-si",
+            ControllerKind::OfflineRbfn => "offline-rbfn",
+            ControllerKind::AdaptiveRelative => "adaptive-relative-input",
+            ControllerKind::Broyden => "broyden",
+            ControllerKind::LeastSquares => "least-squares",
+            ControllerKind::DiminishingRigidity => "diminishing-rigidity",
+            ControllerKind::Oracle => "oracle",
+        }
+    }
+
+    /// The controller named `name`.
+    ///
+    /// # Errors
+    /// [`BenchmarkError::UnknownController`] listing the known names.
+    pub fn named(name: &str) -> Result<ControllerKind, BenchmarkError> {
+        ControllerKind::ALL
+            .into_iter()
+            .find(|c| c.name() == name)
+            .ok_or_else(|| BenchmarkError::UnknownController {
+                name: name.into(),
+                known: ControllerKind::ALL
+                    .iter()
+                    .map(|c| c.name().to_string())
+                    .collect(),
+            })
+    }
+
+    /// Whether it uses the offline model (and so depends on a variant's `model_minutes`).
+    pub fn uses_model(self) -> bool {
+        matches!(
+            self,
+            ControllerKind::Adaptive
+                | ControllerKind::AdaptiveNetworkUnits
+                | ControllerKind::AdaptiveRaw
+                | ControllerKind::OfflineRbfn
+                | ControllerKind::AdaptiveRelative
+        )
+    }
+
+    /// The input representation of the model it uses.
+    pub fn input(self) -> InputRepresentation {
+        match self {
+            ControllerKind::AdaptiveRelative => InputRepresentation::Relative,
+            _ => InputRepresentation::WorldPositions,
+        }
+    }
+}

@@ -1,0 +1,326 @@
+//! PNG figures: grids of line/point panels, drawn with plotters.
+//!
+//! Owns drawing only; callers hand it plain `(x, y)` series. Text uses the DejaVu Sans font
+//! shipped in `assets/` (its licence is beside it), so no system font library is needed.
+
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+/// An error while drawing a figure.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}: cannot draw figure: {message}")]
+pub struct PlotError {
+    /// The PNG file.
+    pub file: PathBuf,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mark {
+    /// A polyline.
+    Line,
+    /// Dots.
+    Dots,
+    /// Larger filled circles (targets, desired points).
+    BigDots,
+}
+
+/// One series of a panel.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend label (empty: no legend entry).
+    pub label: String,
+    /// RGB colour.
+    pub color: (u8, u8, u8),
+    /// How it is drawn.
+    pub mark: Mark,
+    /// The points.
+    pub points: Vec<(f64, f64)>,
+}
+
+impl Series {
+    /// A line series.
+    pub fn line(label: &str, color: (u8, u8, u8), points: Vec<(f64, f64)>) -> Self {
+        Series {
+            label: label.to_string(),
+            color,
+            mark: Mark::Line,
+            points,
+        }
+    }
+
+    /// The same series drawn with another mark.
+    pub fn with_mark(mut self, mark: Mark) -> Self {
+        self.mark = mark;
+        self
+    }
+}
+
+/// One panel of a figure.
+#[derive(Clone, Debug, Default)]
+pub struct Panel {
+    /// Title above the panel.
+    pub title: String,
+    /// Horizontal axis label.
+    pub x_label: String,
+    /// Vertical axis label.
+    pub y_label: String,
+    /// The series.
+    pub series: Vec<Series>,
+    /// Same scale on both axes (for drawings in space).
+    pub equal_aspect: bool,
+    /// A logarithmic horizontal axis (points at x <= 0 are left out).
+    pub log_x: bool,
+    /// A logarithmic vertical axis (points at y <= 0 are left out).
+    pub log_y: bool,
+}
+
+/// Colours used across the crate's figures.
+pub mod colors {
+    /// Measured data.
+    pub const MEASURED: (u8, u8, u8) = (214, 39, 40);
+    /// First model / run.
+    pub const FIRST: (u8, u8, u8) = (31, 119, 180);
+    /// Second model / run.
+    pub const SECOND: (u8, u8, u8) = (44, 160, 44);
+    /// Neutral drawing (rope, obstacles).
+    pub const GREY: (u8, u8, u8) = (110, 110, 110);
+    /// Highlights (targets).
+    pub const ORANGE: (u8, u8, u8) = (255, 127, 14);
+    /// Obstacles (tables, cylinders, balls, boxes, capsules).
+    pub const OBSTACLE: (u8, u8, u8) = (140, 86, 75);
+}
+
+pub(crate) fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");
+        // The font is compiled in and known to parse; a failure would only lose the text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+    });
+}
+
+/// Whether a point can be drawn on the panel's axes.
+fn drawable(panel: &Panel, p: &(f64, f64)) -> bool {
+    p.0.is_finite() && p.1.is_finite() && (!panel.log_x || p.0 > 0.0) && (!panel.log_y || p.1 > 0.0)
+}
+
+fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
+    if panel.log_x || panel.log_y {
+        // Pad by a factor on a log axis: bound the logarithms, then map back.
+        let (fx, fy) = (
+            |v: f64, log: bool| if log { v.log10() } else { v },
+            |v: f64, log: bool| if log { 10f64.powf(v) } else { v },
+        );
+        let log = Panel {
+            series: panel
+                .series
+                .iter()
+                .map(|s| Series {
+                    points: s
+                        .points
+                        .iter()
+                        .filter(|p| drawable(panel, p))
+                        .map(|p| (fx(p.0, panel.log_x), fx(p.1, panel.log_y)))
+                        .collect(),
+                    ..s.clone()
+                })
+                .collect(),
+            equal_aspect: false,
+            ..Panel::default()
+        };
+        let ((x0, x1), (y0, y1)) = bounds(&log);
+        let (x, y) = (panel.log_x, panel.log_y);
+        return ((fy(x0, x), fy(x1, x)), (fy(y0, y), fy(y1, y)));
+    }
+    let pts = panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| drawable(panel, p));
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in pts {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x0 > x1 {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let pad = |a: f64, b: f64| {
+        let span = (b - a).max(1e-9);
+        (a - 0.05 * span, b + 0.05 * span)
+    };
+    let ((mut x0, mut x1), (mut y0, mut y1)) = (pad(x0, x1), pad(y0, y1));
+    if panel.equal_aspect {
+        let half = 0.5 * (x1 - x0).max(y1 - y0);
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        (x0, x1, y0, y1) = (cx - half, cx + half, cy - half, cy + half);
+    }
+    ((x0, x1), (y0, y1))
+}
+
+/// Draws `panels` in a grid of `columns` columns into a PNG of `panel_size` pixels per panel.
+pub fn draw_grid(
+    path: &Path,
+    title: &str,
+    panels: &[Panel],
+    columns: usize,
+    panel_size: (u32, u32),
+) -> Result<(), PlotError> {
+    register_font();
+    let err = |message: String| PlotError {
+        file: path.to_path_buf(),
+        message,
+    };
+    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
+    }
+    let columns = columns.max(1);
+    let rows = panels.len().div_ceil(columns).max(1);
+    let size = (
+        panel_size.0 * columns as u32,
+        panel_size.1 * rows as u32 + 40,
+    );
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(title, ("sans-serif", 24))
+        .map_err(|e| err(e.to_string()))?;
+    for (area, panel) in root.split_evenly((rows, columns)).iter().zip(panels) {
+        draw_panel(area, panel).map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+fn draw_panel(
+    area: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    panel: &Panel,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let ((x0, x1), (y0, y1)) = bounds(panel);
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .caption(&panel.title, ("sans-serif", 16))
+        .margin(8)
+        .x_label_area_size(34)
+        .y_label_area_size(60);
+    match (panel.log_x, panel.log_y) {
+        (true, true) => draw_series(
+            builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?,
+            panel,
+        ),
+        (true, false) => draw_series(
+            builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)?,
+            panel,
+        ),
+        (false, true) => draw_series(
+            builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?,
+            panel,
+        ),
+        (false, false) => draw_series(builder.build_cartesian_2d(x0..x1, y0..y1)?, panel),
+    }
+}
+
+/// A tick value to three significant digits without float noise: `1e-4`, not `9.999999e-5`
+/// (log axes place ticks at computed powers of ten); plain decimals from 0.001 to 9999.
+fn tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let magnitude = v.abs().log10().floor() as i32;
+    let trim = |text: String| {
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        }
+    };
+    if (-3..4).contains(&magnitude) {
+        let decimals = (2 - magnitude).max(0) as usize;
+        return trim(format!("{v:.decimals$}"));
+    }
+    let mut exponent = magnitude;
+    let mut mantissa = v / 10f64.powi(exponent);
+    if (mantissa.abs() * 100.0).round() >= 1000.0 {
+        // 9.999 rounds up to the next power of ten.
+        mantissa /= 10.0;
+        exponent += 1;
+    }
+    format!("{}e{exponent}", trim(format!("{mantissa:.2}")))
+}
+
+fn draw_series<'a, X, Y>(
+    mut chart: ChartContext<'a, BitMapBackend<'a>, Cartesian2d<X, Y>>,
+    panel: &Panel,
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(panel.x_label.as_str())
+        .y_desc(panel.y_label.as_str())
+        .label_style(("sans-serif", 12))
+        .x_label_formatter(&|v: &f64| tick_label(*v))
+        .y_label_formatter(&|v: &f64| tick_label(*v))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()?;
+    let mut legend = false;
+    for s in &panel.series {
+        let color = RGBColor(s.color.0, s.color.1, s.color.2);
+        let pts = s.points.iter().copied().filter(|p| drawable(panel, p));
+        let drawn = match s.mark {
+            Mark::Line => chart.draw_series(LineSeries::new(pts, color.stroke_width(2)))?,
+            Mark::Dots => chart.draw_series(pts.map(|p| Circle::new(p, 2, color.filled())))?,
+            Mark::BigDots => chart.draw_series(pts.map(|p| Circle::new(p, 5, color.filled())))?,
+        };
+        if !s.label.is_empty() {
+            legend = true;
+            drawn.label(s.label.as_str()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(3))
+            });
+        }
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(RGBColor(200, 200, 200))
+            .label_font(("sans-serif", 12))
+            .draw()?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_label;
+
+    #[test]
+    fn tick_labels_have_no_float_noise() {
+        let cases = [
+            (9.999999e-5, "1e-4"),
+            (1e-4, "1e-4"),
+            (2.5e-5, "2.5e-5"),
+            (0.001, "0.001"),
+            (0.0100000002, "0.01"),
+            (0.5, "0.5"),
+            (1.0, "1"),
+            (12.5, "12.5"),
+            (40.0, "40"),
+            (1e5, "1e5"),
+            (-0.25, "-0.25"),
+            (0.0, "0"),
+        ];
+        for (value, label) in cases {
+            assert_eq!(tick_label(value), label, "{value}");
+        }
+    }
+}

@@ -1,0 +1,16 @@
+//! The controllers and the paper's tasks: the online update, singular Jacobians, tasks 1-3 and the dual-arm shape, the plugin in an app's world, the benchmark.
+//!
+//! One test binary per group, so the tests link the crates once per group rather than once per
+//! file; each module is one behaviour.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod benchmark;
+mod embedding;
+mod online_update;
+mod singular_jacobian;
+mod task_cylinder_path;
+mod task_dual_arm_shape;
+mod task_fixed_target;
+mod task_u_shape;

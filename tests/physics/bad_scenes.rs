@@ -1,0 +1,200 @@
+//! Malformed scenes are refused with a typed error naming the file, position and field.
+
+use rapier_dlo::{Scene, SceneError};
+
+fn refuse(text: &str) -> SceneError {
+    match Scene::from_ron_str("bad.ron", text) {
+        Ok(_) => panic!("scene was accepted:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+fn assert_names(err: &SceneError, field: &str, line: usize) {
+    let msg = err.to_string();
+    assert_eq!(err.field(), Some(field), "{msg}");
+    assert!(msg.starts_with(&format!("bad.ron:{line}:")), "{msg}");
+    assert!(msg.contains(field), "{msg}");
+}
+
+#[test]
+fn syntax_error_names_position() {
+    let err = refuse("(\n  dlo: (links: 20,, length: 0.5),\n)");
+    assert!(matches!(err, SceneError::Parse { line: 2, .. }), "{err}");
+    assert!(err.to_string().starts_with("bad.ron:2:"), "{err}");
+}
+
+#[test]
+fn unknown_field_is_refused() {
+    let err = refuse("(\n  dlo: (\n    links: 20,\n    lenght: 0.5,\n  ),\n)");
+    let msg = err.to_string();
+    assert!(msg.starts_with("bad.ron:4:"), "{msg}");
+    assert!(msg.contains("lenght"), "{msg}");
+}
+
+#[test]
+fn zero_links_is_refused() {
+    let err = refuse("(\n  dlo: (\n    links: 0,\n  ),\n)");
+    assert_names(&err, "dlo.links", 3);
+    assert!(err.to_string().contains("at least 1"), "{err}");
+}
+
+#[test]
+fn negative_length_is_refused() {
+    let err = refuse("(\n  dlo: (\n    length: -0.5,\n  ),\n)");
+    assert_names(&err, "dlo.length", 3);
+    assert!(err.to_string().contains("positive"), "{err}");
+}
+
+#[test]
+fn radius_larger_than_a_link_is_refused() {
+    let err = refuse("(\n  dlo: (\n    links: 20,\n    length: 0.5,\n    radius: 0.02,\n  ),\n)");
+    assert!(
+        matches!(
+            err,
+            SceneError::Invalid {
+                line: 5,
+                column: 5,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert_names(&err, "dlo.radius", 5);
+}
+
+#[test]
+fn straight_rope_between_two_grippers_is_refused() {
+    let err = refuse("(dlo: (shape: Straight))");
+    assert_eq!(err.field(), Some("dlo.shape"), "{err}");
+    assert!(err.to_string().contains("singular"), "{err}");
+}
+
+#[test]
+fn missing_file_names_the_file() {
+    let err = Scene::load("no/such/scene.ron").unwrap_err();
+    assert!(matches!(err, SceneError::Io { .. }));
+    assert!(err.to_string().contains("no/such/scene.ron"), "{err}");
+}
+
+#[test]
+fn shipped_scenes_load() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+}
+
+#[test]
+fn non_finite_vectors_are_refused_by_field() {
+    for (text, field) in [
+        ("(physics: (gravity: (0.0, 0.0, NaN)))", "physics.gravity"),
+        ("(dlo: (fixed_end: (inf, 0.0, 0.3)))", "dlo.fixed_end"),
+        ("(dlo: (direction: (1e30, 1e30, 0.0)))", "dlo.direction"),
+        (
+            "(gripper: (workspace: (min: (NaN, 0.0, 0.0), max: (1.0, 1.0, 1.0))))",
+            "gripper.workspace",
+        ),
+        (
+            "(obstacles: [Ball(center: (0.3, NaN, 0.1), radius: 0.02, friction: 0.5)])",
+            "obstacles[0].center",
+        ),
+        ("(motion: Waypoints([(NaN, (0.3, 0.0, 0.2))]))", "motion[0]"),
+        (
+            "(motion: Waypoints([(1.0, (0.3, 0.0, 0.2)), (2.0, (0.3, NaN, 0.2))]))",
+            "motion[1]",
+        ),
+    ] {
+        let err = refuse(text);
+        assert_eq!(err.field(), Some(field), "{text}: {err}");
+        assert!(err.to_string().contains("finite"), "{err}");
+    }
+}
+
+#[test]
+fn absurd_sizes_are_refused_before_anything_is_built() {
+    for (text, field) in [
+        (
+            "(dlo: (links: 100000, length: 1000.0, radius: 0.001))",
+            "dlo.links",
+        ),
+        ("(features: (count: 100000000000))", "features.count"),
+        ("(settle_seconds: 100000000)", "settle_seconds"),
+        ("(physics: (dt: 1e-8))", "physics.dt"),
+        // 16 iterations per piece, 500 pieces of one link each.
+        (
+            "(physics: (multibody_links: 1), dlo: (links: 500, length: 5.0, radius: 0.001))",
+            "physics.joint_iterations",
+        ),
+    ] {
+        let err = refuse(text);
+        assert_eq!(err.field(), Some(field), "{text}: {err}");
+        assert!(err.to_string().contains("limit"), "{err}");
+    }
+}
+
+/// Every parse error names the field it is about, with its dotted path, at the right place.
+#[test]
+fn parse_errors_name_the_right_field_and_place() {
+    let scene = include_str!("../../scenes/task1_fixed_target.ron");
+    let cases: Vec<(String, &str, usize, &str)> = vec![
+        // A misspelt field is named itself, not the field before it.
+        (
+            scene.replace("damping_time", "dampning_time"),
+            "dlo.dampning_time",
+            11,
+            "Unexpected field",
+        ),
+        // A fraction where a count is needed says so, not "Expected comma".
+        (
+            scene.replace("links: 20,", "links: 20.5,"),
+            "dlo.links",
+            6,
+            "whole number",
+        ),
+        (
+            scene.replace("Rigidities(bending", "Rigidities(bendng"),
+            "dlo.stiffness.bendng",
+            10,
+            "Unexpected field",
+        ),
+        (
+            scene.replace("FixedTarget(", "FixedTarge("),
+            "task.kind",
+            27,
+            "Unexpected variant",
+        ),
+        (
+            "(\n  obstacles: [\n    Ball(center: (0.0, 0.0, 0.0), radius: 0.1, friction: 0.5),\n    \
+             Ball(centre: (0.0, 0.0, 0.0), radius: 0.1, friction: 0.5),\n  ],\n)"
+                .to_string(),
+            "obstacles[1].centre",
+            4,
+            "Unexpected field",
+        ),
+        // Obstacles refuse unknown fields like every other section.
+        (
+            "(obstacles: [Ball(center: (0.0, 0.0, 0.0), radius: 0.1, friction: 0.5, color: \"red\")])"
+                .to_string(),
+            "obstacles[0].color",
+            1,
+            "Unexpected field",
+        ),
+        // A missing field is named, on the line of the struct that lacks it.
+        (
+            "(obstacles: [\n  Table(center: (0.0, 0.0), top: 0.0, size: (1.0, 1.0), thickness: 0.01),\n])"
+                .to_string(),
+            "obstacles[0].friction",
+            2,
+            "missing field",
+        ),
+    ];
+    for (text, field, line, says) in cases {
+        let err = refuse(&text);
+        assert!(matches!(err, SceneError::Parse { .. }), "{err}");
+        assert_names(&err, field, line);
+        assert!(err.to_string().contains(says), "{err}");
+    }
+}

@@ -1,0 +1,19 @@
+//! The rope as a physical object: beam theory, vibration, contact, nails, grippers, long ropes, determinism, blow-ups, and scenes refused or survived.
+//!
+//! One test binary per group, so the tests link the crates once per group rather than once per
+//! file; each module is one behaviour.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod bad_scenes;
+mod blow_up;
+mod cantilever;
+mod contact;
+mod determinism;
+mod extreme_scenes;
+mod free_vibration;
+mod grippers;
+mod long_rope;
+mod nail;
+mod stability;
