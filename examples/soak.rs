@@ -61,7 +61,7 @@ fn main() -> anyhow::Result<()> {
             let r = world.gripper_position().unwrap_or(Vector::ZERO);
             velocity = random_target_velocity(&mut rng, &spec, r, per_target as f32 * period);
         }
-        world.step_control(velocity)?;
+        world.step_command(&velocity.to_array())?;
         max_q = max_q.max(largest_joint_coordinate(&world));
         norm_error = norm_error.max(largest_norm_error(&world));
         reach = reach.max((world.gripper_position().unwrap_or(fixed_end) - fixed_end).length());

@@ -91,7 +91,7 @@ fn main() -> anyhow::Result<()> {
             controller.command(&obs, &goal, &mut u)?;
             let estimate = controller.estimate(world.flat_features(), &poses, feature);
             let estimate = nalgebra::Matrix3::from_fn(|r, c| estimate[(r, c)]);
-            last = world.step_control(Vector::from_array(u))?;
+            last = Vector::from_slice(world.step_command(&u)?);
             max_u = max_u.max(last.length());
             let applied = Vector3::new(last.x as f64, last.y as f64, last.z as f64);
             if applied.norm() > 1e-4 {

@@ -26,6 +26,7 @@ use rapier_dlo::control::AdaptiveController;
 use rapier_dlo::scene::{HeldEnd, TaskKind};
 use rapier_dlo::sim::{DloWorld, Script};
 use rapier_dlo::{Feature, Scene};
+use rapier_dlo_experiments::scripted::translating_command;
 use rapier_dlo_experiments::tasks::{TaskRunner, adaptive_params};
 use rapier_dlo_experiments::{RunOptions, model_cache};
 use rapier_testbed3d::{ExampleEntry, TestbedViewer, egui};
@@ -147,7 +148,7 @@ impl Run {
                     }
                     _ => Vector::ZERO,
                 };
-                if let Err(e) = world.step_control(command) {
+                if let Err(e) = world.step_command(&translating_command(world, command)) {
                     self.status = format!("stopped: {e}");
                 }
             }

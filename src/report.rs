@@ -13,7 +13,7 @@ use super::task_log::{write_link_poses, write_log};
 use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of};
 use glam::Vec3;
 use rapier_dlo::learn::Layout;
-use rapier_dlo::scene::{Obstacle, Scene, TaskKind};
+use rapier_dlo::scene::{Obstacle, Scene, TaskKind, TaskSpec};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -71,14 +71,33 @@ pub fn write_task_outputs(
     runs: &[TaskRun],
 ) -> Result<Vec<PathBuf>, ReportError> {
     let task = task_of(scene)?;
-    let io = |file: &Path| {
-        let file = file.to_path_buf();
-        move |source| ReportError::Io {
-            file: file.clone(),
-            source,
-        }
-    };
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    let mut written = write_run_logs(dir, scene, runs)?;
+    written.push(write_summary(dir, task, runs)?);
+    written.push(draw_error_figure(dir, task, runs)?);
+    let desired = desired_path(task);
+    if let TaskKind::Path { .. } = &task.kind {
+        written.push(draw_path_figure(dir, scene, task, runs, &desired)?);
+    }
+    written.extend(draw_pictures(dir, scene, task, runs, &desired)?);
+    Ok(written)
+}
+
+/// Turns an I/O error on `file` into a [`ReportError`] naming it.
+fn io_error(file: &Path) -> impl Fn(std::io::Error) -> ReportError + use<> {
+    let file = file.to_path_buf();
+    move |source| ReportError::Io {
+        file: file.clone(),
+        source,
+    }
+}
+
+/// Each run's control log and link poses.
+fn write_run_logs(
+    dir: &Path,
+    scene: &Scene,
+    runs: &[TaskRun],
+) -> Result<Vec<PathBuf>, ReportError> {
     let mut written = Vec::new();
     let m = scene.features.count.get();
     for run in runs {
@@ -97,6 +116,11 @@ pub fn write_task_outputs(
         })?;
         written.push(path);
     }
+    Ok(written)
+}
+
+/// `summary.json`: every run's summary.
+fn write_summary(dir: &Path, task: &TaskSpec, runs: &[TaskRun]) -> Result<PathBuf, ReportError> {
     let summary = TaskSummary {
         task: &task.name,
         runs: runs.iter().map(|r| &r.summary).collect(),
@@ -106,67 +130,25 @@ pub fn write_task_outputs(
         &path,
         serde_json::to_string_pretty(&summary).expect("summary serialises"),
     )
-    .map_err(io(&path))?;
-    written.push(path);
+    .map_err(io_error(&path))?;
+    Ok(path)
+}
 
-    let run_colors = [colors::FIRST, colors::SECOND];
+/// The two runs' colours, online first.
+const RUN_COLORS: [(u8, u8, u8); 2] = [colors::FIRST, colors::SECOND];
+
+/// `error.png`: the task error of both runs (a panel per target of a sequence) and the model
+/// error, on log axes.
+fn draw_error_figure(
+    dir: &Path,
+    task: &TaskSpec,
+    runs: &[TaskRun],
+) -> Result<PathBuf, ReportError> {
     let path = dir.join("error.png");
     let tolerance = task.tolerance.get() as f64;
-    // ||dy|| over time of both runs on a log axis, for the log rows `keep` selects, with the
-    // tolerance as a line, the nails (`nail`: which of a run's nail times this panel shows)
-    // and a run's blow-up marked.
-    let error_panel =
-        |title: String, keep: &dyn Fn(&LogRow) -> bool, nail: Option<usize>| -> Panel {
-            let mut series = Vec::new();
-            let (mut t0, mut t1) = (f64::MAX, f64::MIN);
-            let (mut nails, mut blow_ups) = (Vec::new(), Vec::new());
-            for (r, c) in runs.iter().zip(run_colors) {
-                let pts: Vec<(f64, f64)> = r
-                    .log
-                    .iter()
-                    .filter(|row| keep(row))
-                    .map(|row| (row.t, row.dy.as_dvec3().length()))
-                    .collect();
-                if let (Some(first), Some(last)) = (pts.first(), pts.last()) {
-                    t0 = t0.min(first.0);
-                    t1 = t1.max(last.0);
-                    if r.summary.blow_up.is_some() {
-                        blow_ups.push(*last);
-                    }
-                }
-                if let Some(t) = nail.and_then(|k| r.summary.nail_times_s.get(k)) {
-                    let at = pts
-                        .iter()
-                        .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()));
-                    nails.extend(at.copied());
-                }
-                series.push(Series::line(run_label(r), c, pts));
-            }
-            if t0 <= t1 {
-                series.push(Series::line(
-                    &format!("tolerance {:.0} mm", tolerance * 1e3),
-                    colors::GREY,
-                    vec![(t0, tolerance), (t1, tolerance)],
-                ));
-            }
-            if !nails.is_empty() {
-                series.push(Series::line("nailed", colors::ORANGE, nails).with_mark(Mark::BigDots));
-            }
-            if !blow_ups.is_empty() {
-                series.push(
-                    Series::line("blew up (run stopped)", colors::MEASURED, blow_ups)
-                        .with_mark(Mark::BigDots),
-                );
-            }
-            Panel {
-                title,
-                x_label: "t [s]".into(),
-                y_label: "||dy|| [m], log scale".into(),
-                series,
-                log_y: true,
-                ..Panel::default()
-            }
-        };
+    let error_panel = |title: String, keep: &dyn Fn(&LogRow) -> bool, nail: Option<usize>| {
+        task_error_panel(runs, tolerance, title, keep, nail)
+    };
     let mut panels: Vec<Panel> = match &task.kind {
         TaskKind::Sequence { targets, .. } => (0..targets.len())
             .map(|k| {
@@ -195,7 +177,7 @@ pub fn write_task_outputs(
         y_label: "||e_w|| [m/s], log scale".into(),
         series: runs
             .iter()
-            .zip(run_colors)
+            .zip(RUN_COLORS)
             .map(|(r, c)| {
                 let pts = r.log.iter().map(|row| (row.t, row.model_error)).collect();
                 Series::line(run_label(r), c, pts)
@@ -211,10 +193,74 @@ pub fn write_task_outputs(
         columns,
         (620, 380),
     )?;
-    written.push(path);
+    Ok(path)
+}
 
-    // A path task's desired path, sampled once for path.png and the 3D pictures.
-    let desired_path: Vec<Vec3> = match &task.kind {
+/// ||dy|| over time of both runs on a log axis, for the log rows `keep` selects, with the
+/// tolerance as a line, the nails (`nail`: which of a run's nail times this panel shows) and a
+/// run's blow-up marked.
+fn task_error_panel(
+    runs: &[TaskRun],
+    tolerance: f64,
+    title: String,
+    keep: &dyn Fn(&LogRow) -> bool,
+    nail: Option<usize>,
+) -> Panel {
+    let mut series = Vec::new();
+    let (mut t0, mut t1) = (f64::MAX, f64::MIN);
+    let (mut nails, mut blow_ups) = (Vec::new(), Vec::new());
+    for (r, c) in runs.iter().zip(RUN_COLORS) {
+        let pts: Vec<(f64, f64)> = r
+            .log
+            .iter()
+            .filter(|row| keep(row))
+            .map(|row| (row.t, row.dy.as_dvec3().length()))
+            .collect();
+        if let (Some(first), Some(last)) = (pts.first(), pts.last()) {
+            t0 = t0.min(first.0);
+            t1 = t1.max(last.0);
+            if r.summary.blow_up.is_some() {
+                blow_ups.push(*last);
+            }
+        }
+        if let Some(t) = nail.and_then(|k| r.summary.nail_times_s.get(k)) {
+            let at = pts
+                .iter()
+                .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()));
+            nails.extend(at.copied());
+        }
+        series.push(Series::line(run_label(r), c, pts));
+    }
+    if t0 <= t1 {
+        series.push(Series::line(
+            &format!("tolerance {:.0} mm", tolerance * 1e3),
+            colors::GREY,
+            vec![(t0, tolerance), (t1, tolerance)],
+        ));
+    }
+    if !nails.is_empty() {
+        series.push(Series::line("nailed", colors::ORANGE, nails).with_mark(Mark::BigDots));
+    }
+    if !blow_ups.is_empty() {
+        series.push(
+            Series::line("blew up (run stopped)", colors::MEASURED, blow_ups)
+                .with_mark(Mark::BigDots),
+        );
+    }
+    Panel {
+        title,
+        x_label: "t [s]".into(),
+        y_label: "||dy|| [m], log scale".into(),
+        series,
+        log_y: true,
+        ..Panel::default()
+    }
+}
+
+/// A path task's desired path, sampled once for `path.png` and the 3D pictures (empty for
+/// other tasks).
+fn desired_path(task: &TaskSpec) -> Vec<Vec3> {
+    match &task.kind {
         TaskKind::Path { waypoints, .. } => {
             let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
             (0..=200)
@@ -222,38 +268,57 @@ pub fn write_task_outputs(
                 .collect()
         }
         _ => Vec::new(),
-    };
-    if let TaskKind::Path { .. } = &task.kind {
-        let path = dir.join("path.png");
-        let panels = two_views(scene, |a, b| {
-            let desired: Vec<(f64, f64)> = desired_path
-                .iter()
-                .map(|p| (p[a] as f64, p[b] as f64))
-                .collect();
-            let mut series = vec![Series::line("desired path", colors::MEASURED, desired)];
-            for (r, c) in runs.iter().zip(run_colors) {
-                let pts = r
-                    .log
-                    .iter()
-                    .map(|row| {
-                        let y = row.dy + row.desired;
-                        (y[a] as f64, y[b] as f64)
-                    })
-                    .collect();
-                series.push(Series::line(&format!("actual, {}", run_label(r)), c, pts));
-            }
-            series
-        });
-        draw_grid(
-            &path,
-            &format!("{}: desired and actual path", task.name),
-            &panels,
-            2,
-            (620, 560),
-        )?;
-        written.push(path);
     }
+}
 
+/// `path.png`: the desired path and both runs' target point, in two projections.
+fn draw_path_figure(
+    dir: &Path,
+    scene: &Scene,
+    task: &TaskSpec,
+    runs: &[TaskRun],
+    desired_path: &[Vec3],
+) -> Result<PathBuf, ReportError> {
+    let path = dir.join("path.png");
+    let panels = two_views(scene, |a, b| {
+        let desired: Vec<(f64, f64)> = desired_path
+            .iter()
+            .map(|p| (p[a] as f64, p[b] as f64))
+            .collect();
+        let mut series = vec![Series::line("desired path", colors::MEASURED, desired)];
+        for (r, c) in runs.iter().zip(RUN_COLORS) {
+            let pts = r
+                .log
+                .iter()
+                .map(|row| {
+                    let y = row.dy + row.desired;
+                    (y[a] as f64, y[b] as f64)
+                })
+                .collect();
+            series.push(Series::line(&format!("actual, {}", run_label(r)), c, pts));
+        }
+        series
+    });
+    draw_grid(
+        &path,
+        &format!("{}: desired and actual path", task.name),
+        &panels,
+        2,
+        (620, 560),
+    )?;
+    Ok(path)
+}
+
+/// The online run's snapshots (two projections and in perspective) and their overlay, and an
+/// animation of each run.
+fn draw_pictures(
+    dir: &Path,
+    scene: &Scene,
+    task: &TaskSpec,
+    runs: &[TaskRun],
+    desired_path: &[Vec3],
+) -> Result<Vec<PathBuf>, ReportError> {
+    let mut written = Vec::new();
     for run in runs.iter().filter(|r| r.summary.online_update) {
         let moments: Vec<Moment> = run
             .snapshots
@@ -265,11 +330,11 @@ pub fn write_task_outputs(
             draw_snapshot(&path, scene, snap, &task.name)?;
             written.push(path);
             let path = dir.join(format!("scene3d_t{:05.1}s.png", snap.t));
-            render3d::draw_scene(&path, scene, &task.name, moment, &desired_path)?;
+            render3d::draw_scene(&path, scene, &task.name, moment, desired_path)?;
             written.push(path);
         }
         let path = dir.join("sequence3d.png");
-        render3d::draw_sequence(&path, scene, &task.name, &moments, &desired_path)?;
+        render3d::draw_sequence(&path, scene, &task.name, &moments, desired_path)?;
         written.push(path);
     }
     for run in runs {
@@ -281,7 +346,7 @@ pub fn write_task_outputs(
             scene,
             &title,
             &frames,
-            &desired_path,
+            desired_path,
             ANIMATION_FRAME_MS,
         )?;
         written.push(path);

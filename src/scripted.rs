@@ -98,7 +98,7 @@ pub fn run_scripted(
         let u = script
             .as_ref()
             .map_or(Vector::ZERO, |s| s.command(world.time() as f32, r, period));
-        match world.step_control(u) {
+        match world.step_command(&translating_command(&world, u)) {
             Ok(_) => {}
             Err(e) if e.is_physics_failure() => {
                 summary.nan_detected = matches!(e, SimError::NonFinite { .. });
@@ -121,6 +121,17 @@ pub fn run_scripted(
     summary.invariants = world.invariants().run_maxima();
     summary.real_time_factor = summary.sim_seconds / summary.wall_seconds.max(1e-9);
     Ok(summary)
+}
+
+/// The command for `world` of a scripted motion, which moves the paper's translating gripper
+/// at the linear velocity `u`: `u` itself, or nothing when the rope is not held. Any other
+/// gripper gets [`SimError::CommandDimension`] from the step.
+pub fn translating_command(world: &DloWorld, u: Vector) -> Vec<f32> {
+    if world.grippers().is_empty() {
+        Vec::new()
+    } else {
+        u.to_array().to_vec()
+    }
 }
 
 /// The RMS distance between the feature points of two runs sampled at the same control

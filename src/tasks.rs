@@ -304,7 +304,7 @@ impl TaskRunner {
             linear_blocks,
             snapshot_times,
             summary: TaskRunSummary {
-                controller: controller.name(),
+                controller: controller.name().to_string(),
                 online_update,
                 ..TaskRunSummary::default()
             },

@@ -18,7 +18,7 @@ pub mod targets;
 mod variants;
 
 pub use output::{merge, read_runs, summarise, write_outputs};
-pub use runs::{RIGIDITY_PER_M, oracle_jacobian, run_one};
+pub use runs::{RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one};
 pub use variants::{Camera, ControllerKind, RopeChange, Variant};
 
 use glam::Vec3;
@@ -488,23 +488,23 @@ pub fn run_benchmark(
         }
     }
     let mine: Vec<&Planned> = plan.iter().filter(|p| shard.contains(p.index)).collect();
+    let limits = RunLimits {
+        time_limit_s: spec.time_limit_s,
+        tolerance_m: spec.tolerance_m,
+        oracle_refresh: spec.oracle_refresh,
+    };
     let done = AtomicU64::new(0);
     mine.par_iter()
         .map(|p| {
             let v = &spec.variants[p.variant];
             let model = models.get(&key(v.model_minutes, p.controller.input()));
-            let record = run_one(
-                p.index,
-                p.controller,
-                v,
-                &scenes[p.variant],
-                model,
-                &p.goal,
-                spec.time_limit_s,
-                spec.tolerance_m,
-                spec.oracle_refresh,
-                p.seed,
-            );
+            let plan = RunPlan {
+                index: p.index,
+                kind: p.controller,
+                goal: &p.goal,
+                seed: p.seed,
+            };
+            let record = run_one(plan, &limits, v, &scenes[p.variant], model);
             options.progress.report(Progress {
                 stage: Stage::Runs,
                 done: done.fetch_add(1, Ordering::Relaxed) + 1,

@@ -98,7 +98,7 @@ pub fn oracle_jacobian(world: &DloWorld, feature: Feature) -> Result<Matrix3<f64
     let period = world.control_period() as f64;
     let moved = |u: Vec3| -> Result<Vec3, SimError> {
         let mut fork = world.fork();
-        fork.step_control(u)?;
+        fork.step_command(&u.to_array())?;
         Ok(fork.features()[feature.index()])
     };
     let still = moved(Vec3::ZERO)?;
@@ -163,24 +163,56 @@ impl Eyes {
     }
 }
 
-/// Runs `kind` on the rope of `scene` towards `goalpost` from the settled shape.
+/// One run of the benchmark: its number in the plan, the controller, its goal and its seed
+/// (the camera noise's).
+#[derive(Clone, Copy)]
+pub struct RunPlan<'a> {
+    /// The run's number in the whole plan (over every shard).
+    pub index: usize,
+    /// The controller.
+    pub kind: ControllerKind,
+    /// Where it must take the rope.
+    pub goal: &'a Goalpost,
+    /// The seed of the run's randomness.
+    pub seed: u64,
+}
+
+/// What every run of a benchmark shares: when it gives up, when it has succeeded, and how
+/// often the oracle re-measures its Jacobian.
+#[derive(Clone, Copy)]
+pub struct RunLimits {
+    /// Simulated seconds before a point or shape run gives up.
+    pub time_limit_s: f64,
+    /// Distance to the goal that counts as reached, m.
+    pub tolerance_m: f64,
+    /// Control steps between the oracle's finite-difference Jacobians.
+    pub oracle_refresh: usize,
+}
+
+/// Runs `plan.kind` on the rope of `scene` (the rope of `variant`) towards `plan.goal` from the
+/// settled shape.
 ///
 /// # Errors
 /// [`BenchmarkError::Sim`] when the world cannot be built, [`BenchmarkError::Control`] when
 /// the controller refuses a step. A blow-up during the run ends it and is recorded.
-#[allow(clippy::too_many_arguments)]
 pub fn run_one(
-    index: usize,
-    kind: ControllerKind,
+    plan: RunPlan<'_>,
+    limits: &RunLimits,
     variant: &Variant,
     scene: &Scene,
     model: Option<&Rbfn>,
-    goalpost: &Goalpost,
-    time_limit_s: f64,
-    tolerance_m: f64,
-    oracle_refresh: usize,
-    seed: u64,
 ) -> Result<RunRecord, BenchmarkError> {
+    let RunPlan {
+        index,
+        kind,
+        goal: goalpost,
+        seed,
+    } = plan;
+    let RunLimits {
+        time_limit_s,
+        tolerance_m,
+        oracle_refresh,
+    } = *limits;
     let mut world = DloWorld::new(scene)?;
     let period = world.control_period() as f64;
     let gains = ServoGains {

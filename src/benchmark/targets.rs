@@ -166,7 +166,7 @@ pub fn reachable(
             steps_per_segment as f32 * period,
         );
         for _ in 0..steps_per_segment {
-            world.step_control(velocity)?;
+            world.step_command(&velocity.to_array())?;
         }
         let y = world.features()[feature];
         if (y - start).length() >= MIN_DISTANCE_M {
@@ -187,7 +187,7 @@ pub fn reachable(
                     steps_per_segment as f32 * period,
                 );
             }
-            world.step_control(velocity)?;
+            world.step_command(&velocity.to_array())?;
             if (k + 1) % steps_per_second == 0 {
                 waypoints.push((world.time() as f32, world.features()[feature]));
             }

@@ -69,8 +69,8 @@ pub fn still_controller() -> impl Controller {
             command.fill(0.0);
             Ok(())
         }
-        fn name(&self) -> String {
-            "still".into()
+        fn name(&self) -> &str {
+            "still"
         }
     }
     Still

@@ -6,7 +6,7 @@ use crate::common;
 use rapier_dlo::Feature;
 use rapier_dlo::control::{AdaptiveController, Goal};
 use rapier_dlo::plugin::{DloPlugin, PluginError};
-use rapier_dlo::scene::TaskKind;
+use rapier_dlo::scene::{HeldEnd, TaskKind};
 use rapier_dlo::sim::{Dlo, RapierSets, SimError, integration_parameters};
 use rapier_dlo_experiments::tasks;
 use rapier3d::prelude::*;
@@ -248,7 +248,7 @@ fn a_blow_up_in_the_apps_world_is_an_error_naming_the_step() {
 fn the_plugin_checks_the_invariants_in_the_apps_world() {
     // The app moves the gripper 5 cm away from the rope's end, behind the solver's back.
     let (outcome, plugin) = run_still_plugin(120, 60, |app, dlo| {
-        let gripper = dlo.gripper().unwrap();
+        let gripper = dlo.gripper_at(HeldEnd::Far).unwrap();
         let at = app.bodies[gripper].translation() + Vector::new(0.05, 0.0, 0.0);
         app.bodies[gripper].set_translation(at, true);
     });

@@ -87,7 +87,9 @@ fn straight_taut_rope_keeps_commands_bounded_and_simulation_finite() {
     for _ in 0..30 {
         let r = world.gripper_position().unwrap();
         let target = Vector::new(0.499, 0.0, 0.3);
-        world.step_control((target - r) / 0.3).unwrap();
+        world
+            .step_command(&((target - r) / 0.3).to_array())
+            .unwrap();
     }
     let straight = world.features()[4];
     assert!(
@@ -112,8 +114,8 @@ fn straight_taut_rope_keeps_commands_bounded_and_simulation_finite() {
         let mut u = [0.0f32; 3];
         controller.command(&obs, &goal, &mut u).unwrap();
         assert!(u.iter().all(|v| v.is_finite()), "step {k}: {u:?}");
-        let applied = match world.step_control(Vector::from_array(u)) {
-            Ok(applied) => applied,
+        let applied = match world.step_command(&u) {
+            Ok(applied) => Vector::from_slice(applied),
             // Pulling a taut rope further stretches the weld: the monitor stops the run with
             // the invariant named instead of letting it go on with broken physics.
             Err(SimError::Invariant { invariant, .. }) => {

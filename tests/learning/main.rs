@@ -9,7 +9,6 @@ mod common;
 mod collection_failures;
 mod data_layouts;
 mod generalisation;
-mod learn_known_field;
 mod offline_model;
 mod provenance;
 mod reproducibility;

@@ -11,6 +11,7 @@ use rapier_dlo::learn::{Dataset, Rbfn, train};
 use rapier_dlo::scene::{Count, NonNegative};
 use rapier_dlo::sim::DloWorld;
 use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::scripted::translating_command;
 use std::process::Command;
 
 const CHILD: &str = "RAPIER_DLO_FUZZ_CHILD";
@@ -130,7 +131,8 @@ fn try_world(mut scene: Scene) -> bool {
     scene.settle_seconds = NonNegative::new(0.0).unwrap();
     match DloWorld::new(&scene) {
         Ok(mut world) => {
-            let _ = world.step_control(rapier3d::math::Vector::new(0.01, 0.0, 0.0));
+            let command = translating_command(&world, rapier3d::math::Vector::new(0.01, 0.0, 0.0));
+            let _ = world.step_command(&command);
         }
         Err(e) => assert!(!e.to_string().is_empty()),
     }

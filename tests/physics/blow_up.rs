@@ -13,7 +13,7 @@ fn a_poisoned_link_stops_the_run_at_that_step() {
     let scene = common::shipped_scene("free_motion.ron");
     let mut world = DloWorld::new(&scene).unwrap();
     for _ in 0..5 {
-        world.step_control(Vector::ZERO).unwrap();
+        world.step_command(&[0.0; 3]).unwrap();
     }
     let link = world.dlo().links()[7];
     let before = world.steps();
@@ -76,7 +76,7 @@ fn a_panic_inside_the_engine_is_an_error_of_the_run() {
     let err = match DloWorld::with_setup(&scene, &huge) {
         Err(e) => e,
         Ok(mut world) => loop {
-            if let Err(e) = world.step_control(Vector::new(0.01, 0.0, 0.0)) {
+            if let Err(e) = world.step_command(&[0.01, 0.0, 0.0]) {
                 break e;
             }
             assert!(world.time() < 5.0, "no failure within 5 s");

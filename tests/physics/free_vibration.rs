@@ -43,7 +43,7 @@ fn released_tip(
     let mut tip = Vec::new();
     while world.time() < seconds {
         tip.push((world.time(), world.features().last().unwrap().z as f64));
-        world.step_control(rapier3d::math::Vector::ZERO).unwrap();
+        world.step_command(&[]).unwrap(); // no gripper: nothing to command
     }
     // About the mean: the straight rod the springs rest at leaves the clamp at the arc's angle.
     let mean = tip.iter().map(|(_, z)| z).sum::<f64>() / tip.len() as f64;

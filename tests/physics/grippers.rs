@@ -60,9 +60,7 @@ fn a_turning_near_gripper_turns_the_rope_with_it_and_respects_its_limits() {
     let inv = world.invariants().run_maxima();
     assert!(inv.weld_gap_m < 1e-3 && inv.weld_angle_deg < 1.0, "{inv:?}");
     // The paper's 3-component command is refused by a 6-component gripper.
-    let err = world
-        .step_control(rapier3d::math::Vector::ZERO)
-        .unwrap_err();
+    let err = world.step_command(&[0.0; 3]).unwrap_err();
     assert!(
         matches!(
             err,

@@ -25,7 +25,7 @@ fn nailed_feature_holds_while_gripper_moves() {
         } else {
             Vector::new(0.0, 0.04 * (t - 2.0).cos(), -0.04 * (t - 2.0).sin())
         };
-        world.step_control(u).unwrap();
+        world.step_command(&u.to_array()).unwrap();
         assert!(
             world.gripper_gap() < 2e-3,
             "weld gap {}",
@@ -47,7 +47,7 @@ fn nailed_feature_holds_while_gripper_moves() {
         "a released nail is not active"
     );
     for _ in 0..30 {
-        world.step_control(Vector::new(0.0, 0.0, 0.04)).unwrap();
+        world.step_command(&[0.0, 0.0, 0.04]).unwrap();
     }
     let moved = (world.features()[4] - nailed_at).length();
     assert!(

@@ -23,7 +23,7 @@
 //! #         u.fill(0.0);
 //! #         Ok(())
 //! #     }
-//! #     fn name(&self) -> String { "still".into() }
+//! #     fn name(&self) -> &str { "still" }
 //! # }
 //! let scene = Scene::default();
 //! let (mut bodies, mut colliders) = (RigidBodySet::new(), ColliderSet::new());

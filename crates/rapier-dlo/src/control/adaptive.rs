@@ -488,11 +488,11 @@ impl Controller for AdaptiveController {
         self.last_model_error
     }
 
-    fn name(&self) -> String {
+    fn name(&self) -> &str {
         if self.params.online_update {
-            "adaptive (online update)".into()
+            "adaptive (online update)"
         } else {
-            "adaptive (offline model only)".into()
+            "adaptive (offline model only)"
         }
     }
 }

@@ -101,8 +101,8 @@ impl Controller for DiminishingRigidity {
         Ok(())
     }
 
-    fn name(&self) -> String {
-        "diminishing rigidity".into()
+    fn name(&self) -> &str {
+        "diminishing rigidity"
     }
 }
 
@@ -244,8 +244,8 @@ impl Controller for Broyden {
         self.control.model_error
     }
 
-    fn name(&self) -> String {
-        "Broyden".into()
+    fn name(&self) -> &str {
+        "Broyden"
     }
 }
 
@@ -337,8 +337,8 @@ impl Controller for WindowedLeastSquares {
         self.control.model_error
     }
 
-    fn name(&self) -> String {
-        "windowed least squares".into()
+    fn name(&self) -> &str {
+        "windowed least squares"
     }
 }
 
@@ -382,8 +382,8 @@ impl Controller for GivenJacobian {
         Ok(())
     }
 
-    fn name(&self) -> String {
-        self.name.clone()
+    fn name(&self) -> &str {
+        &self.name
     }
 }
 

@@ -23,8 +23,8 @@
 //!         u.copy_from_slice(&(0.5 * (goal.position - y)).to_array());
 //!         Ok(())
 //!     }
-//!     fn name(&self) -> String {
-//!         "straight".into()
+//!     fn name(&self) -> &str {
+//!         "straight"
 //!     }
 //! }
 //! ```
@@ -257,7 +257,7 @@ pub trait Controller {
     ) -> Result<(), ControlError> {
         let _ = (obs, goal, command);
         Err(ControlError::Unsupported {
-            controller: self.name(),
+            controller: self.name().to_string(),
             what: "shape goals",
         })
     }
@@ -269,5 +269,5 @@ pub trait Controller {
     }
 
     /// A short name for logs.
-    fn name(&self) -> String;
+    fn name(&self) -> &str;
 }

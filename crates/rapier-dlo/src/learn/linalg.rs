@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, Matrix3};
 /// `C = alpha A B + beta C` for row-major matrices (`A`: m x k, `B`: k x n), with explicit
 /// row and column strides so transposes cost nothing.
 #[allow(clippy::too_many_arguments)]
-pub fn gemm(
+pub(crate) fn gemm(
     m: usize,
     k: usize,
     n: usize,

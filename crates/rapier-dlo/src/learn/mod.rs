@@ -22,6 +22,10 @@ pub mod linalg;
 pub mod rbfn;
 pub mod train;
 
+// The whole learning layer on a known Jacobian field: no simulation involved.
+#[cfg(test)]
+mod known_field_tests;
+
 pub use dataset::{
     DATASET_FORMAT_VERSION, DataSource, Dataset, DatasetError, DatasetMeta, DroppedEpisode,
 };

@@ -69,6 +69,7 @@ pub enum TrainError {
 
 /// Training data, normalised, as flat row-major arrays.
 #[derive(Clone, Debug)]
+#[doc(hidden)] // Public for the `train_speed` bench, not part of the API.
 pub struct TrainData {
     /// Features m.
     pub m: usize,
@@ -232,7 +233,7 @@ impl TrainData {
 
 /// Gradients of the loss with respect to every parameter, laid out as in [`Rbfn`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct Gradients {
+pub(crate) struct Gradients {
     /// d loss / d W.
     pub w: Vec<f32>,
     /// d loss / d mu.
@@ -496,7 +497,8 @@ fn chunk_loss_and_grad_body(
 }
 
 /// Mean smooth-L1 loss over `rows` (summed over components, eq. 9) and its gradient.
-pub fn loss_and_gradient(
+#[cfg(test)] // The reference for the gradient checks; training runs the batched path.
+fn loss_and_gradient(
     model: &Rbfn,
     data: &TrainData,
     rows: &[usize],
@@ -554,6 +556,7 @@ pub struct TrainReport {
 }
 
 /// The k-means settings of a training spec.
+#[doc(hidden)] // Public for the `train_speed` bench, not part of the API.
 pub fn kmeans_config(spec: &TrainSpec) -> KMeansConfig {
     KMeansConfig {
         clusters: spec.neurons.get(),
@@ -565,6 +568,7 @@ pub fn kmeans_config(spec: &TrainSpec) -> KMeansConfig {
 }
 
 /// Runs `f` on a pool of `threads` threads (all cores when `None`).
+#[doc(hidden)] // Public for the `train_speed` bench, not part of the API.
 pub fn with_threads<T: Send>(
     threads: Option<usize>,
     f: impl FnOnce() -> T + Send,
@@ -635,7 +639,8 @@ fn train_in_pool(
     Ok((model, report))
 }
 
-/// Adam epochs on an initialised model (the inner loop of [`train`]; public for benchmarks).
+/// Adam epochs on an initialised model (the inner loop of [`train`]).
+#[doc(hidden)] // Public for the `train_speed` bench, not part of the API.
 pub fn fit(
     model: &mut Rbfn,
     data: &TrainData,

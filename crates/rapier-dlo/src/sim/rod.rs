@@ -101,6 +101,18 @@ pub struct RodConstants {
 }
 
 impl RodConstants {
+    /// A link's mass and its inertia as a solid cylinder about its own axis (x) and across it.
+    pub fn link_mass_properties(&self) -> MassProperties {
+        let (m, r, l) = (self.link_mass, self.radius, self.link_length);
+        let inertia_axis = 0.5 * m * r * r;
+        let inertia_perp = m * (3.0 * r * r + l * l) / 12.0;
+        MassProperties::new(
+            Vector::ZERO,
+            m,
+            Vector::new(inertia_axis, inertia_perp, inertia_perp),
+        )
+    }
+
     /// Derives the constants of the discretised rod.
     pub fn from_spec(spec: &DloSpec) -> Self {
         let links = spec.links.get();
@@ -257,7 +269,7 @@ impl DloBuilder {
 ///
 /// ```
 /// use rapier3d::prelude::*;
-/// use rapier_dlo::scene::DloSpec;
+/// use rapier_dlo::scene::{DloSpec, HeldEnd};
 /// use rapier_dlo::sim::{Dlo, RapierSets};
 ///
 /// let (mut bodies, mut colliders) = (RigidBodySet::new(), ColliderSet::new());
@@ -271,7 +283,7 @@ impl DloBuilder {
 ///         multibody_joints: &mut multibody_joints,
 ///     })?;
 /// assert_eq!(dlo.links().len(), 20);
-/// assert!(dlo.gripper().is_some());
+/// assert!(dlo.gripper_at(HeldEnd::Far).is_some());
 /// # Ok::<(), rapier_dlo::sim::DloError>(())
 /// ```
 #[derive(Clone, Debug)]
@@ -309,25 +321,17 @@ impl Dlo {
         group: Group,
         multibody_links: usize,
         solver: MultibodySolver,
-        sets: RapierSets<'_>,
+        mut sets: RapierSets<'_>,
     ) -> Result<Dlo, DloError> {
         if solver == MultibodySolver::Articulated && !cfg!(feature = "articulated-solver") {
             return Err(DloError::SolverUnavailable);
         }
         let c = RodConstants::from_spec(spec);
-        let h = 0.5 * c.link_length;
         let (root_rotation, per_joint_turn) = initial_frame(spec);
-        let inertia_axis = 0.5 * c.link_mass * c.radius * c.radius;
-        let inertia_perp =
-            c.link_mass * (3.0 * c.radius * c.radius + c.link_length * c.link_length) / 12.0;
-        let mprops = MassProperties::new(
-            Vector::ZERO,
-            c.link_mass,
-            Vector::new(inertia_axis, inertia_perp, inertia_perp),
-        );
-        let root_pose = Pose::from_parts(v(spec.fixed_end), root_rotation);
+        let mprops = c.link_mass_properties();
         // A held near end: the clamp's body is free, welded to a kinematic gripper (a
         // kinematic multibody root would move the rod without its velocity).
+        let root_pose = Pose::from_parts(v(spec.fixed_end), root_rotation);
         let anchor = sets.bodies.insert(if with_near_gripper {
             RigidBodyBuilder::dynamic()
                 .additional_mass_properties(mprops)
@@ -337,77 +341,13 @@ impl Dlo {
         } else {
             RigidBodyBuilder::fixed().pose(root_pose).build()
         });
-        let groups = InteractionGroups::new(group, !group, InteractionTestMode::And);
-
         let segment_starts: Vec<usize> = (0..c.links).step_by(multibody_links.max(1)).collect();
         debug_assert_eq!(
             segment_starts.len(),
             multibody_pieces(c.links, multibody_links)
         );
-        let mut links = Vec::with_capacity(c.links);
-        let mut parent = anchor;
-        for i in 0..c.links {
-            // Poses are overwritten by forward kinematics below; only the topology matters here.
-            let body = sets.bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .additional_mass_properties(mprops)
-                    .can_sleep(false)
-                    .build(),
-            );
-            sets.colliders.insert_with_parent(
-                ColliderBuilder::capsule_x(h, c.radius)
-                    .density(0.0)
-                    .friction(spec.friction.get())
-                    .collision_groups(groups)
-                    .build(),
-                body,
-                sets.bodies,
-            );
-            let anchor1 = if i == 0 {
-                Vector::ZERO
-            } else {
-                Vector::new(h, 0.0, 0.0)
-            };
-            let joint = SphericalJointBuilder::new()
-                .local_anchor1(anchor1)
-                .local_anchor2(Vector::new(-h, 0.0, 0.0))
-                .contacts_enabled(false);
-            if let Some(piece) = segment_starts.iter().position(|&s| s == i && i > 0) {
-                // Rapier's motors on a joint that touches a multibody measure each angle as
-                // the quaternion component sin(angle / 2) (the rigid-body path uses the angle
-                // itself), so there twice the stiffness gives the rod's torque `k * angle`.
-                // A piece is a multibody unless it is one link after the first piece.
-                let piece_len = |k: usize| {
-                    segment_starts.get(k + 1).copied().unwrap_or(c.links) - segment_starts[k]
-                };
-                let multibody = |k: usize| k == 0 || piece_len(k) > 1;
-                let scale = if multibody(piece - 1) || multibody(piece) {
-                    2.0
-                } else {
-                    1.0
-                };
-                let (k_twist, k_bend) = c.joint_stiffness(i);
-                let (k_twist, k_bend) = (scale * k_twist, scale * k_bend);
-                let mut junction = joint.build();
-                for (axis, k) in [
-                    (JointAxis::AngX, k_twist),
-                    (JointAxis::AngY, k_bend),
-                    (JointAxis::AngZ, k_bend),
-                ] {
-                    junction
-                        .set_motor_model(axis, MotorModel::ForceBased)
-                        .set_motor_position(axis, 0.0, k, c.damping_time * k / scale);
-                }
-                sets.impulse_joints.insert(parent, body, junction, true);
-            } else {
-                sets.multibody_joints
-                    .insert(parent, body, joint, true)
-                    .ok_or(DloError::JointRefused { link: i })?;
-            }
-            links.push(body);
-            parent = body;
-        }
-
+        let groups = InteractionGroups::new(group, !group, InteractionTestMode::And);
+        let links = insert_links(&mut sets, spec, &c, anchor, groups, &segment_starts)?;
         let mut dlo = Dlo {
             constants: c,
             anchor,
@@ -418,36 +358,24 @@ impl Dlo {
             nails: Vec::new(),
             segment_starts,
         };
-        dlo.configure_multibodies(sets.multibody_joints, sets.bodies, per_joint_turn, solver);
-
+        dlo.configure_multibodies(
+            &mut *sets.multibody_joints,
+            &mut *sets.bodies,
+            per_joint_turn,
+            solver,
+        );
         if with_gripper {
             let last = &sets.bodies[*dlo.links.last().expect("at least one link")];
-            let tip = *last.position() * Vector::new(h, 0.0, 0.0);
-            let gripper = sets.bodies.insert(
-                RigidBodyBuilder::kinematic_velocity_based()
-                    .pose(Pose::from_parts(tip, last.position().rotation))
-                    .build(),
+            let h = 0.5 * c.link_length;
+            let tip = Pose::from_parts(
+                *last.position() * Vector::new(h, 0.0, 0.0),
+                last.position().rotation,
             );
-            let weld = FixedJointBuilder::new()
-                .local_anchor1(Vector::ZERO)
-                .local_anchor2(Vector::new(h, 0.0, 0.0));
-            let weld = sets
-                .impulse_joints
-                .insert(gripper, *dlo.links.last().unwrap(), weld, true);
-            dlo.gripper = Some((gripper, weld));
+            dlo.gripper = Some(weld_gripper(&mut sets, tip, *dlo.links.last().unwrap(), h));
         }
         if with_near_gripper {
             let held = sets.bodies[anchor].position().to_owned();
-            let gripper = sets.bodies.insert(
-                RigidBodyBuilder::kinematic_velocity_based()
-                    .pose(held)
-                    .build(),
-            );
-            let weld = FixedJointBuilder::new()
-                .local_anchor1(Vector::ZERO)
-                .local_anchor2(Vector::ZERO);
-            let weld = sets.impulse_joints.insert(gripper, anchor, weld, true);
-            dlo.near_gripper = Some((gripper, weld));
+            dlo.near_gripper = Some(weld_gripper(&mut sets, held, anchor, 0.0));
         }
         Ok(dlo)
     }
@@ -582,11 +510,6 @@ impl Dlo {
         self.anchor
     }
 
-    /// The kinematic gripper body, if the far end is held.
-    pub fn gripper(&self) -> Option<RigidBodyHandle> {
-        self.gripper.map(|g| g.0)
-    }
-
     /// The kinematic gripper body holding `end`, if it is held.
     pub fn gripper_at(&self, end: HeldEnd) -> Option<RigidBodyHandle> {
         match end {
@@ -651,13 +574,6 @@ impl Dlo {
     /// The gripper's position, if held.
     pub fn gripper_position(&self, bodies: &RigidBodySet) -> Option<Vector> {
         self.gripper.map(|(g, _)| bodies[g].translation())
-    }
-
-    /// Sets the gripper's linear velocity (the control input). Without a gripper, does nothing.
-    pub fn set_gripper_velocity(&self, bodies: &mut RigidBodySet, velocity: Vector) {
-        if let Some((g, _)) = self.gripper {
-            bodies[g].set_linvel(velocity, true);
-        }
     }
 
     /// Distance between a gripper and the end of the DLO it holds, the larger of the two
@@ -872,6 +788,117 @@ fn initial_frame(spec: &DloSpec) -> (Rotation, f32) {
     let z = x.cross(y);
     let rotation = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(x, y, z));
     (rotation, bend / spec.links.get() as f32)
+}
+
+/// Inserts the links (capsules of the rope's friction in `groups`) and their joints, from the
+/// anchor on: a multibody joint within a piece, and between pieces a spherical impulse joint
+/// whose angular motors are the rod's spring and damper.
+fn insert_links(
+    sets: &mut RapierSets<'_>,
+    spec: &DloSpec,
+    c: &RodConstants,
+    anchor: RigidBodyHandle,
+    groups: InteractionGroups,
+    segment_starts: &[usize],
+) -> Result<Vec<RigidBodyHandle>, DloError> {
+    let h = 0.5 * c.link_length;
+    let mprops = c.link_mass_properties();
+    let mut links = Vec::with_capacity(c.links);
+    let mut parent = anchor;
+    for i in 0..c.links {
+        // Poses are overwritten by forward kinematics later; only the topology matters here.
+        let body = sets.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .additional_mass_properties(mprops)
+                .can_sleep(false)
+                .build(),
+        );
+        sets.colliders.insert_with_parent(
+            ColliderBuilder::capsule_x(h, c.radius)
+                .density(0.0)
+                .friction(spec.friction.get())
+                .collision_groups(groups)
+                .build(),
+            body,
+            sets.bodies,
+        );
+        let anchor1 = if i == 0 {
+            Vector::ZERO
+        } else {
+            Vector::new(h, 0.0, 0.0)
+        };
+        let joint = SphericalJointBuilder::new()
+            .local_anchor1(anchor1)
+            .local_anchor2(Vector::new(-h, 0.0, 0.0))
+            .contacts_enabled(false);
+        if let Some(piece) = segment_starts.iter().position(|&s| s == i && i > 0) {
+            let junction = junction_between_pieces(joint, c, segment_starts, piece, i);
+            sets.impulse_joints.insert(parent, body, junction, true);
+        } else {
+            sets.multibody_joints
+                .insert(parent, body, joint, true)
+                .ok_or(DloError::JointRefused { link: i })?;
+        }
+        links.push(body);
+        parent = body;
+    }
+    Ok(links)
+}
+
+/// The joint at link `i` where piece `piece` starts: its angular motors are the rod's springs
+/// and dampers. Rapier's motors on a joint that touches a multibody measure each angle as the
+/// quaternion component sin(angle / 2) (the rigid-body path uses the angle itself), so there
+/// twice the stiffness gives the rod's torque `k * angle`. A piece is a multibody unless it is
+/// one link after the first piece.
+fn junction_between_pieces(
+    joint: SphericalJointBuilder,
+    c: &RodConstants,
+    segment_starts: &[usize],
+    piece: usize,
+    i: usize,
+) -> GenericJoint {
+    let piece_len =
+        |k: usize| segment_starts.get(k + 1).copied().unwrap_or(c.links) - segment_starts[k];
+    let multibody = |k: usize| k == 0 || piece_len(k) > 1;
+    let scale = if multibody(piece - 1) || multibody(piece) {
+        2.0
+    } else {
+        1.0
+    };
+    let (k_twist, k_bend) = c.joint_stiffness(i);
+    let (k_twist, k_bend) = (scale * k_twist, scale * k_bend);
+    let mut junction = joint.build();
+    for (axis, k) in [
+        (JointAxis::AngX, k_twist),
+        (JointAxis::AngY, k_bend),
+        (JointAxis::AngZ, k_bend),
+    ] {
+        junction
+            .set_motor_model(axis, MotorModel::ForceBased)
+            .set_motor_position(axis, 0.0, k, c.damping_time * k / scale);
+    }
+    junction.into()
+}
+
+/// A kinematic gripper at `pose`, welded to `held` at `held_anchor` along the link's axis.
+fn weld_gripper(
+    sets: &mut RapierSets<'_>,
+    pose: Pose,
+    held: RigidBodyHandle,
+    held_anchor: f32,
+) -> (RigidBodyHandle, ImpulseJointHandle) {
+    let gripper = sets.bodies.insert(
+        RigidBodyBuilder::kinematic_velocity_based()
+            .pose(pose)
+            .build(),
+    );
+    let weld = FixedJointBuilder::new()
+        .local_anchor1(Vector::ZERO)
+        .local_anchor2(Vector::new(held_anchor, 0.0, 0.0));
+    (
+        gripper,
+        sets.impulse_joints.insert(gripper, held, weld, true),
+    )
 }
 
 #[cfg(test)]

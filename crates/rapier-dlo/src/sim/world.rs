@@ -3,7 +3,7 @@
 //!
 //! Owns a Rapier [`PhysicsWorld`] built from a [`Scene`] (public: it is Rapier's own world, to
 //! read, draw or add to) and the DLO's stepper. Data flows one way through
-//! [`DloWorld::step_control`]: gripper command in, physics steps, feature positions and
+//! [`DloWorld::step_command`]: gripper command in, physics steps, feature positions and
 //! velocities out. The stepping itself is [`DloStepper`]'s, the same core the
 //! [`crate::plugin::DloPlugin`] runs inside an app's own world; apps that want their own
 //! bodies in a headless run add them with a [`WorldSetup`].
@@ -202,12 +202,17 @@ impl DloWorld {
     /// One control period of the paper's translating gripper: applies the linear velocity
     /// `command` (after its [`super::CommandLimits`]), steps the physics, then reads features
     /// and updates their velocities. Returns the command applied. A world without a gripper
-    /// ignores the command; other grippers take [`DloWorld::step_command`].
+    /// ignores the command.
     ///
     /// # Errors
     /// [`SimError::NonFinite`] naming the physics step where the DLO blew up,
     /// [`SimError::Invariant`] when the physics broke an invariant by the end of the period,
     /// [`SimError::CommandDimension`] when the grippers take other than 3 components.
+    #[deprecated(
+        since = "0.2.0",
+        note = "use `step_command(&command.to_array())`, which takes any grippers' command \
+                (an empty one without a gripper)"
+    )]
     pub fn step_control(&mut self, command: Vector) -> Result<Vector, SimError> {
         if self.stepper.grippers().is_empty() {
             self.step_command(&[])?;
@@ -222,7 +227,9 @@ impl DloWorld {
     /// features and updates their velocities. Returns the command applied.
     ///
     /// # Errors
-    /// As [`DloWorld::step_control`]; [`SimError::CommandDimension`] for a command of another
+    /// [`SimError::NonFinite`] naming the physics step where the DLO blew up,
+    /// [`SimError::Invariant`] when the physics broke an invariant by the end of the period,
+    /// [`SimError::CommandDimension`] for a command of another
     /// length than `n`.
     pub fn step_command(&mut self, command: &[f32]) -> Result<&[f32], SimError> {
         self.stepper

@@ -1,8 +1,9 @@
-//! Trained on data from a known smooth Jacobian field, the RBFN recovers the field.
+//! Trained on data from a known smooth Jacobian field, the RBFN recovers the field (a unit test
+//! of the learning layer, which never touches the simulation).
 
-use rapier_dlo::common::rng::Rng;
-use rapier_dlo::learn::{Dataset, DatasetMeta, Layout, Rbfn};
-use rapier_dlo::scene::{Count, TrainSpec};
+use crate::common::rng::Rng;
+use crate::learn::{Dataset, DatasetMeta, Layout, Rbfn};
+use crate::scene::{Count, TrainSpec};
 
 const M: usize = 3;
 
@@ -71,7 +72,7 @@ fn rbfn_recovers_a_known_jacobian_field() {
         threads: Some(Count::new(2).unwrap()),
         ..TrainSpec::default()
     };
-    let (model, report): (Rbfn, _) = rapier_dlo::learn::train(&[&train], &spec, &()).unwrap();
+    let (model, report): (Rbfn, _) = crate::learn::train(&[&train], &spec, &()).unwrap();
     assert!(
         report.epoch_loss.last().unwrap() < &(report.epoch_loss[0] * 0.2),
         "{:?}",

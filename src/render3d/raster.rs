@@ -1,0 +1,428 @@
+//! The rasteriser of the perspective pictures: a pinhole camera, and a colour and depth buffer
+//! into which flat-shaded polygons (back faces culled), ray-cast spheres (the rope's tube),
+//! depth-tested lines and markers on top are drawn. Knows shapes and colours, not runs: the
+//! pictures are composed in the module above.
+
+use crate::plot::colors;
+use glam::Vec3;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use rapier_dlo::scene::Obstacle;
+
+/// A pinhole camera with the world's z axis up.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Camera {
+    eye: Vec3,
+    right: Vec3,
+    up: Vec3,
+    forward: Vec3,
+    focal: f32,
+    centre: (f32, f32),
+}
+
+impl Camera {
+    pub(super) fn looking(eye: Vec3, at: Vec3, size: (u32, u32), fov_deg: f32) -> Camera {
+        let forward = (at - eye).normalize();
+        let right = forward.cross(Vec3::Z).normalize();
+        let up = right.cross(forward);
+        let focal = 0.5 * size.1 as f32 / (0.5 * fov_deg.to_radians()).tan();
+        Camera {
+            eye,
+            right,
+            up,
+            forward,
+            focal,
+            centre: (0.5 * size.0 as f32, 0.5 * size.1 as f32),
+        }
+    }
+
+    /// Pixel position and depth along the view, `None` behind the camera.
+    pub(super) fn project(&self, p: Vec3) -> Option<(f32, f32, f32)> {
+        let d = p - self.eye;
+        let z = d.dot(self.forward);
+        if z < 1e-3 {
+            return None;
+        }
+        let x = self.centre.0 + self.focal * d.dot(self.right) / z;
+        let y = self.centre.1 - self.focal * d.dot(self.up) / z;
+        Some((x, y, z))
+    }
+}
+
+/// An axis-aligned box around an obstacle.
+pub(super) fn obstacle_bounds(o: &Obstacle) -> (Vec3, Vec3) {
+    match o {
+        Obstacle::Table {
+            center,
+            top,
+            size,
+            thickness,
+            ..
+        } => (
+            Vec3::new(
+                center[0] - 0.5 * size[0].get(),
+                center[1] - 0.5 * size[1].get(),
+                top - thickness.get(),
+            ),
+            Vec3::new(
+                center[0] + 0.5 * size[0].get(),
+                center[1] + 0.5 * size[1].get(),
+                *top,
+            ),
+        ),
+        Obstacle::Cylinder {
+            center,
+            base,
+            radius,
+            height,
+            ..
+        } => (
+            Vec3::new(center[0] - radius.get(), center[1] - radius.get(), *base),
+            Vec3::new(
+                center[0] + radius.get(),
+                center[1] + radius.get(),
+                base + height.get(),
+            ),
+        ),
+        Obstacle::Ball { center, radius, .. } => (
+            Vec3::from(*center) - Vec3::splat(radius.get()),
+            Vec3::from(*center) + Vec3::splat(radius.get()),
+        ),
+        Obstacle::Cuboid {
+            center,
+            half_extents,
+            ..
+        } => {
+            let h = Vec3::new(
+                half_extents[0].get(),
+                half_extents[1].get(),
+                half_extents[2].get(),
+            );
+            (Vec3::from(*center) - h, Vec3::from(*center) + h)
+        }
+        Obstacle::Capsule { a, b, radius, .. } => {
+            let (a, b) = (Vec3::from(*a), Vec3::from(*b));
+            let r = Vec3::splat(radius.get());
+            (a.min(b) - r, a.max(b) + r)
+        }
+    }
+}
+
+pub(super) type Rgb = (u8, u8, u8);
+
+pub(super) fn scale(c: Rgb, k: f32) -> Rgb {
+    let f = |v: u8| (v as f32 * k).clamp(0.0, 255.0) as u8;
+    (f(c.0), f(c.1), f(c.2))
+}
+
+pub(super) fn paler(c: Rgb, w: f32) -> Rgb {
+    let f = |v: u8| (255.0 - w * (255.0 - v as f32)) as u8;
+    (f(c.0), f(c.1), f(c.2))
+}
+
+/// A colour and depth buffer the shapes are rasterised into, nearest wins.
+pub(super) struct Canvas {
+    camera: Camera,
+    light: Vec3,
+    width: usize,
+    height: usize,
+    /// The colour buffer, row by row.
+    pub(super) color: Vec<Rgb>,
+    depth: Vec<f32>,
+}
+
+impl Canvas {
+    pub(super) fn new(camera: Camera, size: (u32, u32)) -> Canvas {
+        let n = size.0 as usize * size.1 as usize;
+        Canvas {
+            camera,
+            light: Vec3::new(-0.3, -0.5, 1.0).normalize(),
+            width: size.0 as usize,
+            height: size.1 as usize,
+            color: vec![(255, 255, 255); n],
+            depth: vec![f32::INFINITY; n],
+        }
+    }
+
+    pub(super) fn plot(&mut self, x: i32, y: i32, depth: f32, color: Rgb) {
+        if x < 0 || y < 0 || x as usize >= self.width || y as usize >= self.height {
+            return;
+        }
+        let i = y as usize * self.width + x as usize;
+        if depth < self.depth[i] {
+            self.depth[i] = depth;
+            self.color[i] = color;
+        }
+    }
+
+    /// A flat-shaded triangle (vertices in the world).
+    pub(super) fn triangle(&mut self, corners: [Vec3; 3], color: Rgb) {
+        let Some(p) = corners
+            .iter()
+            .map(|&c| self.camera.project(c))
+            .collect::<Option<Vec<_>>>()
+        else {
+            return;
+        };
+        let edge = |a: (f32, f32, f32), b: (f32, f32, f32), x: f32, y: f32| {
+            (b.0 - a.0) * (y - a.1) - (b.1 - a.1) * (x - a.0)
+        };
+        let area = edge(p[0], p[1], p[2].0, p[2].1);
+        if area.abs() < 1e-6 {
+            return;
+        }
+        let x0 = p.iter().map(|v| v.0).fold(f32::MAX, f32::min).max(0.0) as i32;
+        let x1 = p
+            .iter()
+            .map(|v| v.0)
+            .fold(f32::MIN, f32::max)
+            .min(self.width as f32 - 1.0) as i32;
+        let y0 = p.iter().map(|v| v.1).fold(f32::MAX, f32::min).max(0.0) as i32;
+        let y1 = p
+            .iter()
+            .map(|v| v.1)
+            .fold(f32::MIN, f32::max)
+            .min(self.height as f32 - 1.0) as i32;
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let (px, py) = (x as f32 + 0.5, y as f32 + 0.5);
+                let w0 = edge(p[1], p[2], px, py) / area;
+                let w1 = edge(p[2], p[0], px, py) / area;
+                let w2 = 1.0 - w0 - w1;
+                if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                    continue;
+                }
+                // 1/z is linear on the screen.
+                let inv = w0 / p[0].2 + w1 / p[1].2 + w2 / p[2].2;
+                self.plot(x, y, 1.0 / inv, color);
+            }
+        }
+    }
+
+    /// A flat face with outward normal `normal`, lit and culled when it faces away.
+    pub(super) fn face(&mut self, corners: &[Vec3], normal: Vec3, color: Rgb) {
+        let centre = corners.iter().copied().sum::<Vec3>() / corners.len() as f32;
+        if normal.dot(self.camera.eye - centre) <= 0.0 {
+            return;
+        }
+        let lit = 0.45 + 0.55 * normal.normalize().dot(self.light).max(0.0);
+        let color = scale(color, lit);
+        for k in 1..corners.len().saturating_sub(1) {
+            self.triangle([corners[0], corners[k], corners[k + 1]], color);
+        }
+    }
+
+    /// A sphere, ray-cast per pixel and lit with a highlight; at least `min_pixels` wide.
+    pub(super) fn sphere(&mut self, centre: Vec3, radius: f32, min_pixels: f32, color: Rgb) {
+        let Some((cx, cy, z)) = self.camera.project(centre) else {
+            return;
+        };
+        let radius = radius.max(min_pixels * z / self.camera.focal);
+        let pixels = radius * self.camera.focal / z + 1.0;
+        let eye = self.camera.eye;
+        let to_eye = eye - centre;
+        for y in (cy - pixels) as i32..=(cy + pixels) as i32 {
+            for x in (cx - pixels) as i32..=(cx + pixels) as i32 {
+                let (u, v) = (
+                    (x as f32 + 0.5 - self.camera.centre.0) / self.camera.focal,
+                    (self.camera.centre.1 - y as f32 - 0.5) / self.camera.focal,
+                );
+                let ray =
+                    (self.camera.forward + u * self.camera.right + v * self.camera.up).normalize();
+                let b = to_eye.dot(ray);
+                let disc = b * b - (to_eye.length_squared() - radius * radius);
+                if disc < 0.0 {
+                    continue;
+                }
+                let t = -b - disc.sqrt();
+                let hit = eye + t * ray;
+                let normal = (hit - centre) / radius;
+                let diffuse = normal.dot(self.light).max(0.0);
+                let reflected = 2.0 * normal.dot(self.light) * normal - self.light;
+                let specular = reflected.dot(-ray).max(0.0).powi(24);
+                let lit = scale(color, 0.35 + 0.7 * diffuse);
+                let shine = |c: u8| (c as f32 + 160.0 * specular).min(255.0) as u8;
+                let depth = t * ray.dot(self.camera.forward);
+                self.plot(x, y, depth, (shine(lit.0), shine(lit.1), shine(lit.2)));
+            }
+        }
+    }
+
+    /// A line `width` pixels wide, hidden where something is in front of it.
+    pub(super) fn polyline(&mut self, points: &[Vec3], color: Rgb, width: i32) {
+        for pair in points.windows(2) {
+            let (Some(a), Some(b)) = (self.camera.project(pair[0]), self.camera.project(pair[1]))
+            else {
+                continue;
+            };
+            let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil().max(1.0) as i32;
+            for k in 0..=steps {
+                let w = k as f32 / steps as f32;
+                let (x, y) = (a.0 + w * (b.0 - a.0), a.1 + w * (b.1 - a.1));
+                // Slightly in front, so a line on a surface shows.
+                let depth = 1.0 / ((1.0 - w) / a.2 + w / b.2) * 0.998;
+                for dy in 0..width {
+                    for dx in 0..width {
+                        self.plot(
+                            x as i32 + dx - width / 2,
+                            y as i32 + dy - width / 2,
+                            depth,
+                            color,
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// A marker disc (white rim) in front of everything: features and targets stay visible.
+    pub(super) fn marker(&mut self, at: Vec3, pixels: i32, color: Rgb) {
+        let Some((cx, cy, _)) = self.camera.project(at) else {
+            return;
+        };
+        let (cx, cy) = (cx as i32, cy as i32);
+        for y in -pixels - 1..=pixels + 1 {
+            for x in -pixels - 1..=pixels + 1 {
+                let d2 = x * x + y * y;
+                let (px, py) = (cx + x, cy + y);
+                let inside = px >= 0 && py >= 0 && (px as usize) < self.width;
+                if d2 <= (pixels + 1) * (pixels + 1) && inside && (py as usize) < self.height {
+                    // Markers overwrite each other in order, not by depth.
+                    self.color[py as usize * self.width + px as usize] = if d2 <= pixels * pixels {
+                        color
+                    } else {
+                        (255, 255, 255)
+                    };
+                }
+            }
+        }
+    }
+
+    pub(super) fn cuboid(&mut self, lo: Vec3, hi: Vec3, color: Rgb) {
+        let p = |x: bool, y: bool, z: bool| {
+            Vec3::new(
+                if x { hi.x } else { lo.x },
+                if y { hi.y } else { lo.y },
+                if z { hi.z } else { lo.z },
+            )
+        };
+        let (f, t) = (false, true);
+        let faces = [
+            ([p(f, f, t), p(t, f, t), p(t, t, t), p(f, t, t)], Vec3::Z),
+            ([p(f, f, f), p(f, t, f), p(t, t, f), p(t, f, f)], -Vec3::Z),
+            ([p(t, f, f), p(t, t, f), p(t, t, t), p(t, f, t)], Vec3::X),
+            ([p(f, f, f), p(f, f, t), p(f, t, t), p(f, t, f)], -Vec3::X),
+            ([p(f, t, f), p(f, t, t), p(t, t, t), p(t, t, f)], Vec3::Y),
+            ([p(f, f, f), p(t, f, f), p(t, f, t), p(f, f, t)], -Vec3::Y),
+        ];
+        for (corners, normal) in faces {
+            self.face(&corners, normal, color);
+        }
+    }
+
+    /// A cylinder of `radius` from `a` to `b`, with its end caps.
+    pub(super) fn cylinder(&mut self, a: Vec3, b: Vec3, radius: f32, color: Rgb, caps: bool) {
+        let axis = (b - a).normalize_or(Vec3::Z);
+        let helper = if axis.z.abs() < 0.9 { Vec3::Z } else { Vec3::X };
+        let u = axis.cross(helper).normalize();
+        let w = axis.cross(u);
+        let sides = 48;
+        let ring = |k: usize| {
+            let angle = std::f32::consts::TAU * k as f32 / sides as f32;
+            u * angle.cos() + w * angle.sin()
+        };
+        for k in 0..sides {
+            let (r0, r1) = (ring(k), ring(k + 1));
+            let corners = [
+                a + radius * r0,
+                a + radius * r1,
+                b + radius * r1,
+                b + radius * r0,
+            ];
+            self.face(&corners, r0 + r1, color);
+        }
+        if caps {
+            let top: Vec<Vec3> = (0..sides).map(|k| b + radius * ring(k)).collect();
+            self.face(&top, axis, color);
+            let bottom: Vec<Vec3> = (0..sides).rev().map(|k| a + radius * ring(k)).collect();
+            self.face(&bottom, -axis, color);
+        }
+    }
+
+    pub(super) fn obstacle(&mut self, o: &Obstacle) {
+        let color = colors::OBSTACLE;
+        match o {
+            Obstacle::Table { .. } | Obstacle::Cuboid { .. } => {
+                let (lo, hi) = obstacle_bounds(o);
+                self.cuboid(lo, hi, paler(color, 0.6));
+            }
+            Obstacle::Cylinder {
+                center,
+                base,
+                radius,
+                height,
+                ..
+            } => {
+                let a = Vec3::new(center[0], center[1], *base);
+                self.cylinder(a, a + height.get() * Vec3::Z, radius.get(), color, true);
+            }
+            Obstacle::Ball { center, radius, .. } => {
+                self.sphere(Vec3::from(*center), radius.get(), 2.0, color);
+            }
+            Obstacle::Capsule { a, b, radius, .. } => {
+                let (a, b) = (Vec3::from(*a), Vec3::from(*b));
+                self.cylinder(a, b, radius.get(), color, false);
+                self.sphere(a, radius.get(), 2.0, color);
+                self.sphere(b, radius.get(), 2.0, color);
+            }
+        }
+    }
+
+    /// The rope as overlapping spheres of its radius along the centre line: a tube.
+    pub(super) fn rope(&mut self, line: &[Vec3], radius: f32, color: Rgb) {
+        let spacing = 0.5 * radius;
+        for pair in line.windows(2) {
+            let length = (pair[1] - pair[0]).length();
+            let n = (length / spacing).ceil().max(1.0) as usize;
+            for k in 0..n {
+                let p = pair[0].lerp(pair[1], k as f32 / n as f32);
+                self.sphere(p, radius, 1.5, color);
+            }
+        }
+        if let Some(&last) = line.last() {
+            self.sphere(last, radius, 1.5, color);
+        }
+    }
+
+    /// The floor (z = 0) under the scene as a grid every 10 cm.
+    pub(super) fn floor(&mut self, lo: Vec3, hi: Vec3) {
+        let step = 0.1;
+        let (x0, x1) = ((lo.x / step).floor() * step, (hi.x / step).ceil() * step);
+        let (y0, y1) = ((lo.y / step).floor() * step, (hi.y / step).ceil() * step);
+        let grey = (205, 205, 205);
+        let mut x = x0;
+        while x <= x1 + 1e-4 {
+            self.polyline(&[Vec3::new(x, y0, 0.0), Vec3::new(x, y1, 0.0)], grey, 1);
+            x += step;
+        }
+        let mut y = y0;
+        while y <= y1 + 1e-4 {
+            self.polyline(&[Vec3::new(x0, y, 0.0), Vec3::new(x1, y, 0.0)], grey, 1);
+            y += step;
+        }
+    }
+
+    /// Copies the buffer onto a plotters drawing area.
+    pub(super) fn paint(
+        self,
+        area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        for (i, &(r, g, b)) in self.color.iter().enumerate() {
+            if (r, g, b) != (255, 255, 255) {
+                let (x, y) = ((i % self.width) as i32, (i / self.width) as i32);
+                area.draw_pixel((x, y), &RGBColor(r, g, b))?;
+            }
+        }
+        Ok(())
+    }
+}
