@@ -227,9 +227,14 @@ fn draw_panel(
 }
 
 /// A tick value to three significant digits without float noise: `1e-4`, not `9.999999e-5`
-/// (log axes place ticks at computed powers of ten); plain decimals from 0.001 to 9999.
+/// (log axes place ticks at computed powers of ten), and `0`, not `-5.55e-17` (linear axes
+/// step to zero by sums); plain decimals from 0.001 to 9999.
 fn tick_label(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
+    // No axis of these figures spans values this small: it is a zero that rounding missed.
+    if v.abs() < 1e-12 {
+        return "0".into();
+    }
+    if !v.is_finite() {
         return format!("{v}");
     }
     let magnitude = v.abs().log10().floor() as i32;
@@ -318,6 +323,9 @@ mod tests {
             (1e5, "1e5"),
             (-0.25, "-0.25"),
             (0.0, "0"),
+            (-5.55e-17, "0"),
+            (1.11e-16, "0"),
+            (1e-6, "1e-6"),
         ];
         for (value, label) in cases {
             assert_eq!(tick_label(value), label, "{value}");
