@@ -4,7 +4,7 @@
 //! moments overlaid ([`draw_sequence`]) or a GIF of the whole run ([`draw_animation`]).
 //!
 //! This module composes the pictures (what is drawn, in which colours, the legend and the
-//! title); [`raster`] is the small z-buffer rasteriser they are drawn with: obstacles are
+//! title); `raster` is the small z-buffer rasteriser they are drawn with: obstacles are
 //! flat-shaded polygons (back faces culled), the rope a chain of spheres ray-cast per pixel (a
 //! tube with highlights), lines are depth-tested and markers drawn on top; plotters writes the
 //! image and the text. Reads a scene and plain geometry; writes image files; imports nothing

@@ -18,7 +18,7 @@
 //!
 //! without the `csv` check that files written by [`Dataset::save`] carry.
 
-//! The module holds the in-memory set; [`file`] its files (the CSV and its sidecar, older
+//! The module holds the in-memory set; [`file`](mod@file) its files (the CSV and its sidecar, older
 //! versions included) and `csv` the row reader.
 
 mod csv;
