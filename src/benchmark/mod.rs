@@ -18,7 +18,7 @@ pub mod targets;
 mod variants;
 
 pub use output::{merge, read_runs, summarise, write_outputs};
-pub use runs::{RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one};
+pub use runs::{BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one};
 pub use variants::{Camera, ControllerKind, RopeChange, Variant};
 
 use glam::Vec3;

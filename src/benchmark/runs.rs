@@ -29,20 +29,36 @@ const STALLED_S: f64 = 2.0;
 /// Berenson's rigidity for the diminishing-rigidity model and the estimators' prior, 1/m.
 pub const RIGIDITY_PER_M: f64 = 4.0;
 
-/// A controller of the benchmark: the oracle's Jacobian comes from the simulation, so it is
+/// A controller of the benchmark, by kind, so its state (updates, local Jacobians) stays
+/// readable. The oracle's Jacobian comes from the simulation ([`oracle_jacobian`]), so it is
 /// kept apart from the controllers that see only observations.
-enum Driver {
-    Observer(Box<dyn Controller + Send>),
+pub enum BenchmarkController {
+    /// The adaptive RBFN kinds and the offline RBFN.
+    Adaptive(Box<AdaptiveController>),
+    /// Broyden rank-one updates.
+    Broyden(Broyden),
+    /// Sliding-window least squares.
+    LeastSquares(WindowedLeastSquares),
+    /// Berenson's diminishing rigidity.
+    DiminishingRigidity(DiminishingRigidity),
+    /// The finite-difference oracle: its Jacobian is set from outside each refresh.
     Oracle(GivenJacobian),
 }
 
-impl Driver {
-    fn new(
+impl BenchmarkController {
+    /// The benchmark's controller `kind` for a rope whose features sit at `arc_lengths` along
+    /// its `length`, with the servo `gains`; `model` is the offline RBFN of the kinds that use
+    /// one.
+    ///
+    /// # Errors
+    /// [`BenchmarkError::NoModel`] for a kind that needs a model when `model` is `None`.
+    pub fn new(
         kind: ControllerKind,
         model: Option<&Rbfn>,
         gains: ServoGains,
-        world: &DloWorld,
-    ) -> Result<Driver, BenchmarkError> {
+        arc_lengths: &[f32],
+        length: f32,
+    ) -> Result<BenchmarkController, BenchmarkError> {
         let adaptive = |update_law, online_update| {
             let params = AdaptiveParams {
                 kp: gains.kp,
@@ -52,38 +68,52 @@ impl Driver {
                 ..AdaptiveParams::default()
             };
             let model = model.ok_or(BenchmarkError::NoModel(kind.name()))?;
-            Ok(Driver::Observer(Box::new(AdaptiveController::new(
-                model.clone(),
-                params,
-            ))))
+            Ok(BenchmarkController::Adaptive(Box::new(
+                AdaptiveController::new(model.clone(), params),
+            )))
         };
-        let length = world.dlo().constants().length;
-        let prior =
-            DiminishingRigidity::new(gains, RIGIDITY_PER_M, world.feature_arc_lengths(), length);
+        let prior = DiminishingRigidity::new(gains, RIGIDITY_PER_M, arc_lengths, length);
         match kind {
             ControllerKind::Adaptive => adaptive(UpdateLaw::EnergyNormalised, true),
             ControllerKind::AdaptiveNetworkUnits => adaptive(UpdateLaw::NetworkUnits, true),
             ControllerKind::AdaptiveRaw => adaptive(UpdateLaw::Raw, true),
             ControllerKind::OfflineRbfn => adaptive(UpdateLaw::EnergyNormalised, false),
             ControllerKind::AdaptiveRelative => adaptive(UpdateLaw::EnergyNormalised, true),
-            ControllerKind::Broyden => Ok(Driver::Observer(Box::new(Broyden::new(
+            ControllerKind::Broyden => Ok(BenchmarkController::Broyden(Broyden::new(
                 gains, 0.5, 1e-4, prior,
-            )))),
-            ControllerKind::LeastSquares => Ok(Driver::Observer(Box::new(
-                WindowedLeastSquares::new(gains, 20, 0.95, 1e-6, prior),
             ))),
-            ControllerKind::DiminishingRigidity => Ok(Driver::Observer(Box::new(prior))),
-            ControllerKind::Oracle => Ok(Driver::Oracle(GivenJacobian::new(
+            ControllerKind::LeastSquares => Ok(BenchmarkController::LeastSquares(
+                WindowedLeastSquares::new(gains, 20, 0.95, 1e-6, prior),
+            )),
+            ControllerKind::DiminishingRigidity => {
+                Ok(BenchmarkController::DiminishingRigidity(prior))
+            }
+            ControllerKind::Oracle => Ok(BenchmarkController::Oracle(GivenJacobian::new(
                 gains,
                 "oracle (finite differences)",
             ))),
         }
     }
 
-    fn controller(&mut self) -> &mut dyn Controller {
+    /// The controller, to step.
+    pub fn controller_mut(&mut self) -> &mut dyn Controller {
         match self {
-            Driver::Observer(c) => c.as_mut(),
-            Driver::Oracle(c) => c,
+            BenchmarkController::Adaptive(c) => c.as_mut(),
+            BenchmarkController::Broyden(c) => c,
+            BenchmarkController::LeastSquares(c) => c,
+            BenchmarkController::DiminishingRigidity(c) => c,
+            BenchmarkController::Oracle(c) => c,
+        }
+    }
+
+    /// The controller, to read.
+    pub fn controller(&self) -> &dyn Controller {
+        match self {
+            BenchmarkController::Adaptive(c) => c.as_ref(),
+            BenchmarkController::Broyden(c) => c,
+            BenchmarkController::LeastSquares(c) => c,
+            BenchmarkController::DiminishingRigidity(c) => c,
+            BenchmarkController::Oracle(c) => c,
         }
     }
 }
@@ -219,7 +249,9 @@ pub fn run_one(
         kp: goalpost.kp(),
         truncation: 0.01,
     };
-    let mut driver = Driver::new(kind, model, gains, &world)?;
+    let length = world.dlo().constants().length;
+    let mut driver =
+        BenchmarkController::new(kind, model, gains, world.feature_arc_lengths(), length)?;
     let mut eyes = Eyes::new(variant.camera, seed);
     let locked = world.locked();
     let feature = variant.feature;
@@ -301,7 +333,7 @@ pub fn run_one(
             world.nail_at(0.5 * length)?;
             nailed = true;
         }
-        if let Driver::Oracle(c) = &mut driver
+        if let BenchmarkController::Oracle(c) = &mut driver
             && steps.is_multiple_of(oracle_refresh.max(1))
         {
             match oracle_jacobian(&world, feature) {
@@ -330,7 +362,7 @@ pub fn run_one(
             velocity: desired_velocity,
         };
         let clock = Instant::now();
-        let controller = driver.controller();
+        let controller = driver.controller_mut();
         match &shape_goal {
             Some(shape) => controller.command_shape(&obs, shape, &mut command),
             None => controller.command(&obs, &goal, &mut command),

@@ -266,6 +266,32 @@ fn draw_picture(
     draw().map_err(plot_error(file))
 }
 
+/// The scene at `moment` as an RGB image in memory, `3 * width * height` bytes row by row from
+/// the top, without heading or legend (a gymnasium `rgb_array` frame). The camera frames
+/// `framing_moments` (`moment` itself when there are none), so frames framed on the same
+/// moments (an episode's first, say) share one camera.
+pub fn render_rgb(
+    scene: &Scene,
+    framing_moments: &[&Moment],
+    moment: &Moment,
+    path: &[Vec3],
+    size: (u32, u32),
+) -> Vec<u8> {
+    let all: Vec<&Moment> = if framing_moments.is_empty() {
+        vec![moment]
+    } else {
+        framing_moments.to_vec()
+    };
+    let mut canvas = Canvas::new(framing(scene, &all, size), size);
+    add_scene(&mut canvas, scene, path);
+    add_moment(&mut canvas, scene, moment, ROPE, true);
+    canvas
+        .color
+        .iter()
+        .flat_map(|&(r, g, b)| [r, g, b])
+        .collect()
+}
+
 /// Writes a GIF of the moments, one frame each, `frame_ms` apart, with the time shown. The
 /// camera is fixed for the whole run.
 ///

@@ -1,0 +1,82 @@
+"""A vector of task environments stepped in parallel in Rust (the GIL released while they
+step), following gymnasium's vector API with next-step autoreset: on the step after an
+environment's episode ended, that environment is reset (its action ignored) and returns its
+first observation with reward 0, neither terminated nor truncated.
+
+``gymnasium.make_vec("rapier_dlo/Reach-v0", num_envs=16, vectorization_mode="vector_entry_point")``
+makes one; so does ``TaskVectorEnv(num_envs=16, scene="task1_fixed_target")``. ``reset(seed=s)``
+seeds environment i with ``s + i``, so environment i runs exactly what a
+:class:`rapier_dlo.envs.TaskEnv` reset with ``seed=s + i`` runs.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _native
+from .envs import SceneLike, make_scene, observation_space
+
+__all__ = ["TaskVectorEnv"]
+
+
+class TaskVectorEnv(VectorEnv):
+    """``num_envs`` copies of a task environment (see :class:`rapier_dlo.envs.TaskEnv` for
+    the scene, ``randomize`` and ``solver`` arguments)."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        scene: SceneLike = "task1_fixed_target",
+        randomize: Optional[dict] = None,
+        solver: Optional[str] = None,
+        **kwargs: Any,
+    ):
+        if kwargs.get("render_mode") is not None:
+            raise ValueError("render_mode: the vector environment does not render")
+        self._scene = make_scene(scene, solver)
+        self._env = _native.VecTaskEnv(self._scene, num_envs, randomize)
+        one = _native.TaskEnv(self._scene, randomize)
+        self.num_envs = num_envs
+        self.single_observation_space = observation_space(
+            one.feature_count, one.pose_dim, one.goal_count
+        )
+        bound = one.action_bounds
+        self.single_action_space = spaces.Box(-bound, bound, dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.render_mode = None
+        self._ready = False
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        if options:
+            raise ValueError("options: the vector environment takes none (randomize at construction)")
+        if isinstance(seed, (list, tuple)):
+            raise ValueError("seed: pass one int; environment i is seeded with seed + i")
+        self._np_random_seed = seed
+        obs = self._env.reset(seed)
+        self._ready = True
+        return obs, {}
+
+    def step(self, actions: Any):
+        obs, rewards, terminated, truncated, errors, successes, failures = self._env.step(actions)
+        infos: dict = {
+            "error": errors,
+            "_error": np.ones(self.num_envs, dtype=bool),
+            "is_success": successes,
+            "_is_success": np.ones(self.num_envs, dtype=bool),
+        }
+        failed = np.array([f is not None for f in failures])
+        if failed.any():
+            infos["failure"] = np.array([f or "" for f in failures], dtype=object)
+            infos["_failure"] = failed
+        return obs, rewards, terminated, truncated, infos
+
+    def close_extras(self, **kwargs: Any) -> None:
+        pass

@@ -1,0 +1,422 @@
+//! The episodes of the gymnasium environments, in Rust: a task scene's world, its goal, reward
+//! and termination, reset from a seed. The Python `Env` classes and the vector environment are
+//! thin shells around [`TaskEnv`], so one environment stepped alone and many stepped in
+//! parallel run exactly this code.
+//!
+//! Goal, reward and termination, per kind of task (the scene's `task.kind`):
+//! - the goal is `k` points for `k` target features: the fixed point (`FixedTarget`), the
+//!   path's point at the current time (`Path`), the active target (`Sequence`), or every
+//!   target at once (`Shape`);
+//! - the reward of a step is minus the error after it: the largest distance, in metres, of a
+//!   target feature from its goal point;
+//! - an episode terminates when its goal is reached: the error below the task's `tolerance`
+//!   (`FixedTarget`, `Shape`; a `Path` once its last waypoint's time has passed), or, for a
+//!   `Sequence`, when its last target is nailed (each target is nailed where it is once it
+//!   has stayed within tolerance for `hold_seconds`); and when the physics fails (a
+//!   non-finite state or a broken invariant), with the reason in [`StepOutcome::failure`];
+//! - it is truncated at the task's `duration`.
+
+use crate::randomize::Randomization;
+use glam::Vec3;
+use rapier_dlo::common::Feature;
+use rapier_dlo::common::rng::Rng;
+use rapier_dlo::scene::{GripperKind, Scene, TaskKind};
+use rapier_dlo::sim::{DloWorld, SimError};
+use rapier_dlo_experiments::tasks::path_goal;
+
+/// The command bound of a translating axis without a speed limit, m/s.
+pub const DEFAULT_SPEED_BOUND: f32 = 1.0;
+/// The command bound of a rotating axis without an angular speed limit, rad/s.
+pub const DEFAULT_ANGULAR_BOUND: f32 = std::f32::consts::PI;
+
+/// What one step of an episode did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepOutcome {
+    /// Minus the error after the step, m.
+    pub reward: f64,
+    /// The goal was reached or the physics failed.
+    pub terminated: bool,
+    /// The task's duration passed.
+    pub truncated: bool,
+    /// The largest distance of a target feature from its goal point after the step, m.
+    pub error: f64,
+    /// The goal was reached.
+    pub success: bool,
+    /// Why the physics failed, if it did.
+    pub failure: Option<String>,
+    /// The index of the target nailed in this step (sequences).
+    pub nailed: Option<usize>,
+}
+
+/// An error that ends the environment's use until it is reset or rebuilt.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    /// The scene cannot make an environment.
+    #[error("{0}")]
+    Scene(String),
+    /// The world could not be built (an invalid randomised rope, settling that failed).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// `step` after the episode ended, before `reset`.
+    #[error("the episode is over (terminated or truncated): call reset() before step()")]
+    EpisodeOver,
+    /// `step` before the first `reset`.
+    #[error("call reset() before step()")]
+    NotReset,
+}
+
+/// One episode of a task scene at a time.
+pub struct TaskEnv {
+    base: Scene,
+    randomization: Randomization,
+    rng: Rng,
+    /// The settled world of `base`, forked at each reset when nothing is randomised.
+    template: Option<DloWorld>,
+    scene: Scene,
+    world: Option<DloWorld>,
+    kind: TaskKind,
+    tolerance: f64,
+    hold: Option<f64>,
+    max_steps: usize,
+    targets: Vec<(Feature, Vec3)>,
+    goal_count: usize,
+    active: usize,
+    within_since: Option<f64>,
+    nail_points: Vec<Vec3>,
+    steps: usize,
+    over: bool,
+    error: f64,
+    command_dim: usize,
+}
+
+impl TaskEnv {
+    /// An environment on `scene`'s task, its rope drawn from `randomization` at each reset.
+    /// It has no world until the first [`TaskEnv::reset`].
+    ///
+    /// # Errors
+    /// [`EnvError::Scene`] for a scene without a task or without a gripper.
+    pub fn new(scene: Scene, randomization: Randomization) -> Result<TaskEnv, EnvError> {
+        let task = scene.task.clone().ok_or_else(|| {
+            EnvError::Scene("the scene has no `task` section: an environment needs one".into())
+        })?;
+        if scene.grippers().is_empty() {
+            return Err(EnvError::Scene(
+                "the scene has no gripper: an environment's action moves one".into(),
+            ));
+        }
+        let targets: Vec<(Feature, Vec3)> = match &task.kind {
+            TaskKind::FixedTarget { feature, position } => vec![(*feature, Vec3::from(*position))],
+            TaskKind::Path { feature, waypoints } => vec![(*feature, Vec3::from(waypoints[0].1))],
+            TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
+                targets.iter().map(|(f, p)| (*f, Vec3::from(*p))).collect()
+            }
+        };
+        let goal_count = match task.kind {
+            TaskKind::Shape { .. } => targets.len(),
+            _ => 1,
+        };
+        let hold = match &task.kind {
+            TaskKind::Sequence { hold_seconds, .. } => Some(hold_seconds.get() as f64),
+            _ => None,
+        };
+        let period = 1.0 / scene.control_rate_hz.get() as f64;
+        let command_dim = scene.gripper_kinds().iter().map(|k| k.command_dim()).sum();
+        Ok(TaskEnv {
+            max_steps: (task.duration.get() as f64 / period).round() as usize,
+            tolerance: task.tolerance.get() as f64,
+            kind: task.kind,
+            hold,
+            targets,
+            goal_count,
+            scene: scene.clone(),
+            base: scene,
+            randomization,
+            rng: Rng::new(0),
+            template: None,
+            world: None,
+            active: 0,
+            within_since: None,
+            nail_points: Vec::new(),
+            steps: 0,
+            over: false,
+            error: f64::NAN,
+            command_dim,
+        })
+    }
+
+    /// Starts an episode: a settled world of a rope drawn from the randomisation (the base
+    /// scene's when there is none), reseeding the generator first when `seed` is given.
+    ///
+    /// # Errors
+    /// [`EnvError::Sim`] when the world cannot be built; [`EnvError::Scene`] when a drawn
+    /// rope is invalid.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
+        if let Some(seed) = seed {
+            self.rng = Rng::new(seed);
+        }
+        let world = if self.randomization.is_empty() {
+            if self.template.is_none() {
+                self.template = Some(DloWorld::new(&self.base)?);
+            }
+            self.scene = self.base.clone();
+            self.template.as_ref().expect("built above").fork()
+        } else {
+            self.scene = self
+                .randomization
+                .draw(&self.base, &mut self.rng)
+                .map_err(EnvError::Scene)?;
+            DloWorld::new(&self.scene)?
+        };
+        self.world = Some(world);
+        self.active = 0;
+        self.within_since = None;
+        self.nail_points.clear();
+        self.steps = 0;
+        self.over = false;
+        self.error = self.current_error();
+        Ok(())
+    }
+
+    fn world(&self) -> &DloWorld {
+        self.world.as_ref().expect("reset before use")
+    }
+
+    /// Whether the environment has been reset at least once.
+    pub fn is_ready(&self) -> bool {
+        self.world.is_some()
+    }
+
+    /// The scene of the current episode (the randomised rope).
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The base scene.
+    pub fn base_scene(&self) -> &Scene {
+        &self.base
+    }
+
+    /// The world of the current episode.
+    pub fn current_world(&self) -> Option<&DloWorld> {
+        self.world.as_ref()
+    }
+
+    /// Number of features m.
+    pub fn feature_count(&self) -> usize {
+        self.base.features.count.get()
+    }
+
+    /// Number of goal points k.
+    pub fn goal_count(&self) -> usize {
+        self.goal_count
+    }
+
+    /// Command components n.
+    pub fn command_dim(&self) -> usize {
+        self.command_dim
+    }
+
+    /// Pose components of the grippers.
+    pub fn pose_dim(&self) -> usize {
+        self.base.gripper_kinds().iter().map(|k| k.pose_dim()).sum()
+    }
+
+    /// Control steps before truncation.
+    pub fn max_steps(&self) -> usize {
+        self.max_steps
+    }
+
+    /// The task's tolerance, m.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Control steps taken in this episode.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The error now, m.
+    pub fn error(&self) -> f64 {
+        self.error
+    }
+
+    /// The index of the active target (sequences; 0 otherwise).
+    pub fn active_target(&self) -> usize {
+        self.active.min(self.targets.len() - 1)
+    }
+
+    /// The points nailed so far.
+    pub fn nail_points(&self) -> &[Vec3] {
+        &self.nail_points
+    }
+
+    /// Per command component, the bound of the action space: a translating axis's speed
+    /// limit ([`DEFAULT_SPEED_BOUND`] without one), a rotating axis's angular limit
+    /// ([`DEFAULT_ANGULAR_BOUND`] without one).
+    pub fn action_bounds(&self) -> Vec<f32> {
+        let mut bounds = Vec::with_capacity(self.command_dim);
+        for (_, g) in self.base.grippers() {
+            let linear = g.speed_limit.map_or(DEFAULT_SPEED_BOUND, |s| s.get());
+            bounds.extend([linear; 3]);
+            if g.kind == GripperKind::SixDof {
+                let angular = g
+                    .angular_speed_limit
+                    .map_or(DEFAULT_ANGULAR_BOUND, |s| s.get());
+                bounds.extend([angular; 3]);
+            }
+        }
+        bounds
+    }
+
+    /// The goal's features (0-based indices) and points now, and the goal velocity of a path.
+    pub fn goal(&self) -> (Vec<usize>, Vec<Vec3>, Vec3) {
+        let t = self.world.as_ref().map_or(0.0, |w| w.time());
+        match &self.kind {
+            TaskKind::Shape { .. } => (
+                self.targets.iter().map(|t| t.0.index()).collect(),
+                self.targets.iter().map(|t| t.1).collect(),
+                Vec3::ZERO,
+            ),
+            TaskKind::Path { feature, waypoints } => {
+                let (p, v) = path_goal(waypoints, t);
+                (vec![feature.index()], vec![p], v)
+            }
+            _ => {
+                let (f, p) = self.targets[self.active_target()];
+                (vec![f.index()], vec![p], Vec3::ZERO)
+            }
+        }
+    }
+
+    fn current_error(&self) -> f64 {
+        let (features, points, _) = self.goal();
+        let y = self.world().features();
+        features
+            .iter()
+            .zip(&points)
+            .map(|(&f, p)| (y[f] - *p).as_dvec3().length())
+            .fold(0.0, f64::max)
+    }
+
+    /// One control period with `action` (n values, finite; limited by the grippers' speed
+    /// limits and workspaces as every command is).
+    ///
+    /// # Errors
+    /// [`EnvError::NotReset`], [`EnvError::EpisodeOver`], [`EnvError::Sim`] for a command of
+    /// the wrong length or a nail that cannot be placed. A physics failure is not an error: it
+    /// terminates the episode with its reason.
+    pub fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
+        let Some(world) = self.world.as_mut() else {
+            return Err(EnvError::NotReset);
+        };
+        if self.over {
+            return Err(EnvError::EpisodeOver);
+        }
+        let mut outcome = StepOutcome::default();
+        match world.step_command(action) {
+            Ok(_) => {}
+            Err(e) if e.is_physics_failure() => {
+                self.over = true;
+                self.steps += 1;
+                outcome.failure = Some(e.to_string());
+                outcome.terminated = true;
+                outcome.error = self.error;
+                outcome.reward = -self.error;
+                return Ok(outcome);
+            }
+            Err(e) => return Err(e.into()),
+        }
+        self.steps += 1;
+        let t = world.time();
+        let error = self.current_error();
+        let within = error < self.tolerance;
+        match &self.kind {
+            TaskKind::FixedTarget { .. } | TaskKind::Shape { .. } => outcome.success = within,
+            TaskKind::Path { waypoints, .. } => {
+                let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
+                outcome.success = within && t >= end;
+            }
+            TaskKind::Sequence { .. } => {
+                if within {
+                    let since = *self.within_since.get_or_insert(t);
+                    let hold = self.hold.unwrap_or(0.0);
+                    if t - since >= hold - 1e-9 {
+                        let (feature, _) = self.targets[self.active];
+                        let world = self.world.as_mut().expect("checked above");
+                        world.nail_feature(feature)?;
+                        self.nail_points.push(world.features()[feature.index()]);
+                        outcome.nailed = Some(self.active);
+                        self.within_since = None;
+                        self.active += 1;
+                        outcome.success = self.active == self.targets.len();
+                    }
+                } else {
+                    self.within_since = None;
+                }
+            }
+        }
+        // After a nail the next target is the goal: report its error.
+        self.error = if outcome.nailed.is_some() && !outcome.success {
+            self.current_error()
+        } else {
+            error
+        };
+        outcome.error = self.error;
+        outcome.reward = -self.error;
+        outcome.terminated = outcome.success;
+        outcome.truncated = !outcome.terminated && self.steps >= self.max_steps;
+        self.over = outcome.terminated || outcome.truncated;
+        Ok(outcome)
+    }
+
+    /// Feature positions, `3 m` values.
+    pub fn features(&self) -> &[f32] {
+        self.world().flat_features()
+    }
+
+    /// Feature velocities over the last period, `3 m` values.
+    pub fn feature_velocities(&self) -> &[f32] {
+        self.world().flat_feature_velocities()
+    }
+
+    /// The grippers' poses, [`TaskEnv::pose_dim`] values.
+    pub fn gripper_poses(&self) -> Vec<f32> {
+        self.world().gripper_poses()
+    }
+
+    /// The command applied over the last period, `n` values.
+    pub fn last_command(&self) -> &[f32] {
+        self.world().command()
+    }
+
+    /// Writes the observation into the flat buffers of a batch row: features and their
+    /// velocities (`3 m` each), gripper poses, goal points (`3 k`) and goal features (`k`).
+    pub fn observe(&self, out: ObservationRow<'_>) {
+        out.features.copy_from_slice(self.features());
+        out.feature_velocities
+            .copy_from_slice(self.feature_velocities());
+        out.gripper_poses.copy_from_slice(&self.gripper_poses());
+        let (features, points, _) = self.goal();
+        for (k, p) in points.iter().enumerate() {
+            out.goal[3 * k..3 * k + 3].copy_from_slice(&p.to_array());
+        }
+        for (o, f) in out.target.iter_mut().zip(features) {
+            *o = f as i64;
+        }
+    }
+}
+
+/// Where one environment's observation goes in a batch.
+pub struct ObservationRow<'a> {
+    /// `3 m` feature positions.
+    pub features: &'a mut [f32],
+    /// `3 m` feature velocities.
+    pub feature_velocities: &'a mut [f32],
+    /// The grippers' poses.
+    pub gripper_poses: &'a mut [f32],
+    /// `3 k` goal points.
+    pub goal: &'a mut [f32],
+    /// `k` goal features, 0-based.
+    pub target: &'a mut [i64],
+}

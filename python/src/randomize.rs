@@ -1,0 +1,96 @@
+//! Domain randomisation: ranges on any numeric field of a scene, drawn per episode.
+//!
+//! A range names its field by the dotted path of the scene's dict (`"dlo.length"`,
+//! `"dlo.mass.Total"`, `"dlo.stiffness.Rigidities.bending"`), so anything a scene file can
+//! say can be varied, and the drawn scene is validated as a file is. Fields are drawn in the
+//! order of their paths from the episode's seeded generator, so a seed gives the same ropes.
+
+use rapier_dlo::common::rng::Rng;
+use rapier_dlo::scene::Scene;
+use serde_json::Value;
+
+/// Uniform ranges on numeric scene fields.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Randomization {
+    /// `(path, low, high)`, sorted by path.
+    ranges: Vec<(String, f64, f64)>,
+}
+
+fn field<'a>(root: &'a mut Value, path: &str) -> Option<&'a mut Value> {
+    path.split('.').try_fold(root, |v, key| v.get_mut(key))
+}
+
+impl Randomization {
+    /// Ranges from a JSON object of `path: [low, high]`, checked against `base`: every path
+    /// must name a number of the scene and every range must be finite with `low <= high`.
+    ///
+    /// # Errors
+    /// A message naming the path that does not fit.
+    pub fn parse(value: Value, base: &Scene) -> Result<Randomization, String> {
+        let Value::Object(map) = value else {
+            return Err("randomize: expected a dict of `field path: (low, high)`".into());
+        };
+        let mut ranges = Vec::new();
+        let mut scene = serde_json::to_value(base).map_err(|e| e.to_string())?;
+        for (path, range) in map {
+            let bounds: Option<(f64, f64)> = match &range {
+                Value::Array(pair) if pair.len() == 2 => pair[0].as_f64().zip(pair[1].as_f64()),
+                _ => None,
+            };
+            let Some((low, high)) = bounds else {
+                return Err(format!(
+                    "randomize[{path:?}]: expected (low, high), got {range}"
+                ));
+            };
+            if !(low.is_finite() && high.is_finite() && low <= high) {
+                return Err(format!(
+                    "randomize[{path:?}]: ({low}, {high}) is not a finite range with low <= high"
+                ));
+            }
+            match field(&mut scene, &path) {
+                Some(v) if v.is_number() => {}
+                Some(v) => {
+                    return Err(format!(
+                        "randomize[{path:?}]: the scene's value there is {v}, not a number"
+                    ));
+                }
+                None => {
+                    return Err(format!(
+                        "randomize[{path:?}]: the scene has no such field (paths are the keys \
+                         of Scene.to_dict(), joined by dots)"
+                    ));
+                }
+            }
+            ranges.push((path, low, high));
+        }
+        ranges.sort_by(|a, b| a.0.cmp(&b.0));
+        Ok(Randomization { ranges })
+    }
+
+    /// Whether nothing is randomised.
+    pub fn is_empty(&self) -> bool {
+        self.ranges.is_empty()
+    }
+
+    /// `base` with every ranged field drawn from `rng`, validated.
+    ///
+    /// # Errors
+    /// A message naming the field when the drawn scene is invalid (a radius too large for a
+    /// drawn length, say).
+    pub fn draw(&self, base: &Scene, rng: &mut Rng) -> Result<Scene, String> {
+        let mut value = serde_json::to_value(base).map_err(|e| e.to_string())?;
+        for (path, low, high) in &self.ranges {
+            let drawn = rng.range(*low, *high);
+            let slot = field(&mut value, path).expect("checked in parse");
+            *slot = serde_json::Number::from_f64(drawn)
+                .map(Value::Number)
+                .ok_or_else(|| format!("randomize[{path:?}]: drew {drawn}"))?;
+        }
+        let scene: Scene = serde_path_to_error::deserialize(value)
+            .map_err(|e| format!("randomized scene: field `{}`: {}", e.path(), e.inner()))?;
+        scene
+            .validate()
+            .map_err(|e| format!("randomized scene: {e}"))?;
+        Ok(scene)
+    }
+}

@@ -1,0 +1,170 @@
+//! The harness's entry points a Python user wants: a task scene's run and the unknown-rope
+//! benchmark, with their summaries as dicts and logs as arrays.
+
+use crate::arrays::to_array;
+use crate::control::PyController;
+use crate::errors::{model_error, sim_error, value_error};
+use crate::json::to_python;
+use crate::learn::PyModel;
+use crate::scene::PyScene;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rapier_dlo::control::AdaptiveController;
+use rapier_dlo::sim::RunOptions;
+use rapier_dlo_experiments::benchmark::{BenchmarkSpec, Shard, run_benchmark as run, summarise};
+use rapier_dlo_experiments::model_cache::{ModelCacheError, ensure_model};
+use rapier_dlo_experiments::tasks::{TaskError, TaskRun, adaptive_params, run_task as run_one};
+
+fn task_error(e: TaskError) -> PyErr {
+    match e {
+        TaskError::Sim(s) => sim_error(s),
+        e => value_error(e),
+    }
+}
+
+fn cache_error(e: ModelCacheError) -> PyErr {
+    match e {
+        ModelCacheError::Model(m) => model_error(m),
+        e => value_error(e),
+    }
+}
+
+fn log_arrays<'py>(py: Python<'py>, run: &TaskRun) -> PyResult<Bound<'py, PyDict>> {
+    let log = PyDict::new(py);
+    let rows = run.log.len();
+    let n = run.log.first().map_or(0, |r| r.command.len());
+    let m = run.log.first().map_or(0, |r| r.features.len() / 3);
+    let flat = |f: &dyn Fn(&rapier_dlo_experiments::tasks::LogRow) -> Vec<f32>| -> Vec<f32> {
+        run.log.iter().flat_map(f).collect()
+    };
+    log.set_item("t", run.log.iter().map(|r| r.t).collect::<Vec<f64>>())?;
+    log.set_item(
+        "target",
+        run.log.iter().map(|r| r.target).collect::<Vec<usize>>(),
+    )?;
+    log.set_item(
+        "desired",
+        to_array(py, flat(&|r| r.desired.to_array().to_vec()), &[rows, 3])?,
+    )?;
+    log.set_item(
+        "dy",
+        to_array(py, flat(&|r| r.dy.to_array().to_vec()), &[rows, 3])?,
+    )?;
+    log.set_item(
+        "command",
+        to_array(py, flat(&|r| r.command.clone()), &[rows, n])?,
+    )?;
+    log.set_item(
+        "features",
+        to_array(py, flat(&|r| r.features.clone()), &[rows, m, 3])?,
+    )?;
+    log.set_item(
+        "model_error",
+        run.log.iter().map(|r| r.model_error).collect::<Vec<f64>>(),
+    )?;
+    Ok(log)
+}
+
+/// Runs `scene`'s task once and returns `{"summary": dict, "log": dict of arrays}` (log: `t`,
+/// `target`, `desired` (T, 3), `dy` (T, 3), `command` (T, n), `features` (T, m, 3),
+/// `model_error`). The controller is `controller` when given; otherwise the adaptive controller
+/// on `model`, or on the task's cached offline model (collected and trained on first use, as
+/// the task examples do), with the online update `online_update`.
+#[pyfunction]
+#[pyo3(signature = (scene, model = None, controller = None, online_update = true))]
+pub fn run_task<'py>(
+    py: Python<'py>,
+    scene: &PyScene,
+    model: Option<&PyModel>,
+    controller: Option<&Bound<'py, PyController>>,
+    online_update: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let scene = &scene.inner;
+    if scene.task.is_none() {
+        return Err(value_error("scene: it has no `task` section"));
+    }
+    let run = match controller {
+        Some(c) => {
+            let mut c = c.borrow_mut();
+            // A controller made in Python is stepped with the GIL held: it is not `Send`.
+            run_one(
+                scene,
+                c.controller_mut(),
+                online_update,
+                &RunOptions::default(),
+            )
+            .map_err(task_error)?
+        }
+        None => {
+            let model = match model {
+                Some(m) => m.inner.clone(),
+                None => py
+                    .detach(|| ensure_model(scene, &RunOptions::default()))
+                    .map_err(cache_error)?,
+            };
+            let params = adaptive_params(scene, online_update).map_err(task_error)?;
+            let mut adaptive = AdaptiveController::new(model, params);
+            py.detach(|| run_one(scene, &mut adaptive, online_update, &RunOptions::default()))
+                .map_err(task_error)?
+        }
+    };
+    let out = PyDict::new(py);
+    out.set_item("summary", to_python(py, &run.summary)?)?;
+    out.set_item("log", log_arrays(py, &run)?)?;
+    Ok(out)
+}
+
+/// Runs the unknown-rope benchmark on `scene` (its nominal rope, workspaces and training
+/// settings): `quick` (3 variants x 8 targets x every controller, one path) or the full one,
+/// optionally only the named `controllers` and `variants`, with offline `models` given as
+/// `{minutes: Model}` (missing ones are collected and trained). Returns the summary dict
+/// (`controllers`, `variants`, `cells` with success rates and median times per cell) and the
+/// runs as a list of dicts. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (scene, quick = true, controllers = None, variants = None, targets = None, models = None, seed = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_benchmark<'py>(
+    py: Python<'py>,
+    scene: &PyScene,
+    quick: bool,
+    controllers: Option<Vec<String>>,
+    variants: Option<Vec<String>>,
+    targets: Option<usize>,
+    models: Option<Vec<(f64, PyModel)>>,
+    seed: Option<u64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = scene.inner.clone();
+    let spec = if quick {
+        BenchmarkSpec::quick(base)
+    } else {
+        BenchmarkSpec::full(base)
+    };
+    let mut spec = spec
+        .select(
+            &controllers.unwrap_or_default(),
+            &variants.unwrap_or_default(),
+        )
+        .map_err(value_error)?;
+    if let Some(t) = targets {
+        if t == 0 {
+            return Err(value_error("targets: must be at least 1"));
+        }
+        spec.targets = t;
+    }
+    if let Some(seed) = seed {
+        spec.seed = seed;
+    }
+    if let Some(models) = models {
+        spec.models = models
+            .into_iter()
+            .map(|(m, model)| (m, model.inner))
+            .collect();
+    }
+    let records = py
+        .detach(|| run(&spec, Shard::ALL, &RunOptions::default()))
+        .map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("summary", to_python(py, &summarise(&records))?)?;
+    out.set_item("runs", to_python(py, &records)?)?;
+    Ok(out)
+}

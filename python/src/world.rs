@@ -1,0 +1,388 @@
+//! `World`: a scene's rope simulated headless, stepped one control period at a time from numpy.
+
+use crate::arrays::{Dim, float_array, to_array};
+use crate::errors::{SimulationError, sim_error, value_error};
+use crate::json::{to_json, to_python};
+use crate::randomize::Randomization;
+use crate::scene::PyScene;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rapier_dlo::common::Feature;
+use rapier_dlo::common::rng::Rng;
+use rapier_dlo::scene::Scene;
+use rapier_dlo::sim::{DloWorld, NailId};
+use serde::Serialize;
+
+/// A rope simulated headless at its scene's control rate.
+///
+/// Arrays are float32: `features` (m, 3) in m, `feature_velocities` (m, 3) in m/s,
+/// `gripper_poses` (p,) (a position per gripper, then a rotating gripper's quaternion x, y, z,
+/// w), `link_poses` (links, 7) (centre, then quaternion x, y, z, w), `command` (n,).
+/// `step(command)` takes n floats (m/s, and rad/s for a six-DoF gripper's last three), limited
+/// by the grippers' speed limits and workspaces. A physics failure raises `SimulationError`
+/// naming the step; the world must then be `reset()`.
+///
+/// `randomize` (a dict of `"field.path": (low, high)` over the scene's numeric fields, e.g.
+/// `{"dlo.length": (0.4, 0.6)}`) draws a new rope at each `reset(seed)`. Without it the
+/// simulation is deterministic and `seed` changes nothing.
+#[pyclass(name = "World", module = "rapier_dlo._native")]
+pub struct PyWorld {
+    base: Scene,
+    scene: Scene,
+    randomization: Randomization,
+    rng: Rng,
+    pub(crate) world: DloWorld,
+    nails: Vec<Option<NailId>>,
+    failed: Option<String>,
+}
+
+/// A copy of a world's state (bodies, joints, contacts, features, nails), to `restore` later.
+#[pyclass(name = "WorldState", module = "rapier_dlo._native", frozen)]
+pub struct PyWorldState {
+    world: DloWorld,
+    scene: Scene,
+    nails: Vec<Option<NailId>>,
+}
+
+/// The invariant readings of a world, for `World.invariants()`.
+#[derive(Serialize)]
+struct Invariants {
+    now: rapier_dlo::sim::InvariantReading,
+    worst: rapier_dlo::sim::InvariantReading,
+    tolerances: rapier_dlo::scene::InvariantSpec,
+}
+
+impl PyWorld {
+    fn check_usable(&self) -> PyResult<()> {
+        match &self.failed {
+            Some(why) => Err(SimulationError::new_err(format!(
+                "the world failed earlier ({why}); call reset() before using it again"
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// The scene of the current rope.
+    pub(crate) fn current_scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    fn nail_id(&self, nail: usize) -> PyResult<NailId> {
+        self.nails
+            .get(nail)
+            .copied()
+            .flatten()
+            .ok_or_else(|| value_error(format!("nail: {nail} is not a nail in place")))
+    }
+}
+
+#[pymethods]
+impl PyWorld {
+    /// Builds and settles the world of `scene` (its `settle_seconds` with the gripper still).
+    #[new]
+    #[pyo3(signature = (scene, randomize = None, seed = None))]
+    fn new(
+        py: Python<'_>,
+        scene: &PyScene,
+        randomize: Option<&Bound<'_, PyAny>>,
+        seed: Option<u64>,
+    ) -> PyResult<PyWorld> {
+        let base = scene.inner.clone();
+        let randomization = match randomize {
+            Some(r) => {
+                Randomization::parse(to_json(r, "randomize")?, &base).map_err(value_error)?
+            }
+            None => Randomization::default(),
+        };
+        let mut rng = Rng::new(seed.unwrap_or(0));
+        let scene = if randomization.is_empty() {
+            base.clone()
+        } else {
+            randomization.draw(&base, &mut rng).map_err(value_error)?
+        };
+        let world = py.detach(|| DloWorld::new(&scene)).map_err(sim_error)?;
+        Ok(PyWorld {
+            base,
+            scene,
+            randomization,
+            rng,
+            world,
+            nails: Vec::new(),
+            failed: None,
+        })
+    }
+
+    /// Rebuilds the world from its scene, settled, at time 0; with `randomize`, draws a new
+    /// rope (from `seed` when given, else from the generator's next numbers).
+    #[pyo3(signature = (seed = None))]
+    fn reset(&mut self, py: Python<'_>, seed: Option<u64>) -> PyResult<()> {
+        if let Some(seed) = seed {
+            self.rng = Rng::new(seed);
+        }
+        if !self.randomization.is_empty() {
+            self.scene = self
+                .randomization
+                .draw(&self.base, &mut self.rng)
+                .map_err(value_error)?;
+        }
+        let scene = &self.scene;
+        self.world = py.detach(|| DloWorld::new(scene)).map_err(sim_error)?;
+        self.nails.clear();
+        self.failed = None;
+        Ok(())
+    }
+
+    /// One control period with `command` (n floats); returns the command applied after the
+    /// grippers' limits, shape (n,).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        command: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.check_usable()?;
+        let n = self.world.command().len();
+        let (command, _) = float_array(command, "command", &[Dim::Is(n)])?;
+        let world = &mut self.world;
+        let stepped = py.detach(|| world.step_command(&command).map(|a| a.to_vec()));
+        match stepped {
+            Ok(applied) => to_array(py, applied, &[n]),
+            Err(e) => {
+                if e.is_physics_failure() {
+                    self.failed = Some(e.to_string());
+                }
+                Err(sim_error(e))
+            }
+        }
+    }
+
+    /// Steps `count` control periods with the same command, the GIL released throughout.
+    fn step_many(
+        &mut self,
+        py: Python<'_>,
+        command: &Bound<'_, PyAny>,
+        count: usize,
+    ) -> PyResult<()> {
+        self.check_usable()?;
+        let n = self.world.command().len();
+        let (command, _) = float_array(command, "command", &[Dim::Is(n)])?;
+        let world = &mut self.world;
+        let stepped = py.detach(|| {
+            for _ in 0..count {
+                world.step_command(&command)?;
+            }
+            Ok(())
+        });
+        stepped.map_err(|e: rapier_dlo::sim::SimError| {
+            if e.is_physics_failure() {
+                self.failed = Some(e.to_string());
+            }
+            sim_error(e)
+        })
+    }
+
+    /// Feature positions at the last control step, shape (m, 3), m.
+    #[getter]
+    fn features<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.world.features().len();
+        to_array(py, self.world.flat_features().to_vec(), &[m, 3])
+    }
+
+    /// Feature velocities over the last control period, shape (m, 3), m/s.
+    #[getter]
+    fn feature_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let m = self.world.features().len();
+        to_array(py, self.world.flat_feature_velocities().to_vec(), &[m, 3])
+    }
+
+    /// The grippers' poses, shape (p,).
+    #[getter]
+    fn gripper_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let poses = self.world.gripper_poses();
+        let p = poses.len();
+        to_array(py, poses, &[p])
+    }
+
+    /// Every link's pose, shape (links, 7): centre (m), then quaternion x, y, z, w.
+    #[getter]
+    fn link_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let poses = self.world.link_poses();
+        let links = poses.len() / 7;
+        to_array(py, poses, &[links, 7])
+    }
+
+    /// The command applied over the last control period, shape (n,).
+    #[getter]
+    fn command<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.world.command().len();
+        to_array(py, self.world.command().to_vec(), &[n])
+    }
+
+    /// The features' arc lengths from the fixed end, shape (m,), m.
+    #[getter]
+    fn arc_lengths<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let arc = self.world.feature_arc_lengths().to_vec();
+        let m = arc.len();
+        to_array(py, arc, &[m])
+    }
+
+    /// Simulated time since the end of settling, s.
+    #[getter]
+    fn time(&self) -> f64 {
+        self.world.time()
+    }
+
+    /// Physics steps since the end of settling.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.world.steps()
+    }
+
+    /// The control period, s.
+    #[getter]
+    fn control_period(&self) -> f32 {
+        self.world.control_period()
+    }
+
+    /// Command components n.
+    #[getter]
+    fn command_dim(&self) -> usize {
+        self.world.command().len()
+    }
+
+    /// Number of features m.
+    #[getter]
+    fn feature_count(&self) -> usize {
+        self.world.features().len()
+    }
+
+    /// The scene of the current rope (with `randomize`, the drawn one).
+    #[getter]
+    fn scene(&self) -> PyScene {
+        PyScene::new(self.scene.clone())
+    }
+
+    /// The invariants: `now` (measured at this moment), `worst` (the maxima since the world was
+    /// built, settling included) and the `tolerances` that stop a run, as dicts in SI units.
+    fn invariants<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let now = rapier_dlo::sim::InvariantReading::measure(
+            self.world.dlo(),
+            &self.world.physics.bodies,
+        );
+        to_python(
+            py,
+            &Invariants {
+                now,
+                worst: self.world.invariants().run_maxima(),
+                tolerances: self.world.invariants().tolerances().clone(),
+            },
+        )
+    }
+
+    /// What a controller sees now: a dict of `features`, `feature_velocities`,
+    /// `last_command`, `gripper_poses`, `locked` (n bools), `time` and `period`, for
+    /// `Controller.command`.
+    fn observation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let obs = PyDict::new(py);
+        obs.set_item("features", self.features(py)?)?;
+        obs.set_item("feature_velocities", self.feature_velocities(py)?)?;
+        obs.set_item("last_command", self.command(py)?)?;
+        obs.set_item("gripper_poses", self.gripper_poses(py)?)?;
+        obs.set_item("locked", self.world.locked())?;
+        obs.set_item("time", self.world.time())?;
+        obs.set_item("period", self.world.control_period() as f64)?;
+        Ok(obs)
+    }
+
+    /// A copy of the state now, for `restore`: planners and MPC branch from it.
+    fn snapshot(&self) -> PyResult<PyWorldState> {
+        self.check_usable()?;
+        Ok(PyWorldState {
+            world: self.world.fork(),
+            scene: self.scene.clone(),
+            nails: self.nails.clone(),
+        })
+    }
+
+    /// Puts the world back in the state of `snapshot()`: stepping on gives, bit for bit, what
+    /// stepping from the snapshot's moment gave.
+    fn restore(&mut self, state: &PyWorldState) {
+        self.world = state.world.fork();
+        self.scene = state.scene.clone();
+        self.nails = state.nails.clone();
+        self.failed = None;
+    }
+
+    /// An independent world in this world's state.
+    fn fork(&self) -> PyResult<PyWorld> {
+        self.check_usable()?;
+        Ok(PyWorld {
+            base: self.base.clone(),
+            scene: self.scene.clone(),
+            randomization: self.randomization.clone(),
+            rng: self.rng.clone(),
+            world: self.world.fork(),
+            nails: self.nails.clone(),
+            failed: None,
+        })
+    }
+
+    /// Nails feature `feature` (numbered from 1, as in the paper) to the world where it is
+    /// now; returns the nail's id for `release` and `nail_drift`.
+    fn nail_feature(&mut self, feature: usize) -> PyResult<usize> {
+        self.check_usable()?;
+        let f = Feature::new(feature)
+            .ok_or_else(|| value_error("feature: features are numbered from 1"))?;
+        let nail = self.world.nail_feature(f).map_err(sim_error)?;
+        self.nails.push(Some(nail));
+        Ok(self.nails.len() - 1)
+    }
+
+    /// Nails the point at arc length `s` (m from the fixed end) where it is now.
+    fn nail_at(&mut self, s: f32) -> PyResult<usize> {
+        self.check_usable()?;
+        let nail = self.world.nail_at(s).map_err(sim_error)?;
+        self.nails.push(Some(nail));
+        Ok(self.nails.len() - 1)
+    }
+
+    /// Removes a nail.
+    fn release(&mut self, nail: usize) -> PyResult<()> {
+        let id = self.nail_id(nail)?;
+        self.world.release(id).map_err(sim_error)?;
+        self.nails[nail] = None;
+        Ok(())
+    }
+
+    /// How far a nailed point has moved since it was nailed, m.
+    fn nail_drift(&self, nail: usize) -> PyResult<f32> {
+        let id = self.nail_id(nail)?;
+        self.world.nail_drift(id).map_err(sim_error)
+    }
+
+    /// The true local Jacobian of `feature` (from 1) by finite differences of forks of this
+    /// world (the benchmark's oracle), shape (3, 3): d(feature velocity)/d(gripper velocity).
+    fn oracle_jacobian<'py>(&self, py: Python<'py>, feature: usize) -> PyResult<Bound<'py, PyAny>> {
+        self.check_usable()?;
+        let f = Feature::new(feature)
+            .ok_or_else(|| value_error("feature: features are numbered from 1"))?;
+        let world = &self.world;
+        let j = py
+            .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, f))
+            .map_err(sim_error)?;
+        let values: Vec<f32> = (0..3)
+            .flat_map(|r| (0..3).map(move |c| (r, c)))
+            .map(|(r, c)| j[(r, c)] as f32)
+            .collect();
+        to_array(py, values, &[3, 3])
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "World(links={}, features={}, n={}, t={:.3} s)",
+            self.scene.dlo.links.get(),
+            self.world.features().len(),
+            self.world.command().len(),
+            self.world.time()
+        )
+    }
+}

@@ -1,0 +1,90 @@
+"""Controllers from numpy: the adaptive controller and the benchmark's estimators."""
+
+import numpy as np
+import pytest
+
+import rapier_dlo as rd
+
+
+def drive(world, controller, feature, position, steps):
+    goal = {"feature": feature, "position": np.asarray(position, np.float32)}
+    errors = []
+    for _ in range(steps):
+        u = controller.command(world.observation(), goal)
+        world.step(u)
+        errors.append(float(np.linalg.norm(world.features[feature - 1] - position)))
+    return errors
+
+
+def test_the_adaptive_controller_brings_the_feature_to_its_goal(task1_scene, task1_model):
+    world = rd.World(task1_scene)
+    controller = rd.Controller.adaptive(task1_model, scene=task1_scene)
+    goal = [0.155, 0.04, 0.16]  # task 1
+    start = float(np.linalg.norm(world.features[4] - goal))
+    errors = drive(world, controller, 5, goal, 400)
+    assert errors[-1] < 0.005 < start, (start, errors[-1])
+    assert controller.updates > 0 and controller.model_error is not None
+    assert controller.jacobian(5, world.features, world.gripper_poses).shape == (3, 3)
+
+
+def test_the_update_switch_stops_the_online_updates(task1_scene, task1_model):
+    world = rd.World(task1_scene)
+    controller = rd.Controller.adaptive(task1_model, online_update=False)
+    drive(world, controller, 5, [0.155, 0.04, 0.16], 20)
+    assert controller.updates == 0 and controller.online_update is False
+    controller.set_online_update(True)
+    drive(world, controller, 5, [0.17, 0.02, 0.18], 20)
+    assert controller.updates > 0
+
+
+@pytest.mark.parametrize("kind", ["broyden", "least-squares", "diminishing-rigidity"])
+def test_every_estimator_reduces_the_error(task1_scene, kind):
+    world = rd.World(task1_scene)
+    controller = rd.Controller.named(kind, world)
+    goal = [0.155, 0.04, 0.16]  # task 1
+    start = float(np.linalg.norm(world.features[4] - goal))
+    errors = drive(world, controller, 5, goal, 400)
+    assert min(errors) < 0.5 * start, (kind, start, min(errors))
+    assert controller.name
+
+
+def test_the_oracle_with_its_jacobian_reaches_the_goal(task1_scene):
+    world = rd.World(task1_scene)
+    controller = rd.Controller.named("oracle", world)
+    goal = {"feature": 5, "position": np.array([0.155, 0.04, 0.16])}
+    for _ in range(200):
+        controller.set_jacobian(world.oracle_jacobian(5))
+        world.step(controller.command(world.observation(), goal))
+    assert np.linalg.norm(world.features[4] - goal["position"]) < 0.005
+
+
+def test_bad_observations_goals_and_names_are_value_errors(task1_scene, task1_model):
+    world = rd.World(task1_scene)
+    controller = rd.Controller.adaptive(task1_model)
+    obs = world.observation()
+    with pytest.raises(ValueError, match="feature"):
+        controller.command(obs, {"feature": 11, "position": [0, 0, 0]})
+    with pytest.raises(ValueError, match="goal"):
+        controller.command(obs, {"position": [0, 0, 0]})
+    with pytest.raises(ValueError, match="period"):
+        controller.command({k: v for k, v in obs.items() if k != "period"}, {"feature": 1, "position": [0, 0, 0]})
+    bad = dict(obs, features=np.zeros((4, 3), np.float32), feature_velocities=np.zeros((4, 3), np.float32))
+    with pytest.raises(ValueError, match="features"):
+        controller.command(bad, {"feature": 1, "position": [0, 0, 0]})
+    with pytest.raises(ValueError, match="known"):
+        rd.Controller.named("psychic", world)
+    with pytest.raises(ValueError, match="model"):
+        rd.Controller.named("adaptive", world)
+    with pytest.raises(ValueError, match="estimates its own"):
+        controller.set_jacobian(np.eye(3))
+
+
+def test_a_task_run_returns_its_summary_and_log(task1_scene, task1_model):
+    run = rd.run_task(task1_scene, model=task1_model)
+    summary, log = run["summary"], run["log"]
+    assert summary["time_to_goal_s"] is not None and summary["final_error_m"] < 0.005
+    assert log["features"].shape == (len(log["t"]), 10, 3)
+    controller = rd.Controller.named("broyden", rd.World(task1_scene))
+    by_hand = rd.run_task(task1_scene, controller=controller)
+    assert by_hand["summary"]["controller"] == controller.name
+    assert by_hand["summary"]["final_error_m"] < 0.01

@@ -1,0 +1,122 @@
+"""The gymnasium environments: the checker, spaces, seeding, termination, rendering."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.wrappers import FlattenObservation
+
+import rapier_dlo as rd
+from rapier_dlo.envs import ENVIRONMENTS, TaskEnv
+
+
+@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+def test_every_registered_environment_passes_the_checker(env_id):
+    env = gym.make(env_id, render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    obs, _ = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    frame = env.render()
+    assert frame.shape == (360, 480, 3) and frame.dtype == np.uint8
+    assert (frame < 250).any(axis=2).mean() > 0.01  # something was drawn
+    env.close()
+
+
+def test_the_flattening_wrapper_works():
+    env = FlattenObservation(gym.make("rapier_dlo/Reach-v0"))
+    obs, _ = env.reset(seed=0)
+    assert obs.ndim == 1 and env.observation_space.contains(obs)
+    obs, *_ = env.step(env.action_space.sample())
+    assert env.observation_space.contains(obs)
+
+
+def rollout(env, seed, steps):
+    rng = np.random.default_rng(seed)
+    obs, _ = env.reset(seed=seed)
+    out = [obs["features"].copy()]
+    for _ in range(steps):
+        obs, reward, terminated, truncated, info = env.step(
+            rng.uniform(-0.1, 0.1, 3).astype(np.float32)
+        )
+        out.append(obs["features"].copy())
+        if terminated or truncated:
+            break
+    return np.array(out)
+
+
+def test_reset_with_a_seed_is_reproducible_bit_for_bit(task1_scene):
+    env = TaskEnv(task1_scene, randomize={"dlo.length": (0.45, 0.55), "dlo.stiffness.Rigidities.bending": (0.005, 0.02)})
+    a, b = rollout(env, 5, 30), rollout(env, 5, 30)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, rollout(env, 6, 30))
+
+
+def oracle_step(env, controller):
+    goal = env.native.controller_goal()
+    controller.set_jacobian(env.native.oracle_jacobian(goal["feature"]))
+    return env.step(controller.command(env.native.controller_observation(), goal))
+
+
+def test_the_goal_terminates_and_the_time_limit_truncates(task1_scene):
+    env = TaskEnv(task1_scene)
+    env.reset(seed=0)
+    controller = rd.Controller.given()
+    for _ in range(env.native.max_steps):
+        obs, reward, terminated, truncated, info = oracle_step(env, controller)
+        assert reward == pytest.approx(-info["error"])
+        if terminated or truncated:
+            break
+    assert terminated and info["is_success"] and info["error"] < env.native.tolerance
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(3, np.float32))
+
+    env.reset(seed=0)
+    for k in range(env.native.max_steps):
+        _, _, terminated, truncated, _ = env.step(np.zeros(3, np.float32))
+        assert not terminated
+    assert truncated and k + 1 == 400
+
+
+def test_a_physics_failure_terminates_with_the_reason(task1_scene):
+    d = task1_scene.to_dict()
+    d["invariants"]["link_speed"] = 0.01
+    env = TaskEnv(rd.Scene.from_dict(d))
+    env.reset(seed=0)
+    for _ in range(20):
+        _, _, terminated, _, info = env.step(np.array([0.1, 0, 0], np.float32))
+        if terminated:
+            break
+    assert terminated and "speed" in info["failure"] and not info["is_success"]
+
+
+def test_a_sequence_nails_its_target_and_moves_to_the_next():
+    # A wider tolerance than the task's, so that the oracle's servo (not the task's adaptive
+    # controller) nails the first target quickly: this tests the nailing, not the controller.
+    d = rd.builtin_scene("task3_u_shape").to_dict()
+    d["task"]["tolerance"] = 0.02
+    env = TaskEnv(rd.Scene.from_dict(d))
+    obs, _ = env.reset(seed=0)
+    first_goal = obs["goal"].copy()
+    controller = rd.Controller.given()
+    for _ in range(env.native.max_steps):
+        obs, _, terminated, truncated, info = oracle_step(env, controller)
+        if "nailed" in info or terminated or truncated:
+            break
+    assert info.get("nailed") == 0 and info["active_target"] == 1, info
+    assert not np.array_equal(obs["goal"], first_goal)
+    assert env.native.controller_observation()["features"].shape == (10, 3)
+
+
+def test_bad_actions_and_options_are_value_errors():
+    env = gym.make("rapier_dlo/Reach-v0").unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(np.zeros(4, np.float32))
+    with pytest.raises(ValueError, match="not finite"):
+        env.step(np.array([np.nan, 0, 0], np.float32))
+    with pytest.raises(ValueError, match="render_mode"):
+        TaskEnv(render_mode="human")
+    with pytest.raises(ValueError, match="no such field"):
+        env.reset(seed=0, options={"randomize": {"dlo.colour": (0, 1)}})
+    with pytest.raises(ValueError, match="task"):
+        TaskEnv(rd.Scene())
