@@ -6,7 +6,8 @@
 //! got (2,)`. Arrays come out as float32 (the simulation's precision) in C order.
 
 use crate::errors::value_error;
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 /// One dimension of an expected shape: a given size, or any size (a batch axis).
@@ -56,6 +57,16 @@ pub fn float_array(
     name: &str,
     shape: &[Dim],
 ) -> PyResult<(Vec<f32>, Vec<usize>)> {
+    // The common case, a float32 array, is read without a conversion.
+    if let Ok(array) = value.cast::<PyArrayDyn<f32>>() {
+        let array = array.try_readonly()?;
+        return checked(
+            array.as_array().iter().copied().collect(),
+            array.shape(),
+            name,
+            shape,
+        );
+    }
     let py = value.py();
     let numpy = py.import("numpy")?;
     // An ndarray keeps its dtype, which must be floating; lists and scalars are read as floats.
@@ -76,7 +87,21 @@ pub fn float_array(
     }
     let array = array.call_method1("astype", ("float32",))?;
     let array: PyReadonlyArrayDyn<'_, f32> = array.extract()?;
-    let got = array.shape().to_vec();
+    checked(
+        array.as_array().iter().copied().collect(),
+        array.shape(),
+        name,
+        shape,
+    )
+}
+
+/// `values` of shape `got` if that fits `shape` and every value is finite.
+fn checked(
+    values: Vec<f32>,
+    got: &[usize],
+    name: &str,
+    shape: &[Dim],
+) -> PyResult<(Vec<f32>, Vec<usize>)> {
     let fits = got.len() == shape.len()
         && got.iter().zip(shape).all(|(g, d)| match d {
             Dim::Is(n) => g == n,
@@ -86,17 +111,16 @@ pub fn float_array(
         return Err(value_error(format!(
             "{name}: expected shape {}, got {}",
             expected_text(shape),
-            shape_text(&got)
+            shape_text(got)
         )));
     }
-    let values: Vec<f32> = array.as_array().iter().copied().collect();
     if let Some(k) = values.iter().position(|v| !v.is_finite()) {
         return Err(value_error(format!(
             "{name}: value {} at flat index {k} is not finite",
             values[k]
         )));
     }
-    Ok((values, got))
+    Ok((values, got.to_vec()))
 }
 
 /// `values` as a float32 numpy array of `shape`.
@@ -105,6 +129,7 @@ pub fn to_array<'py>(
     values: Vec<f32>,
     shape: &[usize],
 ) -> PyResult<Bound<'py, PyAny>> {
-    let flat = PyArray1::from_vec(py, values);
-    Ok(flat.reshape(shape.to_vec())?.into_any())
+    let array = ArrayD::from_shape_vec(IxDyn(shape), values)
+        .map_err(|e| value_error(format!("internal shape error: {e}")))?;
+    Ok(array.into_pyarray(py).into_any())
 }

@@ -155,20 +155,30 @@ impl PyWorld {
         }
     }
 
-    /// Steps `count` control periods with the same command, the GIL released throughout.
+    /// Steps a control period per row of `commands` (N, n), or `count` periods with one
+    /// command (n,), in a Rust loop with the GIL released: an open-loop trajectory without a
+    /// Python call per step. Stops at the first failure, which raises as `step` does.
+    #[pyo3(signature = (commands, count = None))]
     fn step_many(
         &mut self,
         py: Python<'_>,
-        command: &Bound<'_, PyAny>,
-        count: usize,
+        commands: &Bound<'_, PyAny>,
+        count: Option<usize>,
     ) -> PyResult<()> {
         self.check_usable()?;
         let n = self.world.command().len();
-        let (command, _) = float_array(command, "command", &[Dim::Is(n)])?;
+        let (commands, rows) = match count {
+            Some(count) => (float_array(commands, "commands", &[Dim::Is(n)])?.0, count),
+            None => {
+                let (values, shape) = float_array(commands, "commands", &[Dim::Any, Dim::Is(n)])?;
+                (values, shape[0])
+            }
+        };
         let world = &mut self.world;
         let stepped = py.detach(|| {
-            for _ in 0..count {
-                world.step_command(&command)?;
+            for k in 0..rows {
+                let row = if count.is_some() { 0 } else { k };
+                world.step_command(&commands[row * n..(row + 1) * n])?;
             }
             Ok(())
         });
