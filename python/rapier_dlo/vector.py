@@ -59,6 +59,9 @@ class TaskVectorEnv(VectorEnv):
             raise ValueError("options: the vector environment takes none (randomize at construction)")
         if isinstance(seed, (list, tuple)):
             raise ValueError("seed: pass one int; environment i is seeded with seed + i")
+        if seed is None and not self._ready:
+            # Unseeded, the environments still draw distinct ropes: a fresh entropy seed.
+            seed = int(np.random.default_rng().integers(2**62))
         self._np_random_seed = seed
         obs = self._env.reset(seed)
         self._ready = True

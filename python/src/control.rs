@@ -1,7 +1,7 @@
 //! Controllers from numpy: the paper's adaptive controller and every estimator of the
 //! benchmark, with a `command(observation, goal)` step and their state.
 
-use crate::arrays::{Dim, float_array, to_array};
+use crate::arrays::{Dim, float_array, matrix3_array, to_array};
 use crate::errors::{control_error, value_error};
 use crate::learn::PyModel;
 use crate::scene::PyScene;
@@ -44,13 +44,6 @@ fn update_law(name: &str) -> PyResult<UpdateLaw> {
             "update_law: unknown law {other:?} (known: \"EnergyNormalised\", \"Raw\", \"NetworkUnits\")"
         ))),
     }
-}
-
-fn matrix3<'py>(py: Python<'py>, j: &Matrix3<f64>) -> PyResult<Bound<'py, PyAny>> {
-    let values: Vec<f32> = (0..3)
-        .flat_map(|r| (0..3).map(move |c| j[(r, c)] as f32))
-        .collect();
-    to_array(py, values, &[3, 3])
 }
 
 fn item<'py>(dict: &Bound<'py, PyDict>, key: &str, what: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -435,12 +428,14 @@ impl PyController {
                     .collect();
                 Ok(Some(to_array(py, values, &[rows, cols])?))
             }
-            BenchmarkController::Broyden(c) => c.jacobian().map(|j| matrix3(py, j)).transpose(),
+            BenchmarkController::Broyden(c) => {
+                c.jacobian().map(|j| matrix3_array(py, j)).transpose()
+            }
             BenchmarkController::LeastSquares(c) => {
-                c.jacobian().map(|j| matrix3(py, &j)).transpose()
+                c.jacobian().map(|j| matrix3_array(py, &j)).transpose()
             }
             BenchmarkController::DiminishingRigidity(c) => {
-                c.jacobian(f).map(|j| matrix3(py, &j)).transpose()
+                c.jacobian(f).map(|j| matrix3_array(py, &j)).transpose()
             }
             BenchmarkController::Oracle(_) => Ok(None),
         }

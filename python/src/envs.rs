@@ -2,12 +2,13 @@
 //! (many, stepped in parallel with the GIL released, autoreset on the next step). The Python
 //! classes in `rapier_dlo.envs` give them gymnasium's spaces and API.
 
-use crate::arrays::{Dim, float_array, to_array};
-use crate::env::{EnvError, ObservationRow, StepOutcome, TaskEnv};
+use crate::arrays::{Dim, float_array, matrix3_array, to_array};
+use crate::episode::{EnvError, ObservationRow, StepOutcome, TaskEnv};
 use crate::errors::{sim_error, value_error};
 use crate::json::to_json;
 use crate::randomize::Randomization;
 use crate::scene::PyScene;
+use crate::world::observation_dict;
 use glam::Vec3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -256,28 +257,7 @@ impl PyTaskEnv {
             .env
             .current_world()
             .ok_or_else(|| env_error(EnvError::NotReset))?;
-        let obs = PyDict::new(py);
-        let m = world.features().len();
-        let n = world.command().len();
-        obs.set_item(
-            "features",
-            to_array(py, world.flat_features().to_vec(), &[m, 3])?,
-        )?;
-        obs.set_item(
-            "feature_velocities",
-            to_array(py, world.flat_feature_velocities().to_vec(), &[m, 3])?,
-        )?;
-        obs.set_item(
-            "last_command",
-            to_array(py, world.command().to_vec(), &[n])?,
-        )?;
-        let poses = world.gripper_poses();
-        let p = poses.len();
-        obs.set_item("gripper_poses", to_array(py, poses, &[p])?)?;
-        obs.set_item("locked", world.locked())?;
-        obs.set_item("time", world.time())?;
-        obs.set_item("period", world.control_period() as f64)?;
-        Ok(obs)
+        observation_dict(py, world)
     }
 
     /// The goal now as a `Controller` takes it: `feature` (from 1), `position`, `velocity`;
@@ -354,10 +334,7 @@ impl PyTaskEnv {
         let j = py
             .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, f))
             .map_err(sim_error)?;
-        let values: Vec<f32> = (0..3)
-            .flat_map(|r| (0..3).map(move |c| j[(r, c)] as f32))
-            .collect();
-        to_array(py, values, &[3, 3])
+        matrix3_array(py, &j)
     }
 
     /// Whether an episode has been started.

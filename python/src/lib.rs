@@ -2,7 +2,7 @@
 //!
 //! It wraps the library crate (scenes, worlds, data sets, training, models, controllers) and
 //! the harness entry points a Python user wants (task runs, the benchmark, the headless
-//! renderer), and holds the gymnasium environments' episodes ([`env::TaskEnv`]) so that one
+//! renderer), and holds the gymnasium environments' episodes ([`episode::TaskEnv`]) so that one
 //! environment and a vector of them step the same Rust code. The Python side
 //! (`rapier_dlo/*.py`) adds gymnasium's spaces, registration and wrappers.
 //!
@@ -13,17 +13,17 @@
 //! | `scene`, `world` | `Scene`, `World` (snapshot, restore, nails) |
 //! | `learn` | `Dataset`, `collect`, `train`, `Model` |
 //! | `control` | `Controller`: the adaptive controller and the benchmark's estimators |
-//! | `randomize`, `env`, `envs` | domain randomisation, the episode core, `TaskEnv`, `VecTaskEnv` |
+//! | `randomize`, `episode`, `envs` | domain randomisation, the episode core, `TaskEnv`, `VecTaskEnv` |
 //! | `runs` | `run_task`, `run_benchmark` |
 
 mod arrays;
 mod control;
-pub mod env;
 mod envs;
+mod episode;
 mod errors;
 mod json;
 mod learn;
-pub mod randomize;
+mod randomize;
 mod runs;
 mod scene;
 mod world;

@@ -1,6 +1,6 @@
 //! `World`: a scene's rope simulated headless, stepped one control period at a time from numpy.
 
-use crate::arrays::{Dim, float_array, to_array};
+use crate::arrays::{Dim, float_array, matrix3_array, to_array};
 use crate::errors::{SimulationError, sim_error, value_error};
 use crate::json::{to_json, to_python};
 use crate::randomize::Randomization;
@@ -74,6 +74,35 @@ impl PyWorld {
             .flatten()
             .ok_or_else(|| value_error(format!("nail: {nail} is not a nail in place")))
     }
+}
+
+/// What a controller sees of `world` now (see `World.observation`).
+pub(crate) fn observation_dict<'py>(
+    py: Python<'py>,
+    world: &DloWorld,
+) -> PyResult<Bound<'py, PyDict>> {
+    let obs = PyDict::new(py);
+    let m = world.features().len();
+    let n = world.command().len();
+    let poses = world.gripper_poses();
+    let p = poses.len();
+    obs.set_item(
+        "features",
+        to_array(py, world.flat_features().to_vec(), &[m, 3])?,
+    )?;
+    obs.set_item(
+        "feature_velocities",
+        to_array(py, world.flat_feature_velocities().to_vec(), &[m, 3])?,
+    )?;
+    obs.set_item(
+        "last_command",
+        to_array(py, world.command().to_vec(), &[n])?,
+    )?;
+    obs.set_item("gripper_poses", to_array(py, poses, &[p])?)?;
+    obs.set_item("locked", world.locked())?;
+    obs.set_item("time", world.time())?;
+    obs.set_item("period", world.control_period() as f64)?;
+    Ok(obs)
 }
 
 #[pymethods]
@@ -292,15 +321,7 @@ impl PyWorld {
     /// `last_command`, `gripper_poses`, `locked` (n bools), `time` and `period`, for
     /// `Controller.command`.
     fn observation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let obs = PyDict::new(py);
-        obs.set_item("features", self.features(py)?)?;
-        obs.set_item("feature_velocities", self.feature_velocities(py)?)?;
-        obs.set_item("last_command", self.command(py)?)?;
-        obs.set_item("gripper_poses", self.gripper_poses(py)?)?;
-        obs.set_item("locked", self.world.locked())?;
-        obs.set_item("time", self.world.time())?;
-        obs.set_item("period", self.world.control_period() as f64)?;
-        Ok(obs)
+        observation_dict(py, &self.world)
     }
 
     /// A copy of the state now, for `restore`: planners and MPC branch from it.
@@ -379,11 +400,7 @@ impl PyWorld {
         let j = py
             .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, f))
             .map_err(sim_error)?;
-        let values: Vec<f32> = (0..3)
-            .flat_map(|r| (0..3).map(move |c| (r, c)))
-            .map(|(r, c)| j[(r, c)] as f32)
-            .collect();
-        to_array(py, values, &[3, 3])
+        matrix3_array(py, &j)
     }
 
     fn __repr__(&self) -> String {

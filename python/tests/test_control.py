@@ -88,3 +88,20 @@ def test_a_task_run_returns_its_summary_and_log(task1_scene, task1_model):
     by_hand = rd.run_task(task1_scene, controller=controller)
     assert by_hand["summary"]["controller"] == controller.name
     assert by_hand["summary"]["final_error_m"] < 0.01
+
+
+def test_the_benchmark_runs_from_python_and_returns_its_cells(task1_scene, task1_model):
+    result = rd.run_benchmark(
+        task1_scene,
+        controllers=["adaptive", "diminishing-rigidity"],
+        variants=["nominal"],
+        targets=2,
+        models=[(5.0, task1_model)],
+    )
+    summary, runs = result["summary"], result["runs"]
+    assert summary["controllers"] == ["adaptive", "diminishing-rigidity"]
+    assert summary["variants"] == ["nominal"]
+    assert {r["task"] for r in runs} == {"fixed_target", "path"}
+    assert sum(r["success"] for r in runs) >= 1
+    with pytest.raises(ValueError, match="psychic"):
+        rd.run_benchmark(task1_scene, controllers=["psychic"])

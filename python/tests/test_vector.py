@@ -88,3 +88,10 @@ def test_another_python_thread_runs_while_the_vector_steps(task1_scene):
     thread.join()
     # With the GIL held through each step the thread would tick about once per step.
     assert during > 3 * steps, (during, steps)
+
+
+def test_unseeded_environments_draw_different_ropes(task1_scene):
+    vec = TaskVectorEnv(3, scene=task1_scene, randomize={"dlo.length": (0.45, 0.55)})
+    obs, _ = vec.reset()
+    tips = obs["features"][:, -1]
+    assert len({tuple(t) for t in tips}) == 3

@@ -385,11 +385,6 @@ impl TaskEnv {
         self.world().gripper_poses()
     }
 
-    /// The command applied over the last period, `n` values.
-    pub fn last_command(&self) -> &[f32] {
-        self.world().command()
-    }
-
     /// Writes the observation into the flat buffers of a batch row: features and their
     /// velocities (`3 m` each), gripper poses, goal points (`3 k`) and goal features (`k`).
     pub fn observe(&self, out: ObservationRow<'_>) {
