@@ -117,3 +117,14 @@ def test_training_settings_override_the_scene_and_are_checked(task1_data, task1_
         rd.train(rd.Dataset.from_arrays(
             np.zeros((4, 5, 3)), np.zeros((4, 5, 3)), np.zeros((4, 3)), np.zeros((4, 3)), 0.1
         ), settings={"neurons": 8})
+
+
+def test_any_representation_and_gripper_layout_trains():
+    dual = rd.builtin_scene("dual_arm_shape")
+    data = rd.collect(dual, 0.5)
+    assert data.commands.shape[1] == 12 and data.poses.shape[1] == 14  # 2 x (position + quaternion)
+    model, _ = rd.train(data, scene=dual, settings={"epochs": 5, "neurons": 16})
+    assert model.n == 12 and model.grippers == ["SixDof", "SixDof"]
+    assert model.jacobians(data.features[:2], data.poses[:2]).shape == (2, 10, 3, 12)
+    relative, _ = rd.train(data, scene=dual, settings={"epochs": 5, "neurons": 16, "input": "Relative"})
+    assert relative.input == "Relative"

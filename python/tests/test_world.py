@@ -69,6 +69,19 @@ def test_a_snapshot_restores_bit_for_bit(world):
     assert first[2] == world.time
 
 
+def test_step_many_runs_a_trajectory_as_step_does(world):
+    trajectory = np.array([[0.05, 0.01 * k, 0.0] for k in range(8)], np.float32)
+    other = world.fork()
+    world.step_many(trajectory)
+    for command in trajectory:
+        other.step(command)
+    np.testing.assert_array_equal(world.features, other.features)
+    world.step_many([0.0, 0.0, 0.01], count=5)
+    assert world.time == pytest.approx(1.3, abs=1e-6)
+    with pytest.raises(ValueError, match=r"commands: expected shape \(N, 3\)"):
+        world.step_many(np.zeros((4, 2), np.float32))
+
+
 def test_a_fork_is_independent(world):
     fork = world.fork()
     fork.step([0.1, 0.0, 0.0])
