@@ -1,14 +1,11 @@
 """gymnasium environments of rapier-dlo's tasks, registered on import.
 
-=============================  ==============================================================
-id                             task
-=============================  ==============================================================
-``rapier_dlo/Reach-v0``        a feature to a fixed point (the paper's task 1)
-``rapier_dlo/PathAroundCylinder-v0``  a feature along a path around a cylinder (task 2)
-``rapier_dlo/NailedUShape-v0`` features in turn to points on a table, each nailed when held
-                               (task 3)
-``rapier_dlo/DualArmShape-v0`` two six-DoF grippers bring three features to a desired shape
-=============================  ==============================================================
+- ``rapier_dlo/Reach-v0``: a feature to a fixed point (the paper's task 1);
+- ``rapier_dlo/PathAroundCylinder-v0``: a feature along a path around a cylinder (task 2);
+- ``rapier_dlo/NailedUShape-v0``: features in turn to points on a table, each nailed when held
+  (task 3);
+- ``rapier_dlo/DualArmShape-v0``: two six-DoF grippers bring all ten features to a desired
+  shape.
 
 Every environment is a :class:`TaskEnv` on a scene with a ``task`` section; pass ``scene=`` (a
 :class:`rapier_dlo.Scene`, a path, or a built-in scene's name) to run another.
