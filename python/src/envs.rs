@@ -469,7 +469,9 @@ impl PyVecTaskEnv {
 
     /// Steps every environment with its row of `actions` (num_envs, n); returns `(observation,
     /// rewards, terminated, truncated, errors, successes, failures)`, the last a list of the
-    /// physics failures' reasons (None where there was none).
+    /// physics failures' reasons (None where there was none). A physics failure ends only its
+    /// own environment's episode; an error raised here (a randomised rope that cannot be built
+    /// at an autoreset) leaves the vector to be reset.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,

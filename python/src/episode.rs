@@ -304,7 +304,7 @@ impl TaskEnv {
     ///
     /// # Errors
     /// [`EnvError::NotReset`], [`EnvError::EpisodeOver`], [`EnvError::Sim`] for a command of
-    /// the wrong length or a nail that cannot be placed. A physics failure is not an error: it
+    /// the wrong length. A physics failure or a nail that cannot be placed is not an error: it
     /// terminates the episode with its reason.
     pub fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
         let Some(world) = self.world.as_mut() else {
@@ -344,7 +344,17 @@ impl TaskEnv {
                     if t - since >= hold - 1e-9 {
                         let (feature, _) = self.targets[self.active];
                         let world = self.world.as_mut().expect("checked above");
-                        world.nail_feature(feature)?;
+                        if let Err(e) = world.nail_feature(feature) {
+                            // A nail that cannot be placed ends the episode as broken physics
+                            // does, so a vector of environments keeps stepping the others.
+                            self.over = true;
+                            outcome.failure = Some(format!("nailing target {}: {e}", self.active));
+                            outcome.terminated = true;
+                            outcome.error = error;
+                            outcome.reward = -error;
+                            self.error = error;
+                            return Ok(outcome);
+                        }
                         self.nail_points.push(world.features()[feature.index()]);
                         outcome.nailed = Some(self.active);
                         self.within_since = None;

@@ -24,8 +24,40 @@ impl PyScene {
     }
 }
 
+/// Refuses a list where the scene has a struct (serde would read it by position, so
+/// `{"dlo": [12, 0.4]}` would mean 12 links of 0.4 m): the error names the field.
+fn refuse_positional_structs(
+    value: &serde_json::Value,
+    reference: &serde_json::Value,
+    path: &str,
+) -> PyResult<()> {
+    use serde_json::Value;
+    let (Value::Object(given), Value::Object(known)) = (value, reference) else {
+        return Ok(());
+    };
+    for (key, v) in given {
+        let field = if path.is_empty() {
+            key.clone()
+        } else {
+            format!("{path}.{key}")
+        };
+        match (v, known.get(key)) {
+            (Value::Array(_), Some(Value::Object(_))) => {
+                return Err(value_error(format!(
+                    "scene dict: field `{field}`: expected a dict of named fields, got a list"
+                )));
+            }
+            (v, Some(k)) => refuse_positional_structs(v, k, &field)?,
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// A scene from a JSON value, with its cross-field checks; errors name the field.
 pub(crate) fn scene_from_json(value: serde_json::Value) -> PyResult<Scene> {
+    let reference = serde_json::to_value(Scene::default()).map_err(value_error)?;
+    refuse_positional_structs(&value, &reference, "")?;
     let scene: Scene = from_json(value, "scene dict")?;
     scene.validate().map_err(|e| match e {
         SceneError::Invalid { field, message, .. } => {

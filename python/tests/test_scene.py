@@ -40,6 +40,8 @@ def test_a_dict_can_vary_the_rope():
         (lambda d: d["dlo"].update(length="long"), "dlo.length"),
         (lambda d: d.update(control_rate_hz=-1.0), "control_rate_hz"),
         (lambda d: d["dlo"].update(mass={"Heavy": 1.0}), "dlo.mass"),
+        (lambda d: d.update(dlo=[12, 0.4]), "dlo"),
+        (lambda d: d["physics"].update(gravity="down"), "physics.gravity"),
     ],
 )
 def test_an_invalid_dict_raises_a_value_error_naming_the_field(change, field):
