@@ -73,6 +73,18 @@ pub fn path_goal(waypoints: &[(f32, SceneVec3)], t: f64) -> (Vec3, Vec3) {
     (Vec3::from(waypoints[waypoints.len() - 1].1), Vec3::ZERO)
 }
 
+/// The target features of a task and their points: the fixed point, a path's first waypoint,
+/// a sequence's targets in order, or a shape's targets.
+pub fn task_targets(kind: &TaskKind) -> Vec<(Feature, Vec3)> {
+    match kind {
+        TaskKind::FixedTarget { feature, position } => vec![(*feature, Vec3::from(*position))],
+        TaskKind::Path { feature, waypoints } => vec![(*feature, Vec3::from(waypoints[0].1))],
+        TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
+            targets.iter().map(|(f, p)| (*f, Vec3::from(*p))).collect()
+        }
+    }
+}
+
 /// One control step of a task run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogRow {
@@ -176,7 +188,8 @@ pub struct TaskRun {
     pub summary: TaskRunSummary,
 }
 
-fn centre_line(world: &DloWorld) -> Vec<Vec3> {
+/// 41 points along the DLO's centre line now, from the fixed end, for pictures.
+pub fn centre_line(world: &DloWorld) -> Vec<Vec3> {
     let length = world.dlo().constants().length;
     (0..=40)
         .map(|k| {
@@ -262,15 +275,7 @@ impl TaskRunner {
     ) -> Result<Self, TaskError> {
         let task = task_of(scene)?;
         let period = world.control_period() as f64;
-        let targets: Vec<(Feature, Vec3)> = match &task.kind {
-            TaskKind::FixedTarget { feature, position } => {
-                vec![(*feature, Vec3::from(*position))]
-            }
-            TaskKind::Path { feature, waypoints } => vec![(*feature, Vec3::from(waypoints[0].1))],
-            TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
-                targets.iter().map(|(f, p)| (*f, Vec3::from(*p))).collect()
-            }
-        };
+        let targets = task_targets(&task.kind);
         let shape = match &task.kind {
             TaskKind::Shape { .. } => Some(ShapeGoal::new(
                 targets.iter().map(|t| t.0).collect(),

@@ -2,7 +2,7 @@
 //! benchmark, with a `command(observation, goal)` step and their state.
 
 use crate::arrays::{Dim, float_array, matrix3_array, to_array};
-use crate::errors::{control_error, value_error};
+use crate::errors::{control_error, feature_number, value_error};
 use crate::learn::PyModel;
 use crate::scene::PyScene;
 use crate::world::PyWorld;
@@ -138,7 +138,7 @@ fn feature(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Feature> {
     let number: usize = value
         .extract()
         .map_err(|_| value_error(format!("{what}: expected a feature number (from 1)")))?;
-    Feature::new(number).ok_or_else(|| value_error(format!("{what}: features are numbered from 1")))
+    feature_number(number, what)
 }
 
 fn vec3(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec3> {
@@ -167,10 +167,7 @@ fn read_goal(goal: &Bound<'_, PyAny>) -> PyResult<AnyGoal> {
         )?;
         let features = features
             .into_iter()
-            .map(|f| {
-                Feature::new(f)
-                    .ok_or_else(|| value_error("goal[\"features\"]: features are numbered from 1"))
-            })
+            .map(|f| feature_number(f, "goal[\"features\"]"))
             .collect::<PyResult<Vec<_>>>()?;
         let positions = positions.chunks_exact(3).map(Vec3::from_slice).collect();
         return ShapeGoal::new(features, positions)
@@ -404,8 +401,7 @@ impl PyController {
         features: Option<&Bound<'py, PyAny>>,
         gripper_poses: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Option<Bound<'py, PyAny>>> {
-        let f = Feature::new(feature)
-            .ok_or_else(|| value_error("feature: features are numbered from 1"))?;
+        let f = feature_number(feature, "feature")?;
         match &mut self.inner {
             BenchmarkController::Adaptive(c) => {
                 let m = self.m.unwrap_or(0);

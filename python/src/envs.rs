@@ -2,18 +2,17 @@
 //! (many, stepped in parallel with the GIL released, autoreset on the next step). The Python
 //! classes in `rapier_dlo.envs` give them gymnasium's spaces and API.
 
-use crate::arrays::{Dim, float_array, matrix3_array, to_array};
+use crate::arrays::{Dim, float_array, to_array};
 use crate::episode::{EnvError, ObservationRow, StepOutcome, TaskEnv};
 use crate::errors::{sim_error, value_error};
-use crate::json::to_json;
-use crate::randomize::Randomization;
 use crate::scene::PyScene;
-use crate::world::observation_dict;
+use crate::world::{observation_dict, oracle_array, randomization_arg};
 use glam::Vec3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rapier_dlo_experiments::render3d::{Moment, render_rgb};
+use rapier_dlo_experiments::tasks::centre_line;
 use rayon::prelude::*;
 
 fn env_error(e: EnvError) -> PyErr {
@@ -23,15 +22,6 @@ fn env_error(e: EnvError) -> PyErr {
         e @ (EnvError::EpisodeOver | EnvError::NotReset) => {
             pyo3::exceptions::PyRuntimeError::new_err(e.to_string())
         }
-    }
-}
-
-fn randomization(randomize: Option<&Bound<'_, PyAny>>, scene: &PyScene) -> PyResult<Randomization> {
-    match randomize {
-        Some(r) if !r.is_none() => {
-            Randomization::parse(to_json(r, "randomize")?, &scene.inner).map_err(value_error)
-        }
-        _ => Ok(Randomization::default()),
     }
 }
 
@@ -130,14 +120,7 @@ pub struct PyTaskEnv {
 
 fn moment(env: &TaskEnv) -> Option<Moment> {
     let world = env.current_world()?;
-    let length = world.dlo().constants().length;
-    let centre_line = (0..=40)
-        .map(|k| {
-            world
-                .dlo()
-                .point_at(&world.physics.bodies, length * k as f32 / 40.0)
-        })
-        .collect();
+    let centre_line = centre_line(world);
     let (features, points, _) = env.goal();
     let y = world.features();
     let pairs: Vec<(Vec3, Vec3)> = features
@@ -203,7 +186,7 @@ impl PyTaskEnv {
     #[new]
     #[pyo3(signature = (scene, randomize = None))]
     fn new(scene: &PyScene, randomize: Option<&Bound<'_, PyAny>>) -> PyResult<PyTaskEnv> {
-        let ranges = randomization(randomize, scene)?;
+        let ranges = randomization_arg(randomize, &scene.inner)?;
         let env = TaskEnv::new(scene.inner.clone(), ranges).map_err(env_error)?;
         Ok(PyTaskEnv { env, first: None })
     }
@@ -323,18 +306,7 @@ impl PyTaskEnv {
             .env
             .current_world()
             .ok_or_else(|| env_error(EnvError::NotReset))?;
-        let f = rapier_dlo::Feature::new(feature)
-            .filter(|f| f.index() < self.env.feature_count())
-            .ok_or_else(|| {
-                value_error(format!(
-                    "feature: {feature} is not one of the features 1..={}",
-                    self.env.feature_count()
-                ))
-            })?;
-        let j = py
-            .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, f))
-            .map_err(sim_error)?;
-        matrix3_array(py, &j)
+        oracle_array(py, world, feature)
     }
 
     /// Whether an episode has been started.
@@ -411,16 +383,6 @@ pub struct PyVecTaskEnv {
     sizes: Sizes,
 }
 
-/// The arrays of a vector step besides observations.
-struct VecOutcome {
-    reward: Vec<f64>,
-    terminated: Vec<bool>,
-    truncated: Vec<bool>,
-    error: Vec<f64>,
-    success: Vec<bool>,
-    failure: Vec<Option<String>>,
-}
-
 #[pymethods]
 impl PyVecTaskEnv {
     #[new]
@@ -433,7 +395,7 @@ impl PyVecTaskEnv {
         if num_envs == 0 {
             return Err(value_error("num_envs: must be at least 1"));
         }
-        let ranges = randomization(randomize, scene)?;
+        let ranges = randomization_arg(randomize, &scene.inner)?;
         let envs = (0..num_envs)
             .map(|_| TaskEnv::new(scene.inner.clone(), ranges.clone()))
             .collect::<Result<Vec<_>, _>>()
@@ -514,32 +476,24 @@ impl PyVecTaskEnv {
                 .collect::<Result<Vec<StepOutcome>, EnvError>>()
         });
         let outcomes = outcomes.map_err(env_error)?;
-        let mut out = VecOutcome {
-            reward: Vec::with_capacity(rows),
-            terminated: Vec::with_capacity(rows),
-            truncated: Vec::with_capacity(rows),
-            error: Vec::with_capacity(rows),
-            success: Vec::with_capacity(rows),
-            failure: Vec::with_capacity(rows),
-        };
-        for o in outcomes {
-            out.reward.push(o.reward);
-            out.terminated.push(o.terminated);
-            out.truncated.push(o.truncated);
-            out.error.push(o.error);
-            out.success.push(o.success);
-            out.failure.push(o.failure);
-        }
         let numpy = py.import("numpy")?;
-        let bools = |v: Vec<bool>| numpy.call_method1("array", (v, "bool"));
+        let floats = |f: fn(&StepOutcome) -> f64| {
+            PyArray1::from_vec(py, outcomes.iter().map(f).collect()).into_any()
+        };
+        let bools = |f: fn(&StepOutcome) -> bool| {
+            numpy.call_method1(
+                "array",
+                (outcomes.iter().map(f).collect::<Vec<_>>(), "bool"),
+            )
+        };
         Ok((
             self.observe(py)?,
-            PyArray1::from_vec(py, out.reward).into_any(),
-            bools(out.terminated)?,
-            bools(out.truncated)?,
-            PyArray1::from_vec(py, out.error).into_any(),
-            bools(out.success)?,
-            out.failure,
+            floats(|o| o.reward),
+            bools(|o| o.terminated)?,
+            bools(|o| o.truncated)?,
+            floats(|o| o.error),
+            bools(|o| o.success)?,
+            outcomes.iter().map(|o| o.failure.clone()).collect(),
         ))
     }
 

@@ -18,11 +18,11 @@
 
 use crate::randomize::Randomization;
 use glam::Vec3;
-use rapier_dlo::common::Feature;
 use rapier_dlo::common::rng::Rng;
+use rapier_dlo::common::{Feature, gripper_kinds};
 use rapier_dlo::scene::{GripperKind, Scene, TaskKind};
 use rapier_dlo::sim::{DloWorld, SimError};
-use rapier_dlo_experiments::tasks::path_goal;
+use rapier_dlo_experiments::tasks::{path_goal, task_targets};
 
 /// The command bound of a translating axis without a speed limit, m/s.
 pub const DEFAULT_SPEED_BOUND: f32 = 1.0;
@@ -104,13 +104,7 @@ impl TaskEnv {
                 "the scene has no gripper: an environment's action moves one".into(),
             ));
         }
-        let targets: Vec<(Feature, Vec3)> = match &task.kind {
-            TaskKind::FixedTarget { feature, position } => vec![(*feature, Vec3::from(*position))],
-            TaskKind::Path { feature, waypoints } => vec![(*feature, Vec3::from(waypoints[0].1))],
-            TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
-                targets.iter().map(|(f, p)| (*f, Vec3::from(*p))).collect()
-            }
-        };
+        let targets = task_targets(&task.kind);
         let goal_count = match task.kind {
             TaskKind::Shape { .. } => targets.len(),
             _ => 1,
@@ -120,7 +114,7 @@ impl TaskEnv {
             _ => None,
         };
         let period = 1.0 / scene.control_rate_hz.get() as f64;
-        let command_dim = scene.gripper_kinds().iter().map(|k| k.command_dim()).sum();
+        let command_dim = gripper_kinds::command_dim(&scene.gripper_kinds());
         Ok(TaskEnv {
             max_steps: (task.duration.get() as f64 / period).round() as usize,
             tolerance: task.tolerance.get() as f64,
@@ -218,7 +212,7 @@ impl TaskEnv {
 
     /// Pose components of the grippers.
     pub fn pose_dim(&self) -> usize {
-        self.base.gripper_kinds().iter().map(|k| k.pose_dim()).sum()
+        gripper_kinds::pose_dim(&self.base.gripper_kinds())
     }
 
     /// Control steps before truncation.

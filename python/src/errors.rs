@@ -37,6 +37,12 @@ pub fn value_error(message: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(message.to_string())
 }
 
+/// Feature `number` (numbered from 1, as in the paper), for the argument `what`.
+pub fn feature_number(number: usize, what: &str) -> PyResult<rapier_dlo::Feature> {
+    rapier_dlo::Feature::new(number)
+        .ok_or_else(|| value_error(format!("{what}: features are numbered from 1")))
+}
+
 /// A scene that cannot be read (`OSError`) or is invalid (`ValueError` naming the field).
 pub fn scene_error(e: SceneError) -> PyErr {
     match e {

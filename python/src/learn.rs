@@ -1,12 +1,13 @@
 //! Data sets, open-loop collection, training and models, from numpy.
 
 use crate::arrays::{Dim, float_array, to_array};
-use crate::errors::{collect_error, dataset_error, model_error, train_error, value_error};
+use crate::errors::{
+    collect_error, dataset_error, feature_number, model_error, train_error, value_error,
+};
 use crate::json::{from_json, merge, to_json, to_python};
 use crate::scene::PyScene;
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use rapier_dlo::common::Feature;
 use rapier_dlo::learn::dataset::{Dataset, DatasetMeta};
 use rapier_dlo::learn::eval::evaluate;
 use rapier_dlo::learn::{GripperKind, Layout, Rbfn, train};
@@ -83,7 +84,6 @@ impl PyDataset {
                 "sample_period: must be a positive number of seconds",
             ));
         }
-        let layout = Layout::new(0, kinds.clone());
         let (x, shape) = float_array(features, "features", &[Dim::Any, Dim::Any, Dim::Is(3)])?;
         let (rows, m) = (shape[0], shape[1]);
         if rows == 0 || m == 0 {
@@ -91,6 +91,7 @@ impl PyDataset {
                 "features: need at least one row and one feature",
             ));
         }
+        let layout = Layout::new(m, kinds);
         let (xdot, _) = float_array(
             feature_velocities,
             "feature_velocities",
@@ -109,7 +110,6 @@ impl PyDataset {
                 episode.len()
             )));
         }
-        let layout = Layout::new(m, kinds);
         let mut meta = DatasetMeta::external(&layout, sample_period, description);
         meta.episodes = episode.iter().max().map_or(1, |e| *e as usize + 1);
         Ok(PyDataset {
@@ -364,8 +364,7 @@ impl PyModel {
         data: &PyDataset,
         target: usize,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let feature = Feature::new(target)
-            .ok_or_else(|| value_error("target: features are numbered from 1"))?;
+        let feature = feature_number(target, "target")?;
         let (metrics, _) = evaluate(&self.inner, &data.inner, feature).map_err(model_error)?;
         to_python(py, &metrics)
     }

@@ -72,12 +72,16 @@ impl Randomization {
         self.ranges.is_empty()
     }
 
-    /// `base` with every ranged field drawn from `rng`, validated.
+    /// `base` with every ranged field drawn from `rng`, validated (`base` itself, and no
+    /// number drawn, when nothing is randomised).
     ///
     /// # Errors
     /// A message naming the field when the drawn scene is invalid (a radius too large for a
     /// drawn length, say).
     pub fn draw(&self, base: &Scene, rng: &mut Rng) -> Result<Scene, String> {
+        if self.is_empty() {
+            return Ok(base.clone());
+        }
         let mut value = serde_json::to_value(base).map_err(|e| e.to_string())?;
         for (path, low, high) in &self.ranges {
             let drawn = rng.range(*low, *high);

@@ -133,11 +133,7 @@ impl PyScene {
     /// Number of command components n (3 per translating gripper, 6 per six-DoF one).
     #[getter]
     fn command_dim(&self) -> usize {
-        self.inner
-            .gripper_kinds()
-            .iter()
-            .map(|k| k.command_dim())
-            .sum()
+        rapier_dlo::common::gripper_kinds::command_dim(&self.inner.gripper_kinds())
     }
 
     /// The control period, s.

@@ -1,16 +1,15 @@
 //! `World`: a scene's rope simulated headless, stepped one control period at a time from numpy.
 
 use crate::arrays::{Dim, float_array, matrix3_array, to_array};
-use crate::errors::{SimulationError, sim_error, value_error};
+use crate::errors::{SimulationError, feature_number, sim_error, value_error};
 use crate::json::{to_json, to_python};
 use crate::randomize::Randomization;
 use crate::scene::PyScene;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rapier_dlo::common::Feature;
 use rapier_dlo::common::rng::Rng;
 use rapier_dlo::scene::Scene;
-use rapier_dlo::sim::{DloWorld, NailId};
+use rapier_dlo::sim::{DloWorld, NailId, SimError};
 use serde::Serialize;
 
 /// A rope simulated headless at its scene's control rate.
@@ -53,6 +52,14 @@ struct Invariants {
 }
 
 impl PyWorld {
+    /// The exception of a failed step; a physics failure also marks the world as unusable.
+    fn failure(&mut self, e: SimError) -> PyErr {
+        if e.is_physics_failure() {
+            self.failed = Some(e.to_string());
+        }
+        sim_error(e)
+    }
+
     fn check_usable(&self) -> PyResult<()> {
         match &self.failed {
             Some(why) => Err(SimulationError::new_err(format!(
@@ -76,29 +83,74 @@ impl PyWorld {
     }
 }
 
+/// The domain randomisation of a `randomize` argument (None: none) over `base`.
+pub(crate) fn randomization_arg(
+    randomize: Option<&Bound<'_, PyAny>>,
+    base: &Scene,
+) -> PyResult<Randomization> {
+    match randomize {
+        Some(r) if !r.is_none() => {
+            Randomization::parse(to_json(r, "randomize")?, base).map_err(value_error)
+        }
+        _ => Ok(Randomization::default()),
+    }
+}
+
+/// Feature `feature`'s (from 1) true local Jacobian in `world`, by finite differences of forks
+/// (the benchmark's oracle), as a (3, 3) array; the GIL is released while the forks step.
+pub(crate) fn oracle_array<'py>(
+    py: Python<'py>,
+    world: &DloWorld,
+    feature: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let count = world.features().len();
+    let f = feature_number(feature, "feature")?;
+    if f.index() >= count {
+        return Err(value_error(format!(
+            "feature: {feature} is not one of the features 1..={count}"
+        )));
+    }
+    let j = py
+        .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, f))
+        .map_err(sim_error)?;
+    matrix3_array(py, &j)
+}
+
+/// `world`'s feature positions now, (m, 3).
+fn features_array<'py>(py: Python<'py>, world: &DloWorld) -> PyResult<Bound<'py, PyAny>> {
+    let m = world.features().len();
+    to_array(py, world.flat_features().to_vec(), &[m, 3])
+}
+
+/// `world`'s feature velocities over the last period, (m, 3).
+fn feature_velocities_array<'py>(py: Python<'py>, world: &DloWorld) -> PyResult<Bound<'py, PyAny>> {
+    let m = world.features().len();
+    to_array(py, world.flat_feature_velocities().to_vec(), &[m, 3])
+}
+
+/// `world`'s gripper poses now, (p,).
+fn gripper_poses_array<'py>(py: Python<'py>, world: &DloWorld) -> PyResult<Bound<'py, PyAny>> {
+    let poses = world.gripper_poses();
+    let p = poses.len();
+    to_array(py, poses, &[p])
+}
+
+/// The command `world` applied over the last period, (n,).
+fn command_array<'py>(py: Python<'py>, world: &DloWorld) -> PyResult<Bound<'py, PyAny>> {
+    let n = world.command().len();
+    to_array(py, world.command().to_vec(), &[n])
+}
+
 /// What a controller sees of `world` now (see `World.observation`).
 pub(crate) fn observation_dict<'py>(
     py: Python<'py>,
     world: &DloWorld,
 ) -> PyResult<Bound<'py, PyDict>> {
     let obs = PyDict::new(py);
-    let m = world.features().len();
-    let n = world.command().len();
-    let poses = world.gripper_poses();
-    let p = poses.len();
-    obs.set_item(
-        "features",
-        to_array(py, world.flat_features().to_vec(), &[m, 3])?,
-    )?;
-    obs.set_item(
-        "feature_velocities",
-        to_array(py, world.flat_feature_velocities().to_vec(), &[m, 3])?,
-    )?;
-    obs.set_item(
-        "last_command",
-        to_array(py, world.command().to_vec(), &[n])?,
-    )?;
-    obs.set_item("gripper_poses", to_array(py, poses, &[p])?)?;
+    obs.set_item("features", features_array(py, world)?)?;
+    obs.set_item("feature_velocities", feature_velocities_array(py, world)?)?;
+    obs.set_item("last_command", command_array(py, world)?)?;
+    obs.set_item("gripper_poses", gripper_poses_array(py, world)?)?;
     obs.set_item("locked", world.locked())?;
     obs.set_item("time", world.time())?;
     obs.set_item("period", world.control_period() as f64)?;
@@ -117,18 +169,9 @@ impl PyWorld {
         seed: Option<u64>,
     ) -> PyResult<PyWorld> {
         let base = scene.inner.clone();
-        let randomization = match randomize {
-            Some(r) => {
-                Randomization::parse(to_json(r, "randomize")?, &base).map_err(value_error)?
-            }
-            None => Randomization::default(),
-        };
+        let randomization = randomization_arg(randomize, &base)?;
         let mut rng = Rng::new(seed.unwrap_or(0));
-        let scene = if randomization.is_empty() {
-            base.clone()
-        } else {
-            randomization.draw(&base, &mut rng).map_err(value_error)?
-        };
+        let scene = randomization.draw(&base, &mut rng).map_err(value_error)?;
         let world = py.detach(|| DloWorld::new(&scene)).map_err(sim_error)?;
         Ok(PyWorld {
             base,
@@ -148,12 +191,10 @@ impl PyWorld {
         if let Some(seed) = seed {
             self.rng = Rng::new(seed);
         }
-        if !self.randomization.is_empty() {
-            self.scene = self
-                .randomization
-                .draw(&self.base, &mut self.rng)
-                .map_err(value_error)?;
-        }
+        self.scene = self
+            .randomization
+            .draw(&self.base, &mut self.rng)
+            .map_err(value_error)?;
         let scene = &self.scene;
         self.world = py.detach(|| DloWorld::new(scene)).map_err(sim_error)?;
         self.nails.clear();
@@ -175,12 +216,7 @@ impl PyWorld {
         let stepped = py.detach(|| world.step_command(&command).map(|a| a.to_vec()));
         match stepped {
             Ok(applied) => to_array(py, applied, &[n]),
-            Err(e) => {
-                if e.is_physics_failure() {
-                    self.failed = Some(e.to_string());
-                }
-                Err(sim_error(e))
-            }
+            Err(e) => Err(self.failure(e)),
         }
     }
 
@@ -204,41 +240,32 @@ impl PyWorld {
             }
         };
         let world = &mut self.world;
-        let stepped = py.detach(|| {
+        let stepped: Result<(), SimError> = py.detach(|| {
             for k in 0..rows {
                 let row = if count.is_some() { 0 } else { k };
                 world.step_command(&commands[row * n..(row + 1) * n])?;
             }
             Ok(())
         });
-        stepped.map_err(|e: rapier_dlo::sim::SimError| {
-            if e.is_physics_failure() {
-                self.failed = Some(e.to_string());
-            }
-            sim_error(e)
-        })
+        stepped.map_err(|e| self.failure(e))
     }
 
     /// Feature positions at the last control step, shape (m, 3), m.
     #[getter]
     fn features<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let m = self.world.features().len();
-        to_array(py, self.world.flat_features().to_vec(), &[m, 3])
+        features_array(py, &self.world)
     }
 
     /// Feature velocities over the last control period, shape (m, 3), m/s.
     #[getter]
     fn feature_velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let m = self.world.features().len();
-        to_array(py, self.world.flat_feature_velocities().to_vec(), &[m, 3])
+        feature_velocities_array(py, &self.world)
     }
 
     /// The grippers' poses, shape (p,).
     #[getter]
     fn gripper_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let poses = self.world.gripper_poses();
-        let p = poses.len();
-        to_array(py, poses, &[p])
+        gripper_poses_array(py, &self.world)
     }
 
     /// Every link's pose, shape (links, 7): centre (m), then quaternion x, y, z, w.
@@ -252,8 +279,7 @@ impl PyWorld {
     /// The command applied over the last control period, shape (n,).
     #[getter]
     fn command<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.world.command().len();
-        to_array(py, self.world.command().to_vec(), &[n])
+        command_array(py, &self.world)
     }
 
     /// The features' arc lengths from the fixed end, shape (m,), m.
@@ -361,8 +387,7 @@ impl PyWorld {
     /// now; returns the nail's id for `release` and `nail_drift`.
     fn nail_feature(&mut self, feature: usize) -> PyResult<usize> {
         self.check_usable()?;
-        let f = Feature::new(feature)
-            .ok_or_else(|| value_error("feature: features are numbered from 1"))?;
+        let f = feature_number(feature, "feature")?;
         let nail = self.world.nail_feature(f).map_err(sim_error)?;
         self.nails.push(Some(nail));
         Ok(self.nails.len() - 1)
@@ -394,13 +419,7 @@ impl PyWorld {
     /// world (the benchmark's oracle), shape (3, 3): d(feature velocity)/d(gripper velocity).
     fn oracle_jacobian<'py>(&self, py: Python<'py>, feature: usize) -> PyResult<Bound<'py, PyAny>> {
         self.check_usable()?;
-        let f = Feature::new(feature)
-            .ok_or_else(|| value_error("feature: features are numbered from 1"))?;
-        let world = &self.world;
-        let j = py
-            .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, f))
-            .map_err(sim_error)?;
-        matrix3_array(py, &j)
+        oracle_array(py, &self.world, feature)
     }
 
     fn __repr__(&self) -> String {
