@@ -12,7 +12,7 @@ use rapier_dlo::collect::collect;
 use rapier_dlo::common::rng::Rng;
 use rapier_dlo::learn::kmeans;
 use rapier_dlo::learn::train::{TrainData, TrainReport, fit, kmeans_config, with_threads};
-use rapier_dlo::learn::{Dataset, Rbfn};
+use rapier_dlo::learn::{Dataset, JacobianPrior, Rbfn};
 use rapier_dlo::scene::Count;
 use rapier_dlo_experiments::RunOptions;
 use std::path::{Path, PathBuf};
@@ -51,7 +51,8 @@ fn main() {
         d
     });
     let spec = &scene.training;
-    let (nrm, train_data) = TrainData::prepare(&[&data], spec).expect("training data");
+    let (nrm, train_data) =
+        TrainData::prepare(&[&data], spec, &JacobianPrior::None).expect("training data");
     let mut rng = Rng::new(spec.seed);
     let (mu, sigma) = kmeans::init_neurons(
         &train_data.phi,

@@ -4,8 +4,11 @@
 //! ```text
 //! cargo run --release --example train -- data/train5.csv --out models/m5.ron
 //! cargo run --release --example train -- data/train5.csv --out models/m5.ron \
-//!     --scene scenes/free_motion.ron --input relative
+//!     --scene scenes/free_motion.ron --input relative --prior constant
 //! ```
+//! `--prior constant` (or `diminishing-rigidity`) makes the network learn the residual of a
+//! Jacobian fitted on the same data, so that far from the data it predicts the prior's instead
+//! of zero (docs/grippers_and_data.md, the generalisation study).
 //! With `--scene`, data sets of another rope or feature layout than the scene's are refused
 //! (`--allow-mismatch` trains anyway, with a warning). A mix of ropes is refused too
 //! (`--mix-ropes` trains one model on all of them; the model records every source).
@@ -16,7 +19,7 @@ mod support;
 use clap::ValueEnum;
 use rapier_dlo::Scene;
 use rapier_dlo::learn::{Dataset, InputRepresentation, train};
-use rapier_dlo::scene::{Count, Provenance, TrainSpec};
+use rapier_dlo::scene::{Count, PriorKind, Provenance, TrainSpec};
 use std::path::PathBuf;
 
 /// The network's input (see `TrainSpec::input`).
@@ -26,6 +29,17 @@ enum Input {
     World,
     /// Unit vectors between consecutive features and from the first to the last.
     Relative,
+}
+
+/// The physics prior the network learns the residual of (see `TrainSpec::prior`).
+#[derive(Clone, Copy, ValueEnum)]
+enum Prior {
+    /// None: the network alone (the paper's).
+    None,
+    /// The constant Jacobian fitted on the data.
+    Constant,
+    /// Berenson's diminishing rigidity, its rigidity fitted on the data.
+    DiminishingRigidity,
 }
 
 /// Train the RBFN Jacobian model.
@@ -44,6 +58,10 @@ struct Args {
     /// Predict angular Jacobian columns per unit rope length (rotating grippers).
     #[arg(long)]
     angular_by_length: bool,
+    /// The prior the network learns the residual of (default: the scene's `training.prior`,
+    /// else none).
+    #[arg(long, value_enum)]
+    prior: Option<Prior>,
     /// Epochs (default: the scene's `training.epochs`).
     #[arg(long)]
     epochs: Option<usize>,
@@ -77,6 +95,12 @@ fn main() -> anyhow::Result<()> {
         None => {}
     }
     spec.angular_by_length |= args.angular_by_length;
+    match args.prior {
+        Some(Prior::None) => spec.prior = PriorKind::None,
+        Some(Prior::Constant) => spec.prior = PriorKind::Constant,
+        Some(Prior::DiminishingRigidity) => spec.prior = PriorKind::DiminishingRigidity,
+        None => {}
+    }
     spec.mix_ropes |= args.mix_ropes;
     let sets = args
         .data
@@ -109,8 +133,9 @@ fn main() -> anyhow::Result<()> {
         model.save_json(json)?;
     }
     println!(
-        "trained a {:?} model (m = {}, n = {}) on {} samples: k-means {:.1} s, {} epochs {:.1} s, final loss {:.5}; wrote {}",
+        "trained a {:?} model on prior {:?} (m = {}, n = {}) on {} samples: k-means {:.1} s, {} epochs {:.1} s, final loss {:.5}; wrote {}",
         model.input,
+        model.prior.kind(),
         model.m,
         model.n,
         report.samples,

@@ -289,6 +289,13 @@ impl PyModel {
         format!("{:?}", self.inner.input)
     }
 
+    /// The prior the network's output is added to (`"None"`, `"Constant"` or
+    /// `"DiminishingRigidity"`; trained with `settings={"prior": ...}`).
+    #[getter]
+    fn prior(&self) -> String {
+        format!("{:?}", self.inner.prior.kind())
+    }
+
     /// The Jacobians of every feature, batched over leading axes: features (..., m, 3), poses
     /// (..., p) (optional for a model whose input does not read them; zeros then), result
     /// (..., m, 3, n), float32.

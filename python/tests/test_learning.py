@@ -127,4 +127,15 @@ def test_any_representation_and_gripper_layout_trains():
     assert model.n == 12 and model.grippers == ["SixDof", "SixDof"]
     assert model.jacobians(data.features[:2], data.poses[:2]).shape == (2, 10, 3, 12)
     relative, _ = rd.train(data, scene=dual, settings={"epochs": 5, "neurons": 16, "input": "Relative"})
-    assert relative.input == "Relative"
+    assert relative.input == "Relative" and relative.prior == "None"
+    # Far from every training shape a model on a prior predicts the prior's Jacobian, not zero.
+    on_prior, _ = rd.train(data, scene=dual, settings={
+        "epochs": 5, "neurons": 16, "prior": "DiminishingRigidity", "angular_by_length": True})
+    assert on_prior.prior == "DiminishingRigidity"
+    far = data.features[:1] + 50.0
+    poses = data.poses[:1].copy()
+    poses[:, [0, 1, 2, 7, 8, 9]] += 50.0
+    assert np.abs(relative.jacobians(far, poses)).max() > 0  # relative input: shape, not place
+    assert np.abs(model.jacobians(far, poses)).max() < 1e-6
+    held = on_prior.jacobians(far, poses)[0, 9]  # the far end, held by gripper 2
+    assert held[0, 6] > 0.5 and np.allclose(held[:, 6:9], held[0, 6] * np.eye(3), atol=1e-5)

@@ -132,6 +132,10 @@ pub struct AdaptiveController {
     inv_sigma2: Vec<f32>,
     /// The rope-length proxy of the current observation (1 unless `angular_by_length`).
     length: f64,
+    /// The model's prior Jacobians of the current observation, `3 m n` in the stored weights'
+    /// units (empty without a prior). The online update changes the network's weights only.
+    prior: Vec<f64>,
+    prior_f32: Vec<f32>,
     last_model_error: Option<f64>,
     updates: u64,
 }
@@ -186,6 +190,8 @@ impl AdaptiveController {
             mu_norm2,
             inv_sigma2,
             length: 1.0,
+            prior: Vec::new(),
+            prior_f32: Vec::new(),
             last_model_error: None,
             updates: 0,
         }
@@ -221,9 +227,14 @@ impl AdaptiveController {
     fn stored_jacobian(&self, i: usize) -> DMatrix<f64> {
         let (q, n) = (self.model.q, self.model.n);
         DMatrix::from_fn(3, n, |r, c| {
-            let row = (i * 3 * n + c * 3 + r) * q;
-            dot4(&self.weights[row..row + q], &self.theta64)
+            let at = i * 3 * n + c * 3 + r;
+            dot4(&self.weights[at * q..(at + 1) * q], &self.theta64) + self.prior_at(at)
         })
+    }
+
+    /// Entry `at` of the prior Jacobians (eq. 3 layout), stored units; 0 without a prior.
+    fn prior_at(&self, at: usize) -> f64 {
+        self.prior.get(at).copied().unwrap_or(0.0)
     }
 
     /// Feature `i`'s Jacobian in physical units.
@@ -247,6 +258,20 @@ impl AdaptiveController {
         self.model.normalise_input(&self.phi, &mut self.scratch);
         if self.model.angular_by_length {
             self.length = feature_polyline_length(features) as f64;
+        }
+        if !self.model.prior.is_none() {
+            self.prior_f32.resize(self.model.output_dim(), 0.0);
+            self.prior_f32.fill(0.0);
+            self.model
+                .prior
+                .add_to(&self.layout, features, poses, &mut self.prior_f32);
+            let n = self.model.n;
+            let mut prior = std::mem::take(&mut self.prior);
+            prior.resize(self.prior_f32.len(), 0.0);
+            for (k, (p, v)) in prior.iter_mut().zip(&self.prior_f32).enumerate() {
+                *p = *v as f64 / self.column_factor((k / 3) % n);
+            }
+            self.prior = prior;
         }
         let q = self.model.q;
         let phi2: f32 = self.scratch.iter().map(|v| v * v).sum();
@@ -325,8 +350,8 @@ impl AdaptiveController {
     fn jacobian3(&self, i: usize) -> Matrix3<f64> {
         let q = self.model.q;
         Matrix3::from_fn(|r, c| {
-            let row = (i * 9 + c * 3 + r) * q;
-            dot4(&self.weights[row..row + q], &self.theta64)
+            let at = i * 9 + c * 3 + r;
+            dot4(&self.weights[at * q..(at + 1) * q], &self.theta64) + self.prior_at(at)
         })
     }
 
@@ -523,6 +548,57 @@ mod tests {
         c.activate(&phi, &[0.0; 3]);
         for (a, b) in c.theta.iter().zip(&theta) {
             assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn the_controller_predicts_what_a_model_with_a_prior_predicts() {
+        use crate::learn::{GripperKind, JacobianPrior, Layout};
+        let mut rng = crate::common::rng::Rng::new(5);
+        let (m, q) = (5, 11);
+        let layout = Layout::new(m, vec![GripperKind::SixDof; 2]);
+        let d = 3 * m + 12;
+        let nrm = crate::learn::rbfn::Normalisation {
+            phi_mean: vec![0.0; d],
+            phi_scale: 0.3,
+            phi_scale_orientation: 1.0,
+            xdot_scale: 0.02,
+            rdot_scale: 0.03,
+            rdot_scale_angular: 0.2,
+        };
+        let mu = (0..q * d).map(|_| rng.normal() as f32).collect();
+        let sigma = (0..q).map(|_| 3.0 + rng.uniform() as f32).collect();
+        let mut model = Rbfn::with_input(
+            &layout,
+            crate::learn::InputRepresentation::WorldPositions,
+            true,
+            nrm,
+            mu,
+            sigma,
+        );
+        model.w.iter_mut().for_each(|w| *w = rng.normal() as f32);
+        model.prior = JacobianPrior::DiminishingRigidity { rigidity: 4.0 };
+        let features: Vec<f32> = (0..m)
+            .flat_map(|i| [0.1 * i as f32, 0.02 * rng.normal() as f32, 0.3])
+            .collect();
+        let mut poses = features[..3].to_vec();
+        poses.extend([0.0, 0.0, 0.0, 1.0]);
+        poses.extend_from_slice(&features[3 * m - 3..]);
+        poses.extend([0.0, 0.0, 0.0, 1.0]);
+        let mut expected = vec![0.0; model.output_dim()];
+        model.jacobians(&features, &poses, &mut expected);
+        let mut c = AdaptiveController::new(model, AdaptiveParams::default());
+        for i in 0..m {
+            let j = c.estimate(&features, &poses, Feature::from_index(i));
+            for col in 0..12 {
+                for r in 0..3 {
+                    let e = expected[i * 36 + col * 3 + r] as f64;
+                    assert!(
+                        (j[(r, col)] - e).abs() < 1e-4 * (1.0 + e.abs()),
+                        "{i} {col} {r}"
+                    );
+                }
+            }
         }
     }
 }

@@ -1,14 +1,15 @@
-//! Offline evaluation of Jacobian models on held-out data (the paper's offline study), and the
-//! constant-Jacobian floor every learned model has to beat, for any features and grippers.
+//! Offline evaluation of Jacobian models on held-out data (the paper's offline study), for any
+//! features and grippers: the network, and the priors of [`super::prior`] it has to beat.
 //!
 //! Reads a [`Dataset`] and anything that implements [`JacobianModel`]; writes nothing.
 
 use super::dataset::Dataset;
-use super::layout::{FEATURE_DIM, Layout};
+use super::layout::Layout;
 use super::linalg::{feature_jacobian, pinv};
+pub use super::prior::{ConstantJacobian, DiminishingRigidity};
 use super::rbfn::{ModelError, Rbfn};
 use crate::common::Feature;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use serde::Serialize;
 
 /// Anything that gives the Jacobians of all features for an observation, in the layout of
@@ -30,59 +31,21 @@ impl JacobianModel for Rbfn {
     }
 }
 
-/// One Jacobian per feature, the same for every shape: the least-squares fit of
-/// `xdot_i = J_i rdot` over a data set.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ConstantJacobian {
-    /// The features and grippers.
-    pub layout: Layout,
-    /// `3 m n` values in the [`JacobianModel`] layout.
-    pub values: Vec<f32>,
-}
-
-impl ConstantJacobian {
-    /// Fits `J_i = (sum xdot_i rdot^T)(sum rdot rdot^T)^+` for every feature (a pseudo-inverse,
-    /// so commands that never move along some component, e.g. a locked axis, give zero columns).
-    /// The sets must share one layout ([`Dataset::check_compatible`]); the first one's is used.
-    pub fn fit(sets: &[&Dataset]) -> ConstantJacobian {
-        let layout = sets
-            .first()
-            .map_or_else(|| Layout::paper(0), |s| s.meta.layout());
-        let (m, n) = (layout.m, layout.n());
-        let mut rr = DMatrix::<f64>::zeros(n, n);
-        let mut xr = vec![DMatrix::<f64>::zeros(FEATURE_DIM, n); m];
-        for s in sets {
-            for t in 0..s.len() {
-                let r = DVector::from_iterator(n, s.command(t).iter().map(|v| *v as f64));
-                rr += &r * r.transpose();
-                let xdot = s.shape_velocity(t);
-                for (i, acc) in xr.iter_mut().enumerate() {
-                    let x =
-                        DVector::from_iterator(3, xdot[3 * i..3 * i + 3].iter().map(|v| *v as f64));
-                    *acc += x * r.transpose();
-                }
-            }
-        }
-        let inv = pinv(&rr, 1e-9);
-        let mut values = vec![0.0; m * 3 * n];
-        for (i, acc) in xr.iter().enumerate() {
-            let j = acc * &inv;
-            for c in 0..n {
-                for r in 0..3 {
-                    values[i * 3 * n + c * 3 + r] = j[(r, c)] as f32;
-                }
-            }
-        }
-        ConstantJacobian { layout, values }
-    }
-}
-
 impl JacobianModel for ConstantJacobian {
     fn layout(&self) -> Layout {
         self.layout.clone()
     }
-    fn jacobians(&self, _features: &[f32], _poses: &[f32], out: &mut [f32]) {
-        out.copy_from_slice(&self.values);
+    fn jacobians(&self, features: &[f32], _poses: &[f32], out: &mut [f32]) {
+        ConstantJacobian::jacobians(self, features, out)
+    }
+}
+
+impl JacobianModel for DiminishingRigidity {
+    fn layout(&self) -> Layout {
+        self.layout.clone()
+    }
+    fn jacobians(&self, features: &[f32], poses: &[f32], out: &mut [f32]) {
+        DiminishingRigidity::jacobians(self, features, poses, out)
     }
 }
 

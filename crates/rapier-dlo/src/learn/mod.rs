@@ -10,7 +10,8 @@
 //! - [`dataset`]: the CSV + RON-sidecar data set format.
 //! - [`kmeans`]: k-means initialisation of the neurons.
 //! - [`mod@train`]: Adam on the smooth-L1 loss (eqs. 8-10), deterministic for any thread count.
-//! - [`eval`]: offline metrics and the constant-Jacobian floor.
+//! - [`prior`]: the constant and diminishing-rigidity Jacobians, as baselines and as priors.
+//! - [`eval`]: offline metrics of any Jacobian model.
 //! - [`linalg`]: sgemm, the truncated pseudo-inverse, the Jacobian layout.
 
 pub mod dataset;
@@ -19,6 +20,7 @@ pub mod input;
 pub mod kmeans;
 pub mod layout;
 pub mod linalg;
+pub mod prior;
 pub mod rbfn;
 pub mod train;
 
@@ -31,5 +33,6 @@ pub use dataset::{
 };
 pub use input::InputRepresentation;
 pub use layout::{GripperKind, Layout};
+pub use prior::{ConstantJacobian, DiminishingRigidity, JacobianPrior};
 pub use rbfn::{ModelError, Normalisation, Rbfn};
 pub use train::{TrainError, TrainReport, train};

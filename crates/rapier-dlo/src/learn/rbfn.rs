@@ -11,6 +11,7 @@
 
 use super::input::{InputRepresentation, feature_polyline_length};
 use super::layout::{GripperKind, Layout};
+use super::prior::JacobianPrior;
 use crate::common::fs::{WriteError, write_atomically};
 use crate::common::gripper_kinds;
 use crate::scene::Provenance;
@@ -193,6 +194,10 @@ pub struct Rbfn {
     pub sigma: Vec<f32>,
     /// Output weights, `(m l n) x q` row-major, in normalised units.
     pub w: Vec<f32>,
+    /// The prior the network's output is added to (none in files written before priors, and
+    /// then not written, so such files stay byte for byte the same).
+    #[serde(default, skip_serializing_if = "JacobianPrior::is_none")]
+    pub prior: JacobianPrior,
     /// The ropes and feature layouts of the training data (several when trained with
     /// `mix_ropes`; empty when unknown, e.g. a model saved before provenance was recorded).
     #[serde(default)]
@@ -242,6 +247,7 @@ impl Rbfn {
             mu,
             sigma,
             w: vec![0.0; m * l * n * q],
+            prior: JacobianPrior::None,
             provenance: Vec::new(),
         }
     }
@@ -329,9 +335,16 @@ impl Rbfn {
     }
 
     /// All `m` Jacobians in physical units from activations: `out[i*l*n + c*l + j]` is
-    /// `J^{x_i}_{j c}` (eq. 3 layout). `features` (the `3 m` positions) is only read for the
-    /// rope-length proxy of a model with [`Rbfn::angular_by_length`].
-    pub fn jacobians_from_activations(&self, theta: &[f32], features: &[f32], out: &mut [f32]) {
+    /// `J^{x_i}_{j c}` (eq. 3 layout), the network's output plus its [`Rbfn::prior`].
+    /// `features` (the `3 m` positions) and `poses` (the grippers' pose components) are read
+    /// by the prior and, for a model with [`Rbfn::angular_by_length`], the rope-length proxy.
+    pub fn jacobians_from_activations(
+        &self,
+        theta: &[f32],
+        features: &[f32],
+        poses: &[f32],
+        out: &mut [f32],
+    ) {
         let length = if self.angular_by_length {
             feature_polyline_length(features)
         } else {
@@ -342,6 +355,7 @@ impl Rbfn {
             let scale = scales[(k / self.l) % self.n];
             *o = scale * row.iter().zip(theta).map(|(w, t)| w * t).sum::<f32>();
         }
+        self.prior.add_to(&self.layout(), features, poses, out);
     }
 
     /// All `m` Jacobians of an observation: `features` the `3 m` positions, `poses` the
@@ -352,7 +366,7 @@ impl Rbfn {
         let mut theta = vec![0.0; self.q];
         self.encode(features, poses, &mut phi);
         self.activations(&phi, &mut scratch, &mut theta);
-        self.jacobians_from_activations(&theta, features, out);
+        self.jacobians_from_activations(&theta, features, poses, out);
     }
 
     /// Checks the model's features and grippers against what it is used with.
@@ -514,6 +528,9 @@ impl Rbfn {
                     model.m, model.l, model.n, model.q
                 )));
             }
+        }
+        if let Some(message) = model.prior.problem(&layout) {
+            return Err(format(message));
         }
         let nrm = &model.normalisation;
         let finite = model

@@ -5,7 +5,8 @@
 //! Reads [`Dataset`]s, writes an [`Rbfn`]. The heavy products run on `matrixmultiply`'s sgemm.
 //! Each mini-batch is cut into fixed chunks whose gradients are computed independently (in
 //! parallel when there are threads) and summed in chunk order, so the trained model is the same
-//! bit for bit whatever the thread count.
+//! bit for bit whatever the thread count. With a prior ([`TrainSpec::prior`]), the prior is
+//! fitted first and the network trained on what it leaves: `e = xdot - (J_prior + J_hat) rdot`.
 //!
 //! Gradients, for one sample with `e = xdot - J_hat rdot` (eq. 8), `h` the smooth-L1 loss and
 //! `g = h'(e)`: `dL/dout_{(i,c,j)} = -g_{ij} rdot_c`; `dL/dW = dL/dout theta^T`;
@@ -15,6 +16,7 @@
 use super::dataset::{Dataset, DatasetError};
 use super::kmeans::{self, KMeansConfig};
 use super::linalg::gemm;
+use super::prior::JacobianPrior;
 use super::rbfn::{Normalisation, Rbfn, neuron_exp};
 use crate::common::progress::{Progress, ProgressFn, Stage};
 use crate::common::rng::Rng;
@@ -100,7 +102,8 @@ impl TrainData {
 
     /// The data sets encoded in `spec`'s input representation, the normalisation fitted to
     /// them (mean input, one scale per input group, RMS speeds per command group) and the
-    /// normalised data.
+    /// normalised data. The targets are what the network has to add to `prior`: the feature
+    /// velocities less the prior's prediction.
     ///
     /// # Errors
     /// [`TrainError::Data`] for sets that do not fit together, [`TrainError::Representation`]
@@ -108,6 +111,7 @@ impl TrainData {
     pub fn prepare(
         sets: &[&Dataset],
         spec: &TrainSpec,
+        prior: &JacobianPrior,
     ) -> Result<(Normalisation, TrainData), TrainError> {
         Dataset::check_compatible(sets)?;
         let layout = sets[0].meta.layout();
@@ -147,7 +151,21 @@ impl TrainData {
                     }
                 }));
             }
+            let start = xdot.len();
             xdot.extend_from_slice(&s.xdot);
+            if !prior.is_none() {
+                let mut jac = vec![0.0; ml * n];
+                for (t, row) in xdot[start..].chunks_exact_mut(ml).enumerate() {
+                    jac.fill(0.0);
+                    prior.add_to(&layout, s.shape(t), s.poses(t), &mut jac);
+                    let command = s.command(t);
+                    for (k, v) in row.iter_mut().enumerate() {
+                        let (i, j) = (k / 3, k % 3);
+                        let column = |c: usize| jac[i * 3 * n + c * 3 + j] * command[c];
+                        *v -= (0..n).map(column).sum::<f32>();
+                    }
+                }
+            }
         }
         let rows = rdot.len() / n;
         let mut mean = vec![0.0f64; d];
@@ -607,7 +625,8 @@ fn train_in_pool(
     progress: ProgressFn<'_>,
 ) -> Result<(Rbfn, TrainReport), TrainError> {
     let sources = Dataset::sources(sets, spec.mix_ropes)?;
-    let (nrm, data) = TrainData::prepare(sets, spec)?;
+    let prior = JacobianPrior::fit(spec.prior, spec.angular_by_length, sets);
+    let (nrm, data) = TrainData::prepare(sets, spec, &prior)?;
     let q = spec.neurons.get();
     if data.len() < q.max(2) {
         return Err(TrainError::TooFewSamples {
@@ -628,6 +647,7 @@ fn train_in_pool(
         sigma,
     );
     model.provenance = sources;
+    model.prior = prior;
     let mut report = TrainReport {
         samples: data.len(),
         kmeans_seconds,
@@ -746,7 +766,8 @@ mod tests {
             angular_by_length,
             ..TrainSpec::default()
         };
-        let (nrm, data) = TrainData::prepare(&[&set], &spec).expect("random data prepare");
+        let (nrm, data) =
+            TrainData::prepare(&[&set], &spec, &JacobianPrior::None).expect("random data prepare");
         let d = data.d;
         let mu: Vec<f32> = (0..q * d).map(|_| g(1.0)).collect();
         let sigma: Vec<f32> = (0..q).map(|_| 1.5 * (d as f32).sqrt() + g(0.1)).collect();

@@ -84,6 +84,20 @@ pub enum InputRepresentation {
     Relative,
 }
 
+/// What a model predicts its Jacobians on top of ([`crate::learn::prior`]): with a prior the
+/// network learns only the residual, and far from its training data, where every Gaussian
+/// neuron fades to zero, its prediction falls back to the prior's instead of to zero.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Deserialize, Serialize)]
+pub enum PriorKind {
+    /// No prior: the paper's network alone.
+    #[default]
+    None,
+    /// The constant Jacobian fitted on the training data by least squares.
+    Constant,
+    /// Berenson's diminishing-rigidity Jacobian, its rigidity fitted on the training data.
+    DiminishingRigidity,
+}
+
 /// Offline training of the RBFN (eqs. 3-10).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -122,6 +136,9 @@ pub struct TrainSpec {
     /// polyline through the features), so they carry over to ropes of other lengths.
     #[serde(skip_serializing_if = "is_default")]
     pub angular_by_length: bool,
+    /// The physics prior the network learns the residual of (default: none, the paper's).
+    #[serde(skip_serializing_if = "is_default")]
+    pub prior: PriorKind,
 }
 
 impl Default for TrainSpec {
@@ -143,6 +160,7 @@ impl Default for TrainSpec {
             mix_ropes: false,
             input: InputRepresentation::WorldPositions,
             angular_by_length: false,
+            prior: PriorKind::None,
         }
     }
 }

@@ -36,7 +36,7 @@ pub use error::SceneError;
 pub use features::FeatureSpec;
 pub use gripper::{GripperKind, GripperSpec, LockedAxes};
 pub use invariants::InvariantSpec;
-pub use learning::{CollectSpec, InputRepresentation, TrainSpec};
+pub use learning::{CollectSpec, InputRepresentation, PriorKind, TrainSpec};
 pub use motion::Motion;
 pub use obstacle::Obstacle;
 pub use physics::{DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, multibody_pieces};
