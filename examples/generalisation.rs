@@ -1,21 +1,22 @@
-//! Trains on many ropes and tests on ropes none of them was: one model on world-frame feature
-//! positions (the paper's input), one on relative unit vectors, and a constant Jacobian fitted
-//! on the same data, scored by the relative RMS error of their predicted feature velocities on
-//! a held-out rope length and a held-out stiffness (both inside the training range), and on a
-//! length beyond it.
+//! Trains on many ropes and tests on ropes none of them was: networks on world-frame feature
+//! positions (the paper's input) and on relative unit vectors, with and without a physics prior,
+//! beside the constant and diminishing-rigidity Jacobians fitted on the same data. Scored by the
+//! relative RMS error of their predicted feature velocities on held-out ropes inside, just
+//! beyond and far outside the training range, over several seeds with 95% intervals.
 //!
 //! ```text
 //! cargo run --release --example generalisation -- --out out/generalisation
+//! cargo run --release --example generalisation -- --scene scenes/dual_arm_shape.ron --short 0.2 --out out/generalisation_dual_arm
 //! ```
-//! Writes `DIR/metrics.json` and prints the table the README shows. `--quick` runs a small
-//! version (fewer ropes, less data, smaller networks) in well under a minute.
+//! Writes `DIR/metrics.json` and `DIR/tables.md` and prints the tables the docs show.
+//! `--quick` runs a small version (fewer ropes, less data, smaller networks, two seeds).
 
 use clap::Parser;
 use rapier_dlo::Feature;
 use rapier_dlo::Scene;
 use rapier_dlo::common::fs::write_atomically;
 use rapier_dlo_experiments::RunOptions;
-use rapier_dlo_experiments::generalisation::{GeneralisationSpec, HeldOutScores, run};
+use rapier_dlo_experiments::generalisation::{GeneralisationSpec, run};
 use std::path::PathBuf;
 
 mod support;
@@ -26,23 +27,37 @@ struct Args {
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
-    /// The scene whose rope, collection and training settings the variants start from.
+    /// The scene whose rope, grippers, collection and training settings the variants start
+    /// from.
     #[arg(long, default_value = "scenes/free_motion.ron")]
     scene: PathBuf,
     /// A small, fast version.
     #[arg(long)]
     quick: bool,
+    /// Independent collection and training seeds (default: 5, or 2 with `--quick`).
+    #[arg(long)]
+    seeds: Option<usize>,
+    /// The short far test rope, m (default 0.15; the short validation rope is then midway to
+    /// the shortest training rope).
+    #[arg(long)]
+    short: Option<f32>,
 }
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let reporter = support::Reporter::new();
     let base = Scene::load(&args.scene)?;
-    let spec = if args.quick {
+    let mut spec = if args.quick {
         GeneralisationSpec::quick()
     } else {
         GeneralisationSpec::default()
     };
+    if let Some(seeds) = args.seeds {
+        spec.seeds = seeds;
+    }
+    if let Some(length) = args.short {
+        spec = spec.with_short_far_rope(length);
+    }
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()
@@ -51,26 +66,9 @@ fn main() -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)?;
     let path = args.out.join("metrics.json");
     write_atomically(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;
-    println!(
-        "{} training ropes, {} samples; relative RMS error of predicted feature velocities:",
-        report.training_ropes.len(),
-        report.training_samples
-    );
-    println!("| held out | world positions | relative | constant Jacobian |");
-    println!("|---|---|---|---|");
-    let row = |what: &str, s: &HeldOutScores| {
-        println!(
-            "| {what} ({} m, stiffness x{}) | {:.0}% | {:.0}% | {:.0}% |",
-            s.length_m,
-            s.stiffness_factor,
-            100.0 * s.world_positions,
-            100.0 * s.relative,
-            100.0 * s.constant_jacobian
-        )
-    };
-    row("length", &report.held_out_length);
-    row("stiffness", &report.held_out_stiffness);
-    row("length beyond the range", &report.extrapolated_length);
-    println!("wrote {}", path.display());
+    let tables = report.markdown();
+    write_atomically(&args.out.join("tables.md"), tables.as_bytes())?;
+    println!("{tables}");
+    println!("wrote {} and tables.md", path.display());
     Ok(())
 }

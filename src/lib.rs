@@ -8,7 +8,9 @@
 //!
 //! - [`benchmark`]: the paper's controller against the classic Jacobian estimators on ropes
 //!   the model has not seen.
-//! - [`generalisation`]: training across ropes, scored on a held-out length and stiffness.
+//! - [`generalisation`]: training across ropes, scored on held-out ropes near and far from
+//!   them, against the constant and diminishing-rigidity Jacobians, over several seeds.
+//! - [`intervals`]: bootstrap intervals of figures measured over several seeds.
 //! - [`model_cache`]: a task's model, loaded or made and cached on first use.
 //! - [`tasks`]: the paper's three tasks, run with any controller.
 //! - [`task_log`]: the CSV log of a task run.
@@ -23,6 +25,7 @@
 
 pub mod benchmark;
 pub mod generalisation;
+pub mod intervals;
 pub mod model_cache;
 pub mod plot;
 pub mod render3d;

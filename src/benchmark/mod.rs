@@ -29,7 +29,7 @@ use rapier_dlo::common::rng::derive_seed;
 use rapier_dlo::control::ControlError;
 use rapier_dlo::learn::rbfn::{ModelError, Rbfn};
 use rapier_dlo::learn::train::{TrainError, train};
-use rapier_dlo::scene::{InputRepresentation, Scene, SceneError, ValueError};
+use rapier_dlo::scene::{InputRepresentation, PriorKind, Scene, SceneError, ValueError};
 use rapier_dlo::sim::RunOptions;
 use rapier_dlo::sim::SimError;
 use rayon::prelude::*;
@@ -199,7 +199,7 @@ impl BenchmarkSpec {
             variants: Variant::all(),
             controllers: ControllerKind::ALL
                 .into_iter()
-                .filter(|c| papers || c.uses_model())
+                .filter(|c| c.by_default() && (papers || c.uses_model()))
                 .collect(),
             targets: 30,
             nearest_of: None,
@@ -373,49 +373,55 @@ pub fn run_benchmark(
     shard: Shard,
     options: &RunOptions<'_>,
 ) -> Result<Vec<RunRecord>, BenchmarkError> {
-    // The model inputs the selected controllers need (world positions first).
-    let mut inputs: Vec<InputRepresentation> = Vec::new();
+    // The models (input and prior) the selected controllers need (world positions first).
+    let mut kinds: Vec<(InputRepresentation, PriorKind)> = Vec::new();
     for c in spec.controllers.iter().filter(|c| c.uses_model()) {
-        if !inputs.contains(&c.input()) {
-            inputs.push(c.input());
+        if !kinds.contains(&c.model()) {
+            kinds.push(c.model());
         }
     }
-    inputs.sort_by_key(|i| *i != InputRepresentation::WorldPositions);
+    kinds.sort_by_key(|(i, p)| {
+        (
+            *i != InputRepresentation::WorldPositions,
+            *p != PriorKind::None,
+        )
+    });
     // Every variant is measured against the model of the nominal rope: given models must be it.
     let nominal = rapier_dlo::scene::Provenance::of(&spec.scene);
     for (_, model) in &spec.models {
         model.check_provenance(&nominal, "the benchmark's nominal rope")?;
     }
-    // Models by (minutes of data, input is relative).
-    let mut models: BTreeMap<(u64, bool), Rbfn> = spec
+    // Models by minutes of data, input and prior.
+    let key = |minutes: f64, (input, prior): (InputRepresentation, PriorKind)| {
+        (minutes.to_bits(), input as u8, prior as u8)
+    };
+    let mut models: BTreeMap<(u64, u8, u8), Rbfn> = spec
         .models
         .iter()
         .map(|(minutes, model)| {
-            let relative = model.input == InputRepresentation::Relative;
-            ((minutes.to_bits(), relative), model.clone())
+            let kind = (model.input, model.prior.kind());
+            (key(*minutes, kind), model.clone())
         })
         .collect();
-    let key = |minutes: f64, input: InputRepresentation| {
-        (minutes.to_bits(), input == InputRepresentation::Relative)
-    };
     for v in &spec.variants {
-        let missing: Vec<InputRepresentation> = inputs
+        let missing: Vec<(InputRepresentation, PriorKind)> = kinds
             .iter()
             .copied()
-            .filter(|i| !models.contains_key(&key(v.model_minutes, *i)))
+            .filter(|k| !models.contains_key(&key(v.model_minutes, *k)))
             .collect();
         if missing.is_empty() {
             continue;
         }
-        // Both inputs learn from the same data.
+        // Every model learns from the same data.
         let data = collect(&spec.scene, v.model_minutes, options)?;
-        for input in missing {
+        for (input, prior) in missing {
             let training = rapier_dlo::scene::TrainSpec {
                 input,
+                prior,
                 ..spec.scene.training.clone()
             };
             let (model, _) = train(&[&data], &training, options.progress)?;
-            models.insert(key(v.model_minutes, input), model);
+            models.insert(key(v.model_minutes, (input, prior)), model);
         }
     }
     let scenes: Vec<Scene> = spec
@@ -424,9 +430,9 @@ pub fn run_benchmark(
         .map(|v| v.scene(&spec.scene))
         .collect::<Result<_, _>>()?;
     for (v, scene) in spec.variants.iter().zip(&scenes) {
-        for model in inputs
+        for model in kinds
             .iter()
-            .filter_map(|i| models.get(&key(v.model_minutes, *i)))
+            .filter_map(|k| models.get(&key(v.model_minutes, *k)))
         {
             model.check_layout(
                 &rapier_dlo::learn::Layout::new(scene.features.count.get(), scene.gripper_kinds()),
@@ -497,7 +503,7 @@ pub fn run_benchmark(
     mine.par_iter()
         .map(|p| {
             let v = &spec.variants[p.variant];
-            let model = models.get(&key(v.model_minutes, p.controller.input()));
+            let model = models.get(&key(v.model_minutes, p.controller.model()));
             let plan = RunPlan {
                 index: p.index,
                 kind: p.controller,

@@ -78,7 +78,10 @@ impl BenchmarkController {
             ControllerKind::AdaptiveNetworkUnits => adaptive(UpdateLaw::NetworkUnits, true),
             ControllerKind::AdaptiveRaw => adaptive(UpdateLaw::Raw, true),
             ControllerKind::OfflineRbfn => adaptive(UpdateLaw::EnergyNormalised, false),
-            ControllerKind::AdaptiveRelative => adaptive(UpdateLaw::EnergyNormalised, true),
+            ControllerKind::AdaptiveRelative | ControllerKind::AdaptiveRelativePrior => {
+                adaptive(UpdateLaw::EnergyNormalised, true)
+            }
+            ControllerKind::OfflineRelativePrior => adaptive(UpdateLaw::EnergyNormalised, false),
             ControllerKind::Broyden => Ok(BenchmarkController::Broyden(Broyden::new(
                 gains, 0.5, 1e-4, prior,
             ))),

@@ -2,7 +2,9 @@
 
 use super::BenchmarkError;
 use rapier_dlo::common::Feature;
-use rapier_dlo::scene::{Aabb, InputRepresentation, Mass, NonNegative, Positive, Scene, Stiffness};
+use rapier_dlo::scene::{
+    Aabb, InputRepresentation, Mass, NonNegative, Positive, PriorKind, Scene, Stiffness,
+};
 
 /// How a variant's rope differs from the one the offline model was trained on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -175,6 +177,23 @@ impl Variant {
         ]
     }
 
+    /// Ropes of half and twice the nominal length, selected by name only (not in
+    /// [`Variant::all`], so the default runs stay as they were): far from the one rope the
+    /// benchmark's models learn on.
+    pub fn far_lengths() -> Vec<Variant> {
+        [("length 0.25 m", 0.25), ("length 1 m", 1.0)]
+            .map(|(name, length)| {
+                Variant::rope(
+                    name,
+                    RopeChange {
+                        length: Some(length),
+                        ..RopeChange::NONE
+                    },
+                )
+            })
+            .to_vec()
+    }
+
     /// Whether only the offline model differs from the nominal rope's conditions.
     pub fn differs_only_in_model(&self) -> bool {
         self.rope == RopeChange::NONE
@@ -189,12 +208,12 @@ impl Variant {
     /// # Errors
     /// [`BenchmarkError::UnknownVariant`] listing the known names.
     pub fn named(name: &str) -> Result<Variant, BenchmarkError> {
-        Variant::all()
-            .into_iter()
+        let known = || Variant::all().into_iter().chain(Variant::far_lengths());
+        known()
             .find(|v| v.name == name)
             .ok_or_else(|| BenchmarkError::UnknownVariant {
                 name: name.into(),
-                known: Variant::all().iter().map(|v| v.name.to_string()).collect(),
+                known: known().map(|v| v.name.to_string()).collect(),
             })
     }
 
@@ -229,6 +248,12 @@ pub enum ControllerKind {
     /// The paper's adaptive RBFN (as [`ControllerKind::Adaptive`]) on a model whose input is
     /// the relative unit vectors between features instead of their world positions.
     AdaptiveRelative,
+    /// The paper's adaptive RBFN (as [`ControllerKind::Adaptive`]) on a relative-input model
+    /// that learns the residual of a constant Jacobian ([`PriorKind::Constant`]): the model
+    /// the generalisation study chose for ropes far from the training one.
+    AdaptiveRelativePrior,
+    /// The same model as [`ControllerKind::AdaptiveRelativePrior`], offline (no update).
+    OfflineRelativePrior,
     /// Broyden rank-one updates of the local Jacobian.
     Broyden,
     /// Sliding-window weighted least squares.
@@ -241,12 +266,14 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     /// Every controller, in output order.
-    pub const ALL: [ControllerKind; 9] = [
+    pub const ALL: [ControllerKind; 11] = [
         ControllerKind::Adaptive,
         ControllerKind::AdaptiveNetworkUnits,
         ControllerKind::AdaptiveRaw,
         ControllerKind::OfflineRbfn,
         ControllerKind::AdaptiveRelative,
+        ControllerKind::AdaptiveRelativePrior,
+        ControllerKind::OfflineRelativePrior,
         ControllerKind::Broyden,
         ControllerKind::LeastSquares,
         ControllerKind::DiminishingRigidity,
@@ -261,6 +288,8 @@ impl ControllerKind {
             ControllerKind::AdaptiveRaw => "adaptive-raw-si",
             ControllerKind::OfflineRbfn => "offline-rbfn",
             ControllerKind::AdaptiveRelative => "adaptive-relative-input",
+            ControllerKind::AdaptiveRelativePrior => "adaptive-relative-prior",
+            ControllerKind::OfflineRelativePrior => "offline-relative-prior",
             ControllerKind::Broyden => "broyden",
             ControllerKind::LeastSquares => "least-squares",
             ControllerKind::DiminishingRigidity => "diminishing-rigidity",
@@ -294,14 +323,28 @@ impl ControllerKind {
                 | ControllerKind::AdaptiveRaw
                 | ControllerKind::OfflineRbfn
                 | ControllerKind::AdaptiveRelative
+                | ControllerKind::AdaptiveRelativePrior
+                | ControllerKind::OfflineRelativePrior
         )
     }
 
-    /// The input representation of the model it uses.
-    pub fn input(self) -> InputRepresentation {
+    /// Whether it is run by default ([`super::BenchmarkSpec::full`]): all but the two on the
+    /// prior model, which are selected by name so that the default runs stay as they were.
+    pub fn by_default(self) -> bool {
+        !matches!(
+            self,
+            ControllerKind::AdaptiveRelativePrior | ControllerKind::OfflineRelativePrior
+        )
+    }
+
+    /// The input representation and prior of the model it uses.
+    pub fn model(self) -> (InputRepresentation, PriorKind) {
         match self {
-            ControllerKind::AdaptiveRelative => InputRepresentation::Relative,
-            _ => InputRepresentation::WorldPositions,
+            ControllerKind::AdaptiveRelative => (InputRepresentation::Relative, PriorKind::None),
+            ControllerKind::AdaptiveRelativePrior | ControllerKind::OfflineRelativePrior => {
+                (InputRepresentation::Relative, PriorKind::Constant)
+            }
+            _ => (InputRepresentation::WorldPositions, PriorKind::None),
         }
     }
 }

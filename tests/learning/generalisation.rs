@@ -1,33 +1,52 @@
-//! Trained across ropes, the model on relative unit vectors carries over to a rope length it
-//! never saw better than a constant Jacobian fitted on the same data.
+//! Trained across ropes, a relative-input network that learns the residual of a constant
+//! Jacobian carries over to ropes far outside its training range: there it is well ahead of
+//! the constant and diminishing-rigidity Jacobians, where a network alone on world positions
+//! falls far behind them.
 
 use rapier_dlo::Feature;
 use rapier_dlo_experiments::RunOptions;
-use rapier_dlo_experiments::generalisation::{GeneralisationSpec, run};
+use rapier_dlo_experiments::generalisation::{
+    CONSTANT, DIMINISHING_RIGIDITY, GeneralisationSpec, Region, run,
+};
 
 use crate::common;
 
 #[test]
-fn the_relative_model_beats_a_constant_jacobian_on_a_held_out_length() {
+fn a_network_on_a_constant_prior_carries_over_to_ropes_far_from_its_training() {
     let base = common::shipped_scene("free_motion.ron");
-    // The example's `--quick` study: four ropes, a minute of data each.
+    // The example's `--quick` study: four ropes, a minute of data each, two seeds.
     let spec = GeneralisationSpec::quick();
     let target = Feature::new(5).unwrap();
     let report = run(&base, &spec, target, &RunOptions::default()).unwrap();
-    println!("{}", serde_json::to_string(&report).unwrap());
+    println!("{}", report.markdown());
     assert_eq!(report.training_ropes.len(), 4);
-    let held = &report.held_out_length;
-    assert_eq!((held.length_m, held.stiffness_factor), (0.5, 1.0));
-    assert!(held.samples > 500);
-    assert!(
-        held.relative < held.constant_jacobian,
-        "relative {} against constant {}",
-        held.relative,
-        held.constant_jacobian
-    );
-    for s in [&report.held_out_length, &report.held_out_stiffness] {
-        for e in [s.world_positions, s.relative, s.constant_jacobian] {
-            assert!(e.is_finite() && e > 0.0, "{s:?}");
+    assert_eq!(report.test.len(), 7);
+    for rope in report.test.iter().chain(&report.validation) {
+        assert!(rope.samples > 500, "{rope:?}");
+        for (name, e) in &rope.models {
+            assert_eq!(e.draws.len(), 2, "{name}");
+            assert!(e.mean.is_finite() && e.mean > 0.0, "{name}: {e:?}");
+            assert!(e.low <= e.mean && e.mean <= e.high, "{name}: {e:?}");
         }
     }
+    // Chosen on the validation ropes, not the test ones.
+    assert_eq!(report.chosen, "relative + constant prior");
+    let verdict = |region| report.verdicts.iter().find(|v| v.region == region).unwrap();
+    let far = verdict(Region::Far);
+    assert!(
+        [CONSTANT, DIMINISHING_RIGIDITY].contains(&far.better_baseline.0.as_str()),
+        "{far:?}"
+    );
+    assert!(
+        far.reduction.low > 0.2,
+        "far from the training ropes: {far:?}"
+    );
+    // Inside the training range it stays within 10% of the networks without a prior.
+    let inside = verdict(Region::Inside);
+    assert!(inside.against_today.high < 1.1, "inside: {inside:?}");
+    // The failure the prior removes: on a rope of twice the longest training length, the
+    // network alone on world positions is worse than the constant Jacobian.
+    let long = report.test.iter().find(|r| r.rope.length_m == 1.4).unwrap();
+    let world = long.of("world positions").unwrap();
+    assert!(world.low > long.of(CONSTANT).unwrap().high, "{long:?}");
 }

@@ -282,3 +282,62 @@ fn json_export_reproduces_the_models_jacobians_by_the_readme_recipe() {
         }
     }
 }
+
+#[test]
+fn a_model_on_a_prior_falls_back_to_it_far_from_its_data_and_its_file_is_checked() {
+    use rapier_dlo::learn::JacobianPrior;
+    use rapier_dlo::scene::PriorKind;
+    let (train_set, test_set, plain) = fixture();
+    let spec = rapier_dlo::scene::TrainSpec {
+        prior: PriorKind::Constant,
+        ..common::learning_scene().training
+    };
+    let (model, _) = train(&[train_set], &spec, &()).unwrap();
+    let constant = ConstantJacobian::fit(&[train_set]);
+    assert_eq!(
+        model.prior,
+        JacobianPrior::Constant {
+            values: constant.values.clone(),
+            angular_by_length: false
+        }
+    );
+    let target = Feature::new(5).unwrap();
+    let (learned, _) = evaluate(&model, test_set, target).unwrap();
+    let (floor, _) = evaluate(&constant, test_set, target).unwrap();
+    assert!(
+        learned.ydot_rel_rms_all < 0.6 * floor.ydot_rel_rms_all,
+        "{learned:?} against {floor:?}"
+    );
+    // Ten metres from every training shape no neuron fires: the prediction is the prior's,
+    // where the network alone predicts nothing.
+    let far: Vec<f32> = test_set.shape(0).iter().map(|v| v + 10.0).collect();
+    let mut j = vec![0.0; 90];
+    model.jacobians(&far, &[0.0; 3], &mut j);
+    for (a, b) in j.iter().zip(&constant.values) {
+        assert!((a - b).abs() < 1e-6, "{a} against the prior's {b}");
+    }
+    plain.jacobians(&far, &[0.0; 3], &mut j);
+    assert!(j.iter().all(|v| v.abs() < 1e-6));
+
+    let dir = common::tempdir("prior");
+    let path = dir.join("prior.ron");
+    model.save(&path).unwrap();
+    assert_eq!(Rbfn::load(&path).unwrap(), model);
+    // A model without a prior writes no `prior` field: its file is as before priors.
+    let old = dir.join("plain.ron");
+    plain.save(&old).unwrap();
+    assert!(!std::fs::read_to_string(&old).unwrap().contains("prior"));
+    assert_eq!(Rbfn::load(&old).unwrap().prior, JacobianPrior::None);
+    // A prior of the wrong size is refused, naming the file and the field.
+    let mut broken = model.clone();
+    broken.prior = JacobianPrior::Constant {
+        values: vec![0.0; 9],
+        angular_by_length: false,
+    };
+    broken.save(&path).unwrap();
+    let msg = Rbfn::load(&path).unwrap_err().to_string();
+    assert!(
+        msg.contains("prior.ron") && msg.contains("`prior`") && msg.contains("90"),
+        "{msg}"
+    );
+}
