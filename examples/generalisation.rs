@@ -41,6 +41,10 @@ struct Args {
     /// the shortest training rope).
     #[arg(long)]
     short: Option<f32>,
+    /// Also train every candidate on a constant prior with these neuron width factors
+    /// (`training.width_scale`; comma-separated), to choose the widths on the validation ropes.
+    #[arg(long, value_delimiter = ',')]
+    widths: Vec<f32>,
 }
 
 fn main() -> anyhow::Result<()> {
@@ -54,6 +58,23 @@ fn main() -> anyhow::Result<()> {
     };
     if let Some(seeds) = args.seeds {
         spec.seeds = seeds;
+    }
+    if !args.widths.is_empty() {
+        let priors: Vec<_> = spec
+            .candidates
+            .iter()
+            .filter(|c| c.prior == rapier_dlo::scene::PriorKind::Constant)
+            .copied()
+            .collect();
+        for c in priors {
+            for w in &args.widths {
+                spec.candidates
+                    .push(rapier_dlo_experiments::generalisation::Candidate {
+                        width_scale: Some(*w),
+                        ..c
+                    });
+            }
+        }
     }
     if let Some(length) = args.short {
         spec = spec.with_short_far_rope(length);

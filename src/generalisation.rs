@@ -90,12 +90,14 @@ impl HeldOutRope {
 }
 
 /// A model the study trains: what the network sees and what it predicts on top of.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Candidate {
     /// The input representation.
     pub input: InputRepresentation,
     /// The prior whose residual the network learns.
     pub prior: PriorKind,
+    /// The neurons' width factor (`training.width_scale`); `None` keeps the scene's.
+    pub width_scale: Option<f32>,
 }
 
 impl Candidate {
@@ -105,10 +107,14 @@ impl Candidate {
             InputRepresentation::WorldPositions => "world positions",
             InputRepresentation::Relative => "relative",
         };
-        match self.prior {
+        let name = match self.prior {
             PriorKind::None => input.to_string(),
             PriorKind::Constant => format!("{input} + constant prior"),
             PriorKind::DiminishingRigidity => format!("{input} + diminishing-rigidity prior"),
+        };
+        match self.width_scale {
+            Some(w) => format!("{name}, widths x{w}"),
+            None => name,
         }
     }
 }
@@ -120,6 +126,10 @@ pub const DIMINISHING_RIGIDITY: &str = "diminishing rigidity";
 /// The constant Jacobian with angular columns per unit rope length, reported beside the
 /// baselines for rotating grippers (not one of the two the verdict compares with).
 pub const CONSTANT_PER_LENGTH: &str = "constant Jacobian, angular per length";
+/// The constant Jacobian with saturating angular columns
+/// ([`rapier_dlo::learn::prior::AngularScale::Saturating`]), also beside the baselines for
+/// rotating grippers: the prior of the candidates with a constant prior there.
+pub const CONSTANT_SATURATING: &str = "constant Jacobian, angular saturating";
 
 /// Which ropes the study trains, validates and tests on, which models it compares, and how
 /// much of everything.
@@ -173,16 +183,37 @@ impl Default for GeneralisationSpec {
                 HeldOutRope::new(0.5, 10.0, Far),
             ],
             candidates: [
-                (InputRepresentation::WorldPositions, PriorKind::None),
-                (InputRepresentation::Relative, PriorKind::None),
-                (InputRepresentation::WorldPositions, PriorKind::Constant),
-                (InputRepresentation::Relative, PriorKind::Constant),
+                (InputRepresentation::WorldPositions, PriorKind::None, None),
+                (InputRepresentation::Relative, PriorKind::None, None),
+                (
+                    InputRepresentation::WorldPositions,
+                    PriorKind::Constant,
+                    None,
+                ),
+                (InputRepresentation::Relative, PriorKind::Constant, None),
                 (
                     InputRepresentation::Relative,
                     PriorKind::DiminishingRigidity,
+                    None,
+                ),
+                // Narrower neurons than the default x14.1: the residual fades sooner away
+                // from the training shapes.
+                (
+                    InputRepresentation::WorldPositions,
+                    PriorKind::Constant,
+                    Some(3.5),
+                ),
+                (
+                    InputRepresentation::Relative,
+                    PriorKind::Constant,
+                    Some(3.5),
                 ),
             ]
-            .map(|(input, prior)| Candidate { input, prior })
+            .map(|(input, prior, width_scale)| Candidate {
+                input,
+                prior,
+                width_scale,
+            })
             .to_vec(),
             seeds: 5,
             minutes_per_rope: 2.0,
@@ -369,11 +400,15 @@ fn models_of_seed(
     training.epochs = count(spec.epochs)?;
     let mut models: Models = Vec::new();
     for candidate in &spec.candidates {
-        let spec = rapier_dlo::scene::TrainSpec {
+        let mut spec = rapier_dlo::scene::TrainSpec {
             input: candidate.input,
             prior: candidate.prior,
             ..training.clone()
         };
+        if let Some(w) = candidate.width_scale {
+            spec.width_scale = rapier_dlo::scene::Positive::new(w)
+                .map_err(|e| GeneralisationError::Settings(e.to_string()))?;
+        }
         let (model, _) = train(&refs, &spec, options.progress)?;
         models.push((candidate.name(), Box::new(model)));
     }
@@ -384,6 +419,8 @@ fn models_of_seed(
     if angular_by_length {
         let per_length = ConstantJacobian::fit_per_length(&refs);
         models.push((CONSTANT_PER_LENGTH.into(), Box::new(per_length)));
+        let saturating = ConstantJacobian::fit_saturating(&refs);
+        models.push((CONSTANT_SATURATING.into(), Box::new(saturating)));
     }
     let samples = refs.iter().map(|s| s.len()).sum();
     Ok((models, samples, k))

@@ -78,10 +78,12 @@ impl BenchmarkController {
             ControllerKind::AdaptiveNetworkUnits => adaptive(UpdateLaw::NetworkUnits, true),
             ControllerKind::AdaptiveRaw => adaptive(UpdateLaw::Raw, true),
             ControllerKind::OfflineRbfn => adaptive(UpdateLaw::EnergyNormalised, false),
-            ControllerKind::AdaptiveRelative | ControllerKind::AdaptiveRelativePrior => {
-                adaptive(UpdateLaw::EnergyNormalised, true)
+            ControllerKind::AdaptiveRelative
+            | ControllerKind::AdaptiveRelativePrior
+            | ControllerKind::AdaptiveWorldPrior => adaptive(UpdateLaw::EnergyNormalised, true),
+            ControllerKind::OfflineRelativePrior | ControllerKind::OfflineWorldPrior => {
+                adaptive(UpdateLaw::EnergyNormalised, false)
             }
-            ControllerKind::OfflineRelativePrior => adaptive(UpdateLaw::EnergyNormalised, false),
             ControllerKind::Broyden => Ok(BenchmarkController::Broyden(Broyden::new(
                 gains, 0.5, 1e-4, prior,
             ))),

@@ -254,6 +254,10 @@ pub enum ControllerKind {
     AdaptiveRelativePrior,
     /// The same model as [`ControllerKind::AdaptiveRelativePrior`], offline (no update).
     OfflineRelativePrior,
+    /// The paper's adaptive RBFN on a world-position model on a constant prior.
+    AdaptiveWorldPrior,
+    /// The same model as [`ControllerKind::AdaptiveWorldPrior`], offline (no update).
+    OfflineWorldPrior,
     /// Broyden rank-one updates of the local Jacobian.
     Broyden,
     /// Sliding-window weighted least squares.
@@ -266,7 +270,7 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     /// Every controller, in output order.
-    pub const ALL: [ControllerKind; 11] = [
+    pub const ALL: [ControllerKind; 13] = [
         ControllerKind::Adaptive,
         ControllerKind::AdaptiveNetworkUnits,
         ControllerKind::AdaptiveRaw,
@@ -274,6 +278,8 @@ impl ControllerKind {
         ControllerKind::AdaptiveRelative,
         ControllerKind::AdaptiveRelativePrior,
         ControllerKind::OfflineRelativePrior,
+        ControllerKind::AdaptiveWorldPrior,
+        ControllerKind::OfflineWorldPrior,
         ControllerKind::Broyden,
         ControllerKind::LeastSquares,
         ControllerKind::DiminishingRigidity,
@@ -290,6 +296,8 @@ impl ControllerKind {
             ControllerKind::AdaptiveRelative => "adaptive-relative-input",
             ControllerKind::AdaptiveRelativePrior => "adaptive-relative-prior",
             ControllerKind::OfflineRelativePrior => "offline-relative-prior",
+            ControllerKind::AdaptiveWorldPrior => "adaptive-world-prior",
+            ControllerKind::OfflineWorldPrior => "offline-world-prior",
             ControllerKind::Broyden => "broyden",
             ControllerKind::LeastSquares => "least-squares",
             ControllerKind::DiminishingRigidity => "diminishing-rigidity",
@@ -325,16 +333,15 @@ impl ControllerKind {
                 | ControllerKind::AdaptiveRelative
                 | ControllerKind::AdaptiveRelativePrior
                 | ControllerKind::OfflineRelativePrior
+                | ControllerKind::AdaptiveWorldPrior
+                | ControllerKind::OfflineWorldPrior
         )
     }
 
-    /// Whether it is run by default ([`super::BenchmarkSpec::full`]): all but the two on the
+    /// Whether it is run by default ([`super::BenchmarkSpec::full`]): all but the four on a
     /// prior model, which are selected by name so that the default runs stay as they were.
     pub fn by_default(self) -> bool {
-        !matches!(
-            self,
-            ControllerKind::AdaptiveRelativePrior | ControllerKind::OfflineRelativePrior
-        )
+        self.model().1 == PriorKind::None
     }
 
     /// The input representation and prior of the model it uses.
@@ -343,6 +350,9 @@ impl ControllerKind {
             ControllerKind::AdaptiveRelative => (InputRepresentation::Relative, PriorKind::None),
             ControllerKind::AdaptiveRelativePrior | ControllerKind::OfflineRelativePrior => {
                 (InputRepresentation::Relative, PriorKind::Constant)
+            }
+            ControllerKind::AdaptiveWorldPrior | ControllerKind::OfflineWorldPrior => {
+                (InputRepresentation::WorldPositions, PriorKind::Constant)
             }
             _ => (InputRepresentation::WorldPositions, PriorKind::None),
         }

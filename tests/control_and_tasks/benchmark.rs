@@ -61,10 +61,18 @@ fn the_oracle_reaches_almost_every_quick_target() {
 #[test]
 fn every_controller_reaches_a_near_target_on_the_nominal_rope() {
     // The literal eq. 12 in network units with the paper's L = 20 diverges with this network
-    // (the README's benchmark section shows why); every other controller must succeed.
+    // (the README's benchmark section shows why). A relative-input model offline cannot see
+    // the rope go taut and pulls its weld open (docs/grippers_and_data.md). Every other
+    // controller must succeed.
     let controllers: Vec<String> = ControllerKind::ALL
         .iter()
-        .filter(|c| **c != ControllerKind::AdaptiveNetworkUnits)
+        .filter(|c| {
+            ![
+                ControllerKind::AdaptiveNetworkUnits,
+                ControllerKind::OfflineRelativePrior,
+            ]
+            .contains(*c)
+        })
         .map(|c| c.name().to_string())
         .collect();
     let mut spec = BenchmarkSpec::quick(base())

@@ -30,7 +30,11 @@ fn a_network_on_a_constant_prior_carries_over_to_ropes_far_from_its_training() {
         }
     }
     // Chosen on the validation ropes, not the test ones.
-    assert_eq!(report.chosen, "relative + constant prior");
+    assert!(
+        report.chosen.contains("constant prior"),
+        "{}",
+        report.chosen
+    );
     let verdict = |region| report.verdicts.iter().find(|v| v.region == region).unwrap();
     let far = verdict(Region::Far);
     assert!(

@@ -286,6 +286,7 @@ fn json_export_reproduces_the_models_jacobians_by_the_readme_recipe() {
 #[test]
 fn a_model_on_a_prior_falls_back_to_it_far_from_its_data_and_its_file_is_checked() {
     use rapier_dlo::learn::JacobianPrior;
+    use rapier_dlo::learn::prior::AngularScale;
     use rapier_dlo::scene::PriorKind;
     let (train_set, test_set, plain) = fixture();
     let spec = rapier_dlo::scene::TrainSpec {
@@ -298,7 +299,7 @@ fn a_model_on_a_prior_falls_back_to_it_far_from_its_data_and_its_file_is_checked
         model.prior,
         JacobianPrior::Constant {
             values: constant.values.clone(),
-            angular_by_length: false
+            angular_scale: AngularScale::None
         }
     );
     let target = Feature::new(5).unwrap();
@@ -332,7 +333,7 @@ fn a_model_on_a_prior_falls_back_to_it_far_from_its_data_and_its_file_is_checked
     let mut broken = model.clone();
     broken.prior = JacobianPrior::Constant {
         values: vec![0.0; 9],
-        angular_by_length: false,
+        angular_scale: AngularScale::None,
     };
     broken.save(&path).unwrap();
     let msg = Rbfn::load(&path).unwrap_err().to_string();

@@ -30,12 +30,45 @@ pub struct ConstantJacobian {
     pub layout: Layout,
     /// `3 m n` values in the layout of [`super::rbfn::Rbfn::jacobians`].
     pub values: Vec<f32>,
-    /// Whether the angular columns are per unit rope length, to be multiplied by the
-    /// rope-length proxy of each observation ([`feature_polyline_length`]). A gripper's turn
-    /// moves a feature in proportion to its distance, so these columns carry over to ropes of
-    /// other lengths.
-    pub angular_by_length: bool,
+    /// How the angular columns scale with the rope-length proxy of each observation.
+    pub angular_scale: AngularScale,
 }
+
+/// How a prior's angular Jacobian columns scale with the rope-length proxy `L` of an
+/// observation ([`feature_polyline_length`]): the stored columns are multiplied by
+/// [`AngularScale::factor`].
+///
+/// A gripper's turn moves a feature in proportion to its distance from the gripper, so a stiff
+/// rope's angular columns grow with `L`. A long rope that sags is moved near the gripper only:
+/// its columns stop growing. The saturating form `L / (1 + L / L_c)` covers both, with `L_c`
+/// fitted on the training ropes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum AngularScale {
+    /// Not scaled: the columns as fitted.
+    #[default]
+    None,
+    /// Per unit rope length: times `L`.
+    Length,
+    /// Times `L / (1 + L / length_m)`.
+    Saturating {
+        /// The length `L_c` beyond which a longer rope's columns stop growing, m.
+        length_m: f32,
+    },
+}
+
+impl AngularScale {
+    /// The factor on the angular columns for a rope-length proxy `length`.
+    pub fn factor(self, length: f32) -> f32 {
+        match self {
+            AngularScale::None => 1.0,
+            AngularScale::Length => length,
+            AngularScale::Saturating { length_m } => length / (1.0 + length / length_m),
+        }
+    }
+}
+
+/// Saturation lengths `L_c` tried by [`ConstantJacobian::fit_saturating`], m: a log grid.
+const SATURATION_GRID: (f64, f64, usize) = (0.03, 30.0, 31);
 
 impl ConstantJacobian {
     /// Fits `J_i = (sum xdot_i rdot^T)(sum rdot rdot^T)^+` for every feature. It uses a
@@ -43,16 +76,63 @@ impl ConstantJacobian {
     /// column. The sets must share one layout ([`Dataset::check_compatible`]); the first one's
     /// is used.
     pub fn fit(sets: &[&Dataset]) -> ConstantJacobian {
-        ConstantJacobian::fit_scaled(sets, false)
+        ConstantJacobian::fit_scaled(sets, AngularScale::None)
     }
 
     /// As [`ConstantJacobian::fit`], with the angular columns per unit rope length: the fit of
     /// `xdot_i = J_i (v, L w)` for the rope-length proxy `L` of each sample.
     pub fn fit_per_length(sets: &[&Dataset]) -> ConstantJacobian {
-        ConstantJacobian::fit_scaled(sets, true)
+        ConstantJacobian::fit_scaled(sets, AngularScale::Length)
     }
 
-    fn fit_scaled(sets: &[&Dataset], angular_by_length: bool) -> ConstantJacobian {
+    /// As [`ConstantJacobian::fit`], with saturating angular columns
+    /// ([`AngularScale::Saturating`]). The saturation length is the one of a log grid from
+    /// 3 cm to 30 m whose fit leaves the smallest squared error on the sets. Without rotating
+    /// grippers it is [`ConstantJacobian::fit`].
+    pub fn fit_saturating(sets: &[&Dataset]) -> ConstantJacobian {
+        let rotating = sets
+            .first()
+            .is_some_and(|s| s.meta.layout().rotating_grippers() > 0);
+        if !rotating {
+            return ConstantJacobian::fit(sets);
+        }
+        let (low, high, steps) = SATURATION_GRID;
+        (0..steps)
+            .map(|i| {
+                let length_m = low * (high / low).powf(i as f64 / (steps - 1) as f64);
+                let fit = ConstantJacobian::fit_scaled(
+                    sets,
+                    AngularScale::Saturating {
+                        length_m: length_m as f32,
+                    },
+                );
+                (fit.squared_error(sets), fit)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, fit)| fit)
+            .expect("the grid has points")
+    }
+
+    /// The squared error of the predicted feature velocities over every sample of `sets`.
+    fn squared_error(&self, sets: &[&Dataset]) -> f64 {
+        let n = self.layout.n();
+        let mut j = vec![0.0; self.values.len()];
+        let mut sum = 0.0;
+        for s in sets {
+            for t in 0..s.len() {
+                self.jacobians(s.shape(t), &mut j);
+                let (u, xdot) = (s.command(t), s.shape_velocity(t));
+                for (k, x) in xdot.iter().enumerate() {
+                    let (i, r) = (k / 3, k % 3);
+                    let p: f32 = (0..n).map(|c| j[i * 3 * n + c * 3 + r] * u[c]).sum();
+                    sum += ((x - p) as f64).powi(2);
+                }
+            }
+        }
+        sum
+    }
+
+    fn fit_scaled(sets: &[&Dataset], angular_scale: AngularScale) -> ConstantJacobian {
         let layout = sets
             .first()
             .map_or_else(|| Layout::paper(0), |s| s.meta.layout());
@@ -61,7 +141,7 @@ impl ConstantJacobian {
         let mut xr = vec![DMatrix::<f64>::zeros(FEATURE_DIM, n); m];
         for s in sets {
             for t in 0..s.len() {
-                let scale = command_scales(&layout, angular_by_length, s.shape(t));
+                let scale = command_scales(&layout, angular_scale, s.shape(t));
                 let r = DVector::from_iterator(
                     n,
                     s.command(t)
@@ -91,40 +171,48 @@ impl ConstantJacobian {
         ConstantJacobian {
             layout,
             values,
-            angular_by_length,
+            angular_scale,
         }
     }
 
     /// Writes the Jacobians of all features for an observation with feature positions
     /// `features` into `out`.
     pub fn jacobians(&self, features: &[f32], out: &mut [f32]) {
-        out.copy_from_slice(&self.values);
-        if self.angular_by_length {
-            scale_angular_columns(&self.layout, feature_polyline_length(features), out);
-        }
+        out.fill(0.0);
+        add_constant(
+            &self.layout,
+            &self.values,
+            self.angular_scale,
+            features,
+            out,
+        );
     }
 }
 
-/// Per command component: the rope-length proxy of `features` for angular components when
-/// `angular_by_length`, else 1.
-fn command_scales(layout: &Layout, angular_by_length: bool, features: &[f32]) -> Vec<f32> {
-    let length = if angular_by_length {
-        feature_polyline_length(features)
-    } else {
-        1.0
+/// Per command component: the angular scale's factor for `features` on angular components,
+/// 1 on linear ones.
+fn command_scales(layout: &Layout, scale: AngularScale, features: &[f32]) -> Vec<f32> {
+    let factor = match scale {
+        AngularScale::None => 1.0,
+        _ => scale.factor(feature_polyline_length(features)),
     };
     (0..layout.n())
-        .map(|c| if layout.is_angular(c) { length } else { 1.0 })
+        .map(|c| if layout.is_angular(c) { factor } else { 1.0 })
         .collect()
 }
 
-/// Multiplies the angular columns of all Jacobians in `out` by `length`.
-fn scale_angular_columns(layout: &Layout, length: f32, out: &mut [f32]) {
+/// Adds the constant Jacobians `values`, their angular columns scaled for `features`, to `out`.
+fn add_constant(
+    layout: &Layout,
+    values: &[f32],
+    scale: AngularScale,
+    features: &[f32],
+    out: &mut [f32],
+) {
+    let factors = command_scales(layout, scale, features);
     let n = layout.n();
-    for (k, v) in out.iter_mut().enumerate() {
-        if layout.is_angular((k / 3) % n) {
-            *v *= length;
-        }
+    for (k, (o, v)) in out.iter_mut().zip(values).enumerate() {
+        *o += v * factors[(k / 3) % n];
     }
 }
 
@@ -357,10 +445,9 @@ pub enum JacobianPrior {
     Constant {
         /// The Jacobians, layout of [`super::rbfn::Rbfn::jacobians`].
         values: Vec<f32>,
-        /// Whether the angular columns are per unit rope length
-        /// ([`ConstantJacobian::angular_by_length`]).
+        /// How the angular columns scale with the rope-length proxy.
         #[serde(default)]
-        angular_by_length: bool,
+        angular_scale: AngularScale,
     },
     /// [`DiminishingRigidity`] with this rigidity, 1/m.
     DiminishingRigidity {
@@ -370,16 +457,21 @@ pub enum JacobianPrior {
 }
 
 impl JacobianPrior {
-    /// Fits the prior of `kind` on the training sets; a constant prior's angular columns are
-    /// per unit rope length when `angular_by_length` (as the network's then are).
+    /// Fits the prior of `kind` on the training sets; a constant prior's angular columns scale
+    /// with the rope length when `angular_by_length` (as the network's then do), saturating
+    /// ([`ConstantJacobian::fit_saturating`]).
     pub fn fit(kind: PriorKind, angular_by_length: bool, sets: &[&Dataset]) -> JacobianPrior {
         match kind {
             PriorKind::None => JacobianPrior::None,
             PriorKind::Constant => {
-                let fit = ConstantJacobian::fit_scaled(sets, angular_by_length);
+                let fit = if angular_by_length {
+                    ConstantJacobian::fit_saturating(sets)
+                } else {
+                    ConstantJacobian::fit(sets)
+                };
                 JacobianPrior::Constant {
                     values: fit.values,
-                    angular_by_length: fit.angular_by_length,
+                    angular_scale: fit.angular_scale,
                 }
             }
             PriorKind::DiminishingRigidity => JacobianPrior::DiminishingRigidity {
@@ -410,15 +502,8 @@ impl JacobianPrior {
             JacobianPrior::None => {}
             JacobianPrior::Constant {
                 values,
-                angular_by_length,
-            } => {
-                let length = feature_polyline_length(features);
-                let n = layout.n();
-                for (k, (o, v)) in out.iter_mut().zip(values).enumerate() {
-                    let per_length = *angular_by_length && layout.is_angular((k / 3) % n);
-                    *o += if per_length { v * length } else { *v };
-                }
-            }
+                angular_scale,
+            } => add_constant(layout, values, *angular_scale, features, out),
             JacobianPrior::DiminishingRigidity { rigidity } => {
                 let k = *rigidity as f64;
                 add_rigid_motions(layout, features, poses, |_, _, d| (-k * d).exp(), out);
@@ -431,7 +516,10 @@ impl JacobianPrior {
     pub fn problem(&self, layout: &Layout) -> Option<String> {
         match self {
             JacobianPrior::None => None,
-            JacobianPrior::Constant { values, .. } => {
+            JacobianPrior::Constant {
+                values,
+                angular_scale,
+            } => {
                 let expected = layout.m * FEATURE_DIM * layout.n();
                 if values.len() != expected {
                     Some(format!(
@@ -440,6 +528,12 @@ impl JacobianPrior {
                     ))
                 } else if values.iter().any(|v| !v.is_finite()) {
                     Some("`prior` Constant has a non-finite value".into())
+                } else if let AngularScale::Saturating { length_m } = angular_scale
+                    && !(length_m.is_finite() && *length_m > 0.0)
+                {
+                    Some(format!(
+                        "`prior` Constant angular_scale length_m = {length_m}: must be positive"
+                    ))
                 } else {
                     None
                 }
@@ -550,8 +644,37 @@ mod tests {
         assert_eq!(prior.problem(&layout), None);
         let bad = JacobianPrior::Constant {
             values: vec![0.0; 3],
-            angular_by_length: false,
+            angular_scale: AngularScale::None,
         };
         assert!(bad.problem(&layout).unwrap().contains("36"));
+    }
+
+    #[test]
+    fn the_saturating_fit_finds_the_length_where_angular_columns_stop_growing() {
+        let layout = Layout::new(2, vec![GripperKind::SixDof]);
+        let mut rng = crate::common::rng::Rng::new(3);
+        let mut set = Dataset::empty(DatasetMeta::external(&layout, 0.1, "test"));
+        for _ in 0..400 {
+            let length = rng.range(0.2, 1.5) as f32;
+            let u: Vec<f32> = (0..6).map(|_| rng.range(-0.1, 0.1) as f32).collect();
+            // The far feature follows the gripper's translation, and its turn by a lever
+            // that saturates at 0.4 m; the near feature is clamped.
+            let lever = length / (1.0 + length / 0.4);
+            set.t.push(0.0);
+            set.episode.push(0);
+            set.r.extend([length, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+            set.rdot.extend_from_slice(&u);
+            set.x.extend([0.0, 0.0, 0.0, length, 0.0, 0.0]);
+            set.xdot.extend([0.0, 0.0, 0.0]);
+            set.xdot
+                .extend([u[0], u[1] + lever * u[5], u[2] - lever * u[4]]);
+        }
+        let fit = ConstantJacobian::fit_saturating(&[&set]);
+        let AngularScale::Saturating { length_m } = fit.angular_scale else {
+            panic!("{:?}", fit.angular_scale);
+        };
+        assert!((0.4 / 1.3..0.4 * 1.3).contains(&length_m), "{length_m}");
+        let plain = ConstantJacobian::fit(&[&set]);
+        assert!(fit.squared_error(&[&set]) < 0.05 * plain.squared_error(&[&set]));
     }
 }

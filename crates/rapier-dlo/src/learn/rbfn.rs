@@ -5,7 +5,9 @@
 //! `theta_k(phi) = exp(-||phi - mu_k||^2 / sigma_k^2)` (eq. 4). One network outputs all `m`
 //! Jacobians at once: output row `i*l*n + c*l + j` is entry `(j, c)` of `J^{x_i}`, i.e. `vec`
 //! stacks columns (eq. 3). The network works on normalised data; the normalisation is part of
-//! the model, and [`Rbfn::jacobians`] takes and returns physical units.
+//! the model, and [`Rbfn::jacobians`] takes and returns physical units. A model may add a
+//! physics prior to its output ([`Rbfn::prior`], [`super::prior`]): `J = J_prior + W theta`,
+//! which far from the training shapes, where every neuron fades, is the prior's Jacobian.
 //!
 //! This module owns inference and the file format; training lives in [`mod@super::train`].
 
