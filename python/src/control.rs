@@ -27,8 +27,9 @@ use rapier_dlo_experiments::benchmark::{BenchmarkController, ControllerKind};
 ///
 /// Make one with `Controller.adaptive(model, ...)` (the paper's), `Controller.named(kind,
 /// world, ...)` (any of the benchmark's: "adaptive", "adaptive-network-units",
-/// "adaptive-raw-si", "offline-rbfn", "adaptive-relative-input", "broyden", "least-squares",
-/// "diminishing-rigidity", "oracle") or `Controller.given()` (a Jacobian you set).
+/// "adaptive-raw-si", "offline-rbfn", "adaptive-relative-input", "adaptive-relative-prior",
+/// "offline-relative-prior", "adaptive-world-prior", "offline-world-prior", "broyden",
+/// "least-squares", "diminishing-rigidity", "oracle") or `Controller.given()` (a Jacobian you set).
 #[pyclass(name = "Controller", module = "rapier_dlo._native")]
 pub struct PyController {
     inner: BenchmarkController,

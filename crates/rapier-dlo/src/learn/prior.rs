@@ -11,7 +11,7 @@
 //!   fades to zero, so the prediction becomes the prior's instead of zero.
 //!
 //! Reads [`Dataset`]s and flat observation arrays; writes nothing. It does not know the
-//! network: [`super::rbfn`] adds the prior to its output, and [`super::train`] subtracts it from
+//! network: [`super::rbfn`] adds the prior to its output, and [`mod@super::train`] subtracts it from
 //! the training targets.
 
 use super::dataset::Dataset;
