@@ -426,9 +426,8 @@ fn models_of_seed(
     Ok((models, samples, k))
 }
 
-/// Runs the study on ropes varied from `base`'s; `target` is the feature whose error the
-/// benchmark's single-target tasks would see (kept in the data sets' evaluation, not in the
-/// tables, which are over all features).
+/// Runs the study on ropes varied from `base`'s. Every figure is over all features; `target`
+/// is only the target feature [`evaluate`] is asked for and must exist.
 ///
 /// # Errors
 /// [`GeneralisationError`] naming the rope or step that failed.
