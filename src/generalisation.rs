@@ -552,11 +552,12 @@ pub fn run(
                     .collect();
                 Interval::of(&v)
             };
+            let today_per_seed: Vec<Vec<f64>> = today.iter().map(|m| per_seed(*m)).collect();
             let today_errors: Vec<f64> = (0..spec.seeds)
                 .map(|s| {
-                    today
+                    today_per_seed
                         .iter()
-                        .map(|m| per_seed(*m)[s])
+                        .map(|e| e[s])
                         .fold(f64::INFINITY, f64::min)
                 })
                 .collect();
