@@ -10,7 +10,7 @@
 
 mod support;
 
-use nalgebra::Vector3;
+use nalgebra::DVector;
 use rapier_dlo::Scene;
 use rapier_dlo::control::{AdaptiveController, Controller, Goal, Observation, UpdateLaw};
 use rapier_dlo::scene::TaskKind;
@@ -77,7 +77,7 @@ fn main() -> anyhow::Result<()> {
             if error < 5e-3 && reached.is_none() {
                 reached = Some(t);
             }
-            let true_j = oracle_jacobian(&world, feature)?;
+            let true_j = oracle_jacobian(&world, &[feature])?;
             let poses = world.gripper_poses();
             let obs = Observation {
                 time: t,
@@ -90,12 +90,11 @@ fn main() -> anyhow::Result<()> {
             };
             controller.command(&obs, &goal, &mut u)?;
             let estimate = controller.estimate(world.flat_features(), &poses, feature);
-            let estimate = nalgebra::Matrix3::from_fn(|r, c| estimate[(r, c)]);
             last = Vector::from_slice(world.step_command(&u)?);
             max_u = max_u.max(last.length());
-            let applied = Vector3::new(last.x as f64, last.y as f64, last.z as f64);
+            let applied = DVector::from_vec(vec![last.x as f64, last.y as f64, last.z as f64]);
             if applied.norm() > 1e-4 {
-                let ratio = (estimate * applied).norm() / (true_j * applied).norm();
+                let ratio = (&estimate * &applied).norm() / (&true_j * &applied).norm();
                 if t < 5.0 {
                     early.push(ratio);
                 } else if t < 10.0 {

@@ -134,13 +134,14 @@ pub fn to_array<'py>(
     Ok(array.into_pyarray(py).into_any())
 }
 
-/// A 3 x 3 matrix as a float32 (3, 3) array.
-pub fn matrix3_array<'py>(
+/// A matrix as a float32 (rows, columns) array.
+pub fn matrix_array<'py>(
     py: Python<'py>,
-    j: &nalgebra::Matrix3<f64>,
+    j: &nalgebra::DMatrix<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let values: Vec<f32> = (0..3)
-        .flat_map(|r| (0..3).map(move |c| j[(r, c)] as f32))
+    let (rows, cols) = j.shape();
+    let values: Vec<f32> = (0..rows)
+        .flat_map(|r| (0..cols).map(move |c| j[(r, c)] as f32))
         .collect();
-    to_array(py, values, &[3, 3])
+    to_array(py, values, &[rows, cols])
 }

@@ -1,13 +1,13 @@
 //! Controllers from numpy: the paper's adaptive controller and every estimator of the
 //! benchmark, with a `command(observation, goal)` step and their state.
 
-use crate::arrays::{Dim, float_array, matrix3_array, to_array};
+use crate::arrays::{Dim, float_array, matrix_array, to_array};
 use crate::errors::{control_error, feature_number, value_error};
 use crate::learn::PyModel;
 use crate::scene::PyScene;
 use crate::world::PyWorld;
 use glam::Vec3;
-use nalgebra::Matrix3;
+use nalgebra::DMatrix;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rapier_dlo::common::Feature;
@@ -281,6 +281,7 @@ impl PyController {
             gains,
             &arc,
             scene.dlo.length.get(),
+            &scene.gripper_kinds(),
         )
         .map_err(value_error)?;
         Ok(PyController {
@@ -289,7 +290,8 @@ impl PyController {
         })
     }
 
-    /// A servo on a Jacobian you set with `set_jacobian` (3, 3) each step.
+    /// A servo on a Jacobian you set with `set_jacobian` (3 k, n) each step: k targets (1 for a
+    /// point goal), n command components.
     #[staticmethod]
     #[pyo3(signature = (kp = 0.2, truncation = 0.01))]
     fn given(kp: f64, truncation: f64) -> PyController {
@@ -331,12 +333,21 @@ impl PyController {
         to_array(py, command, &[n])
     }
 
-    /// Sets the Jacobian (3, 3) of a `given()` controller (or the oracle).
+    /// Sets the Jacobian (3 k, n) of a `given()` controller (or the oracle): the stacked
+    /// Jacobian of the goal's k targets over the n command components.
     fn set_jacobian(&mut self, jacobian: &Bound<'_, PyAny>) -> PyResult<()> {
-        let (j, _) = float_array(jacobian, "jacobian", &[Dim::Is(3), Dim::Is(3)])?;
+        let (j, shape) = float_array(jacobian, "jacobian", &[Dim::Any, Dim::Any])?;
+        let (rows, cols) = (shape[0], shape[1]);
+        if rows == 0 || rows % 3 != 0 || cols == 0 {
+            return Err(value_error(format!(
+                "jacobian: shape ({rows}, {cols}), expected (3 k, n) with k, n >= 1"
+            )));
+        }
         match &mut self.inner {
             BenchmarkController::Oracle(c) => {
-                c.set_jacobian(Matrix3::from_fn(|r, col| j[3 * r + col] as f64));
+                c.set_jacobian(DMatrix::from_fn(rows, cols, |r, col| {
+                    j[cols * r + col] as f64
+                }));
                 Ok(())
             }
             _ => Err(value_error(format!(
@@ -391,9 +402,11 @@ impl PyController {
         }
     }
 
-    /// The controller's current Jacobian estimate (3, n) of feature `feature` (from 1) at the
-    /// shape in `features` (m, 3) and `gripper_poses` (p,): the adaptive controller's model with
-    /// its online weights; the estimators' local Jacobian (3, 3; None before their first step).
+    /// The controller's current Jacobian estimate of feature `feature` (from 1) at the shape in
+    /// `features` (m, 3) and `gripper_poses` (p,): the adaptive controller's model with its
+    /// online weights (3, n); diminishing rigidity's (3, n; the shape and poses are needed for
+    /// rotating grippers); the model-free estimators' local Jacobian of their last goal's k
+    /// targets (3 k, n; None before their first step).
     #[pyo3(signature = (feature, features = None, gripper_poses = None))]
     fn jacobian<'py>(
         &mut self,
@@ -403,36 +416,45 @@ impl PyController {
         gripper_poses: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Option<Bound<'py, PyAny>>> {
         let f = feature_number(feature, "feature")?;
+        let m = self.m.unwrap_or(0);
+        if matches!(
+            self.inner,
+            BenchmarkController::Adaptive(_) | BenchmarkController::DiminishingRigidity(_)
+        ) && f.index() >= m
+        {
+            return Err(value_error(format!("feature: {feature} of {m} features")));
+        }
+        let x = features
+            .map(|x| float_array(x, "features", &[Dim::Is(m), Dim::Is(3)]))
+            .transpose()?
+            .map(|(x, _)| x);
+        let poses = match gripper_poses {
+            Some(p) => float_array(p, "gripper_poses", &[Dim::Any])?.0,
+            None => Vec::new(),
+        };
         match &mut self.inner {
             BenchmarkController::Adaptive(c) => {
-                let m = self.m.unwrap_or(0);
-                let features = features.ok_or_else(|| {
+                let x = x.ok_or_else(|| {
                     value_error("features: the adaptive controller's Jacobian depends on the shape")
                 })?;
-                let (x, _) = float_array(features, "features", &[Dim::Is(m), Dim::Is(3)])?;
-                let poses = match gripper_poses {
-                    Some(p) => float_array(p, "gripper_poses", &[Dim::Any])?.0,
-                    None => Vec::new(),
-                };
-                if f.index() >= m {
-                    return Err(value_error(format!("feature: {feature} of {m} features")));
-                }
-                let j = c.estimate(&x, &poses, f);
-                let (rows, cols) = j.shape();
-                let values: Vec<f32> = (0..rows)
-                    .flat_map(|r| (0..cols).map(move |k| (r, k)))
-                    .map(|(r, k)| j[(r, k)] as f32)
-                    .collect();
-                Ok(Some(to_array(py, values, &[rows, cols])?))
+                Ok(Some(matrix_array(py, &c.estimate(&x, &poses, f))?))
             }
             BenchmarkController::Broyden(c) => {
-                c.jacobian().map(|j| matrix3_array(py, j)).transpose()
+                c.jacobian().map(|j| matrix_array(py, j)).transpose()
             }
             BenchmarkController::LeastSquares(c) => {
-                c.jacobian().map(|j| matrix3_array(py, &j)).transpose()
+                c.jacobian().map(|j| matrix_array(py, &j)).transpose()
             }
             BenchmarkController::DiminishingRigidity(c) => {
-                c.jacobian(f).map(|j| matrix3_array(py, &j)).transpose()
+                let j = c
+                    .jacobian(&[f], x.as_deref().unwrap_or(&[]), &poses)
+                    .ok_or_else(|| {
+                        value_error(
+                            "features, gripper_poses: diminishing rigidity's Jacobian for a \
+                             rotating gripper depends on the shape and the gripper poses",
+                        )
+                    })?;
+                Ok(Some(matrix_array(py, &j)?))
             }
             BenchmarkController::Oracle(_) => Ok(None),
         }

@@ -299,9 +299,14 @@ impl PyTaskEnv {
             .into_any())
     }
 
-    /// The true local Jacobian (3, 3) of feature `feature` (from 1) in the episode's world now,
-    /// by finite differences of forks (the benchmark's oracle).
-    fn oracle_jacobian<'py>(&self, py: Python<'py>, feature: usize) -> PyResult<Bound<'py, PyAny>> {
+    /// The true local Jacobian (3, n) of feature `feature` (from 1) in the episode's world now,
+    /// or the stacked (3 k, n) one of a list of k features, by finite differences of forks
+    /// (the benchmark's oracle).
+    fn oracle_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        feature: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let world = self
             .env
             .current_world()

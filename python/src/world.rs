@@ -1,6 +1,6 @@
 //! `World`: a scene's rope simulated headless, stepped one control period at a time from numpy.
 
-use crate::arrays::{Dim, float_array, matrix3_array, to_array};
+use crate::arrays::{Dim, float_array, matrix_array, to_array};
 use crate::errors::{SimulationError, feature_number, sim_error, value_error};
 use crate::json::{to_json, to_python};
 use crate::randomize::Randomization;
@@ -96,24 +96,40 @@ pub(crate) fn randomization_arg(
     }
 }
 
-/// Feature `feature`'s (from 1) true local Jacobian in `world`, by finite differences of forks
-/// (the benchmark's oracle), as a (3, 3) array; the GIL is released while the forks step.
+/// The true local Jacobian in `world` of `feature`, a feature number (from 1) or a list of
+/// them, by finite differences of forks (the benchmark's oracle): a (3, n) array for one
+/// feature, the stacked (3 k, n) one for k. The GIL is released while the forks step.
 pub(crate) fn oracle_array<'py>(
     py: Python<'py>,
     world: &DloWorld,
-    feature: usize,
+    feature: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let count = world.features().len();
-    let f = feature_number(feature, "feature")?;
-    if f.index() >= count {
-        return Err(value_error(format!(
-            "feature: {feature} is not one of the features 1..={count}"
-        )));
+    let numbers: Vec<usize> = match feature.extract::<usize>() {
+        Ok(f) => vec![f],
+        Err(_) => feature.extract().map_err(|_| {
+            value_error("feature: expected a feature number or a list of feature numbers")
+        })?,
+    };
+    if numbers.is_empty() {
+        return Err(value_error("feature: an empty list of features"));
     }
+    let targets = numbers
+        .iter()
+        .map(|&f| {
+            let t = feature_number(f, "feature")?;
+            if t.index() >= count {
+                return Err(value_error(format!(
+                    "feature: {f} is not one of the features 1..={count}"
+                )));
+            }
+            Ok(t)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
     let j = py
-        .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, f))
+        .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, &targets))
         .map_err(sim_error)?;
-    matrix3_array(py, &j)
+    matrix_array(py, &j)
 }
 
 /// `world`'s feature positions now, (m, 3).
@@ -415,9 +431,15 @@ impl PyWorld {
         self.world.nail_drift(id).map_err(sim_error)
     }
 
-    /// The true local Jacobian of `feature` (from 1) by finite differences of forks of this
-    /// world (the benchmark's oracle), shape (3, 3): d(feature velocity)/d(gripper velocity).
-    fn oracle_jacobian<'py>(&self, py: Python<'py>, feature: usize) -> PyResult<Bound<'py, PyAny>> {
+    /// The true local Jacobian of `feature` (from 1; or a list of features) by finite
+    /// differences of forks of this world (the benchmark's oracle), shape (3, n), or the stacked
+    /// (3 k, n) for k features: d(feature velocity)/d(command), a column per command component
+    /// (m/s per m/s, or per rad/s for a turning one).
+    fn oracle_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        feature: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         self.check_usable()?;
         oracle_array(py, &self.world, feature)
     }

@@ -58,6 +58,30 @@ def test_the_oracle_with_its_jacobian_reaches_the_goal(task1_scene):
     assert np.linalg.norm(world.features[4] - goal["position"]) < 0.005
 
 
+@pytest.mark.parametrize("kind", ["broyden", "least-squares", "diminishing-rigidity", "oracle"])
+def test_every_estimator_servos_two_six_dof_grippers_towards_a_shape(kind):
+    scene = rd.builtin_scene("dual_arm_shape")
+    world = rd.World(scene)
+    # The shape after the grippers moved a little together and up: reachable by construction.
+    target = world.fork()
+    command = np.zeros(12, np.float32)
+    command[[0, 2]] = [0.02, 0.01]
+    command[[6, 8]] = [-0.02, 0.01]
+    for _ in range(20):
+        target.step(command)
+    goal = {"features": list(range(1, 11)), "positions": target.features}
+    controller = rd.Controller.named(kind, world)
+    start = float(np.linalg.norm(world.features - target.features, axis=1).max())
+    for _ in range(60):
+        if kind == "oracle":
+            controller.set_jacobian(world.oracle_jacobian(list(range(1, 11))))
+        world.step(controller.command(world.observation(), goal))
+    end = float(np.linalg.norm(world.features - target.features, axis=1).max())
+    assert end < 0.5 * start, (kind, start, end)
+    if kind != "oracle":
+        assert controller.jacobian(3, world.features, world.gripper_poses).shape[1] == 12
+
+
 def test_bad_observations_goals_and_names_are_value_errors(task1_scene, task1_model):
     world = rd.World(task1_scene)
     controller = rd.Controller.adaptive(task1_model)

@@ -190,16 +190,15 @@ impl BenchmarkSpec {
     /// 5 paths on the nominal rope and the two lengths' ropes.
     ///
     /// A rope held by other grippers than the paper's one translating gripper gets desired
-    /// shapes instead of targets and paths, and only the controllers with a learned model
-    /// (the classic estimators here estimate 3 x 3 Jacobians).
+    /// shapes instead of targets and paths; every controller, the classic estimators
+    /// included, then works on the stacked `3 m x n` Jacobian of all features.
     pub fn full(scene: Scene) -> BenchmarkSpec {
-        let papers = scene.holds_the_papers_way();
         BenchmarkSpec {
             scene,
             variants: Variant::all(),
             controllers: ControllerKind::ALL
                 .into_iter()
-                .filter(|c| c.by_default() && (papers || c.uses_model()))
+                .filter(|c| c.by_default())
                 .collect(),
             targets: 30,
             nearest_of: None,

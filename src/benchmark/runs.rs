@@ -4,9 +4,9 @@
 use super::variants::{Camera, ControllerKind, Variant};
 use super::{BenchmarkError, Goalpost, RunRecord};
 use glam::Vec3;
-use nalgebra::Matrix3;
-use rapier_dlo::common::Feature;
+use nalgebra::DMatrix;
 use rapier_dlo::common::rng::Rng;
+use rapier_dlo::common::{Feature, GripperKind};
 use rapier_dlo::control::{
     AdaptiveController, AdaptiveParams, Broyden, ControlError, Controller, DiminishingRigidity,
     GivenJacobian, Goal, Observation, ServoGains, ShapeGoal, UpdateLaw, WindowedLeastSquares,
@@ -18,6 +18,9 @@ use std::time::Instant;
 
 /// The gripper speed of the oracle's finite differences, m/s: 1 mm per control period.
 const ORACLE_PROBE_SPEED: f32 = 0.01;
+/// The gripper turn rate of the oracle's finite differences, rad/s: 0.01 rad per control
+/// period, which moves a feature 10 cm from the gripper by the linear probe's 1 mm.
+const ORACLE_PROBE_TURN_RATE: f32 = 0.1;
 /// Seconds within tolerance after which a fixed-target run counts as settled and stops.
 const SETTLED_S: f64 = 0.5;
 /// A fixed-target run is lost, and stops, once the target is this much further from its goal
@@ -47,8 +50,8 @@ pub enum BenchmarkController {
 
 impl BenchmarkController {
     /// The benchmark's controller `kind` for a rope whose features sit at `arc_lengths` along
-    /// its `length`, with the servo `gains`; `model` is the offline RBFN of the kinds that use
-    /// one.
+    /// its `length`, held by `grippers` (in command order), with the servo `gains`; `model` is
+    /// the offline RBFN of the kinds that use one.
     ///
     /// # Errors
     /// [`BenchmarkError::NoModel`] for a kind that needs a model when `model` is `None`.
@@ -58,6 +61,7 @@ impl BenchmarkController {
         gains: ServoGains,
         arc_lengths: &[f32],
         length: f32,
+        grippers: &[GripperKind],
     ) -> Result<BenchmarkController, BenchmarkError> {
         let adaptive = |update_law, online_update| {
             let params = AdaptiveParams {
@@ -72,7 +76,7 @@ impl BenchmarkController {
                 AdaptiveController::new(model.clone(), params),
             )))
         };
-        let prior = DiminishingRigidity::new(gains, RIGIDITY_PER_M, arc_lengths, length);
+        let prior = DiminishingRigidity::new(gains, RIGIDITY_PER_M, arc_lengths, length, grippers);
         match kind {
             ControllerKind::Adaptive => adaptive(UpdateLaw::EnergyNormalised, true),
             ControllerKind::AdaptiveNetworkUnits => adaptive(UpdateLaw::NetworkUnits, true),
@@ -123,26 +127,38 @@ impl BenchmarkController {
     }
 }
 
-/// The true local Jacobian of `feature` by finite differences of the simulation: forks of the
-/// world moved by a small gripper velocity along each axis for one control period, against a
-/// fork held still (which removes the rope's own drift).
+/// The true local Jacobian of `targets` by finite differences of the simulation: the stacked
+/// `3 k x n` Jacobian of the `k` target features over the `n` command components. Forks of the
+/// world are moved by a small gripper velocity (or turn rate, for an angular component) along
+/// each component for one control period, against a fork held still (which removes the
+/// rope's own drift).
 ///
 /// # Errors
 /// [`SimError`] if a fork blows up.
-pub fn oracle_jacobian(world: &DloWorld, feature: Feature) -> Result<Matrix3<f64>, SimError> {
+pub fn oracle_jacobian(world: &DloWorld, targets: &[Feature]) -> Result<DMatrix<f64>, SimError> {
     let period = world.control_period() as f64;
-    let moved = |u: Vec3| -> Result<Vec3, SimError> {
+    let n = world.command().len();
+    let moved = |u: &[f32]| -> Result<Vec<Vec3>, SimError> {
         let mut fork = world.fork();
-        fork.step_command(&u.to_array())?;
-        Ok(fork.features()[feature.index()])
+        fork.step_command(u)?;
+        Ok(targets.iter().map(|f| fork.features()[f.index()]).collect())
     };
-    let still = moved(Vec3::ZERO)?;
-    let mut j = Matrix3::zeros();
-    for c in 0..3 {
-        let mut u = Vec3::ZERO;
-        u[c] = ORACLE_PROBE_SPEED;
-        let dy = (moved(u)? - still).as_dvec3() / (ORACLE_PROBE_SPEED as f64 * period);
-        j.set_column(c, &nalgebra::Vector3::new(dy.x, dy.y, dy.z));
+    let still = moved(&vec![0.0; n])?;
+    let kinds: Vec<GripperKind> = world.grippers().iter().map(|g| g.kind).collect();
+    let mut j = DMatrix::zeros(3 * targets.len(), n);
+    for c in 0..n {
+        let mut u = vec![0.0; n];
+        u[c] = if rapier_dlo::common::gripper_kinds::is_angular(&kinds, c) {
+            ORACLE_PROBE_TURN_RATE
+        } else {
+            ORACLE_PROBE_SPEED
+        };
+        for (t, (after, before)) in moved(&u)?.iter().zip(&still).enumerate() {
+            let dy = (*after - *before).as_dvec3() / (u[c] as f64 * period);
+            for (a, v) in dy.to_array().into_iter().enumerate() {
+                j[(3 * t + a, c)] = v;
+            }
+        }
     }
     Ok(j)
 }
@@ -255,8 +271,15 @@ pub fn run_one(
         truncation: 0.01,
     };
     let length = world.dlo().constants().length;
-    let mut driver =
-        BenchmarkController::new(kind, model, gains, world.feature_arc_lengths(), length)?;
+    let kinds: Vec<GripperKind> = world.grippers().iter().map(|g| g.kind).collect();
+    let mut driver = BenchmarkController::new(
+        kind,
+        model,
+        gains,
+        world.feature_arc_lengths(),
+        length,
+        &kinds,
+    )?;
     let mut eyes = Eyes::new(variant.camera, seed);
     let locked = world.locked();
     let feature = variant.feature;
@@ -341,7 +364,11 @@ pub fn run_one(
         if let BenchmarkController::Oracle(c) = &mut driver
             && steps.is_multiple_of(oracle_refresh.max(1))
         {
-            match oracle_jacobian(&world, feature) {
+            let targets = match &shape_goal {
+                Some(shape) => shape.features.clone(),
+                None => vec![feature],
+            };
+            match oracle_jacobian(&world, &targets) {
                 Ok(j) => c.set_jacobian(j),
                 Err(e) if e.is_physics_failure() => {
                     record.blow_up = Some(format!("oracle probe: {e}"));

@@ -198,9 +198,10 @@ fn bad_input_is_refused_by_name() {
 #[test]
 fn a_dual_arm_rope_gets_shape_goals_and_the_learned_controllers_reach_them() {
     let scene = common::shipped_scene("dual_arm_shape.ron");
-    // The classic estimators here are 3 x 3: a dual-arm benchmark runs the learned ones.
+    // Every default controller runs on two arms, the classic estimators included.
     let full = BenchmarkSpec::full(scene.clone());
-    assert!(!full.controllers.is_empty() && full.controllers.iter().all(|c| c.uses_model()));
+    let single = BenchmarkSpec::full(base());
+    assert_eq!(full.controllers, single.controllers);
     let mut spec = BenchmarkSpec::quick(scene)
         .select(
             &["adaptive".into(), "adaptive-relative-input".into()],
@@ -215,4 +216,73 @@ fn a_dual_arm_rope_gets_shape_goals_and_the_learned_controllers_reach_them() {
         assert!(r.blow_up.is_none(), "{r:?}");
         assert!(r.success && r.final_error_m < 5e-3, "{r:?}");
     }
+}
+
+#[test]
+fn the_classic_estimators_servo_a_dual_arm_shape_on_its_stacked_jacobian() {
+    // Two 6-DoF grippers: the estimators' Jacobian is 3 m x 12. The oracle and the windowed
+    // least squares reach the two nearest shapes; Broyden and diminishing rigidity must run
+    // them to the end without a physics failure and end nearer than they started.
+    let scene = common::shipped_scene("dual_arm_shape.ron");
+    let mut spec = BenchmarkSpec::quick(scene)
+        .select(
+            &[
+                "oracle".into(),
+                "least-squares".into(),
+                "broyden".into(),
+                "diminishing-rigidity".into(),
+            ],
+            &["nominal".into()],
+        )
+        .unwrap();
+    spec.targets = 2;
+    let records = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap();
+    assert_eq!(records.len(), 4 * 2);
+    for r in &records {
+        assert_eq!(r.task, "shape");
+        assert!(r.blow_up.is_none() && !r.lost, "{r:?}");
+        assert!(r.final_error_m < 0.02, "{r:?}");
+        if r.controller == "oracle" || r.controller == "least-squares" {
+            assert!(r.success && r.final_error_m < 5e-3, "{r:?}");
+        }
+    }
+}
+
+#[test]
+fn the_oracle_jacobian_of_two_six_dof_grippers_predicts_a_small_motion() {
+    use rapier_dlo::common::Feature;
+    use rapier_dlo::sim::DloWorld;
+    use rapier_dlo_experiments::benchmark::oracle_jacobian;
+    let scene = common::shipped_scene("dual_arm_shape.ron");
+    let world = DloWorld::new(&scene).unwrap();
+    let targets = [Feature::from_index(2), Feature::from_index(7)];
+    let j = oracle_jacobian(&world, &targets).unwrap();
+    assert_eq!(j.shape(), (6, 12));
+    // Both grippers move and turn a little at once: the prediction is the Jacobian's.
+    let u: Vec<f32> = (0..12)
+        .map(|c| if c % 6 < 3 { 0.004 } else { -0.03 } * if c < 6 { 1.0 } else { -0.5 })
+        .collect();
+    let still = {
+        let mut fork = world.fork();
+        fork.step_command(&[0.0; 12]).unwrap();
+        targets.map(|f| fork.features()[f.index()])
+    };
+    let mut fork = world.fork();
+    fork.step_command(&u).unwrap();
+    let period = world.control_period() as f64;
+    let predicted = &j * nalgebra::DVector::from_iterator(12, u.iter().map(|v| *v as f64 * period));
+    let mut worst: f64 = 0.0;
+    let mut moved: f64 = 0.0;
+    for (t, f) in targets.iter().enumerate() {
+        let dy = (fork.features()[f.index()] - still[t]).as_dvec3();
+        for (a, v) in dy.to_array().into_iter().enumerate() {
+            worst = worst.max((v - predicted[3 * t + a]).abs());
+            moved = moved.max(v.abs());
+        }
+    }
+    assert!(moved > 1e-4, "the probe moved the rope {moved} m");
+    assert!(
+        worst < 0.1 * moved,
+        "prediction off by {worst} m of {moved} m"
+    );
 }

@@ -35,7 +35,7 @@ mod servo;
 
 pub use adaptive::{AdaptiveController, AdaptiveParams, UpdateLaw};
 pub use baselines::{Broyden, DiminishingRigidity, GivenJacobian, WindowedLeastSquares};
-pub use servo::{ServoGains, masked_pinv, masked_pinv_any, servo_command};
+pub use servo::{ServoGains, masked_pinv, masked_pinv_any, servo_command, servo_command_stacked};
 
 use crate::common::Feature;
 use crate::learn::rbfn::ModelError;
