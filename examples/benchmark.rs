@@ -2,14 +2,18 @@
 //! estimators, on ropes its offline model was not trained on.
 //!
 //! ```text
-//! cargo run --release --example benchmark -- --out out/benchmark           # full (~7 min)
-//! cargo run --release --example benchmark -- --out out/quick --quick       # ~35 s
+//! cargo run --release --example benchmark -- --out out/benchmark           # full, 5 model draws
+//! cargo run --release --example benchmark -- --out out/quick --quick       # 2 draws, ~1 min
+//! cargo run --release --example benchmark -- --out out/b1 --seeds 1        # one model per budget
 //! cargo run --release --example benchmark -- --out out/s1 --shard 1/4      # one slice
 //! cargo run --release --example benchmark -- merge out/s1 out/s2 out/s3 out/s4 --out out/all
 //! ```
-//! Writes `runs.csv` (every run), `summary.json` (per controller and variant), and
-//! `success_rate.png`, `time_to_goal.png`. Slices of a sharded run merge into the same files
-//! as one unsharded run; with a batch scheduler's job array, pass `--shard $K/$N`.
+//! Writes `runs.csv` (every run), `summary.json` (per controller and variant, with 95%
+//! intervals over models and targets, and the adaptive controllers against their offline
+//! models run for run), and `success_rate.png`, `time_to_goal.png`. Both files record the
+//! code revision and the settings. Slices of a sharded run merge into the same files as one
+//! unsharded run; with a batch scheduler's job array, pass `--shard $K/$N`. `merge` refuses
+//! slices of another revision or other settings.
 
 mod support;
 
@@ -46,6 +50,10 @@ struct Args {
     /// Control periods between the oracle's finite-difference Jacobians (1: every period).
     #[arg(long)]
     oracle_refresh: Option<usize>,
+    /// Models per data budget, from independent collection and training seeds (default: 5,
+    /// quick 2).
+    #[arg(long)]
+    seeds: Option<usize>,
     /// The base scene: the nominal rope the model is trained on.
     #[arg(long, default_value = "scenes/task1_fixed_target.ron")]
     scene: PathBuf,
@@ -67,13 +75,17 @@ enum Command {
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     if let Some(Command::Merge { dirs, out }) = &args.command {
-        let records = merge(dirs)?;
-        let files = write_outputs(out, &records)?;
-        println!("merged {} runs from {} shards:", records.len(), dirs.len());
+        let runs = merge(dirs)?;
+        let files = write_outputs(out, &runs)?;
+        println!(
+            "merged {} runs from {} shards:",
+            runs.records.len(),
+            dirs.len()
+        );
         for f in files {
             println!("  {}", f.display());
         }
-        return support::ensure_no_failed_runs(records.iter().map(|r| r.blow_up.as_deref()));
+        return support::ensure_no_failed_runs(runs.records.iter().map(|r| r.blow_up.as_deref()));
     }
     let reporter = support::Reporter::new();
     let options = RunOptions {
@@ -89,6 +101,7 @@ fn main() -> anyhow::Result<()> {
     .select(&args.controllers, &args.variants)?;
     let spec = BenchmarkSpec {
         oracle_refresh: args.oracle_refresh.unwrap_or(spec.oracle_refresh).max(1),
+        seeds: args.seeds.unwrap_or(spec.seeds),
         ..spec
     };
     let shard = args
@@ -99,41 +112,63 @@ fn main() -> anyhow::Result<()> {
         .unwrap_or(Shard::ALL);
     let clock = std::time::Instant::now();
     eprintln!(
-        "benchmark: {} controllers x {} variants x {} targets (shard {}/{})",
+        "benchmark: {} controllers x {} variants x {} targets x {} model draws (shard {}/{})",
         spec.controllers.len(),
         spec.variants.len(),
         spec.targets,
+        spec.seeds,
         shard.index,
         shard.count
     );
-    let records = run_benchmark(&spec, shard, &options).context("running the benchmark")?;
-    let files = write_outputs(&args.out, &records)?;
-    let summary = summarise(&records);
+    let runs = run_benchmark(&spec, shard, &options).context("running the benchmark")?;
+    let files = write_outputs(&args.out, &runs)?;
+    let summary = summarise(&runs.records);
+    let pct = |v: f64| format!("{:.0}", 100.0 * v);
+    let secs = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1}"));
     println!(
-        "{:<26} {:<26} {:>5} {:>8} {:>9} {:>9} {:>10} {:>9}",
-        "variant", "controller", "runs", "success", "median s", "p90 s", "final mm", "step us"
+        "{:<26} {:<24} {:>5} {:>13} {:>16} {:>9} {:>8}",
+        "variant", "controller", "runs", "success %", "median s", "final mm", "step us"
     );
     for c in summary.cells.iter().filter(|c| c.task != "path") {
-        let t = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.1}"));
+        let [lo, hi] = c.success_rate_interval;
+        let [tlo, thi] = c.median_time_interval_s;
         println!(
-            "{:<26} {:<26} {:>5} {:>7.0}% {:>9} {:>9} {:>10.2} {:>9.1}",
+            "{:<26} {:<24} {:>5} {:>3} [{:>3},{:>3}] {:>4} [{:>4},{:>4}] {:>9.2} {:>8.1}",
             c.variant,
             c.controller,
             c.runs,
-            100.0 * c.success_rate,
-            t(c.median_time_s),
-            t(c.p90_time_s),
+            pct(c.success_rate),
+            pct(lo),
+            pct(hi),
+            secs(c.median_time_s),
+            secs(tlo),
+            secs(thi),
             1e3 * c.median_final_error_m,
             c.step_us
         );
     }
+    println!("\nadaptive - offline, paired (same model, same goal):");
+    for c in &summary.comparisons {
+        let [lo, hi] = c.success_difference_interval;
+        println!(
+            "{:<26} {:<12} {:<24} success {:>+4.0} points [{:>+4.0},{:>+4.0}], McNemar p = {:.3}",
+            c.variant,
+            c.task,
+            c.adaptive,
+            100.0 * c.success_difference,
+            100.0 * lo,
+            100.0 * hi,
+            c.mcnemar_p
+        );
+    }
     println!(
-        "{} runs in {:.0} s; wrote:",
-        records.len(),
-        clock.elapsed().as_secs_f64()
+        "{} runs in {:.0} s (revision {}); wrote:",
+        runs.records.len(),
+        clock.elapsed().as_secs_f64(),
+        runs.info.revision
     );
     for f in files {
         println!("  {}", f.display());
     }
-    support::ensure_no_failed_runs(records.iter().map(|r| r.blow_up.as_deref()))
+    support::ensure_no_failed_runs(runs.records.iter().map(|r| r.blow_up.as_deref()))
 }

@@ -68,3 +68,96 @@ impl Interval {
         self.high < bound
     }
 }
+
+/// Resamples of [`crossed_interval`].
+const CROSSED_RESAMPLES: usize = 2_000;
+
+/// The 95% percentile-bootstrap interval of `statistic` over a crossed design: `grid[d][t]` is
+/// the value measured with model draw `d` on goal `t` (`None`: not run). Each resample draws
+/// the models and the goals with replacement, independently, and applies `statistic` to the
+/// values of every drawn (model, goal) pair, so both the spread across models and the spread
+/// across goals widen the interval. With one draw it is the bootstrap over goals. `statistic`
+/// gets the values in a scratch buffer it may reorder; infinite results (a median of failures)
+/// pass through. Deterministic for a given grid.
+///
+/// ```
+/// use rapier_dlo_experiments::intervals::{crossed_interval, mean};
+/// // Two models, four goals: one model succeeds everywhere, the other half the time.
+/// let grid = vec![vec![Some(1.0); 4], vec![Some(1.0), Some(0.0), Some(1.0), Some(0.0)]];
+/// let [low, high] = crossed_interval(&grid, mean);
+/// assert!(low < 0.75 && 0.75 < high && high <= 1.0);
+/// ```
+pub fn crossed_interval(
+    grid: &[Vec<Option<f64>>],
+    statistic: impl Fn(&mut [f64]) -> f64,
+) -> [f64; 2] {
+    let draws = grid.len();
+    let goals = grid.iter().map(Vec::len).max().unwrap_or(0);
+    if draws == 0 || goals == 0 {
+        return [f64::NAN; 2];
+    }
+    let mut rng = Rng::new(0xc055_ed5e);
+    let mut pick = |k: usize| ((rng.uniform() * k as f64) as usize).min(k - 1);
+    let mut values = Vec::with_capacity(draws * goals);
+    let mut chosen_goals = vec![0; goals];
+    let mut stats: Vec<f64> = Vec::with_capacity(CROSSED_RESAMPLES);
+    for _ in 0..CROSSED_RESAMPLES {
+        chosen_goals.iter_mut().for_each(|g| *g = pick(goals));
+        values.clear();
+        for _ in 0..draws {
+            let row = &grid[pick(draws)];
+            values.extend(
+                chosen_goals
+                    .iter()
+                    .filter_map(|&g| row.get(g).copied().flatten()),
+            );
+        }
+        if !values.is_empty() {
+            stats.push(statistic(&mut values));
+        }
+    }
+    if stats.is_empty() {
+        return [f64::NAN; 2];
+    }
+    stats.sort_by(f64::total_cmp);
+    let at = |p: f64| stats[((p * (stats.len() - 1) as f64).round() as usize).min(stats.len() - 1)];
+    [at(0.025), at(0.975)]
+}
+
+/// The mean of `values` (NaN for none): a statistic for [`crossed_interval`].
+pub fn mean(values: &mut [f64]) -> f64 {
+    values.iter().sum::<f64>() / values.len() as f64
+}
+
+/// The median of `values` by nearest rank, the lower one of an even count (NaN for none;
+/// infinite values count as the largest): a statistic for [`crossed_interval`].
+pub fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let rank = values.len().div_ceil(2) - 1;
+    *values.select_nth_unstable_by(rank, f64::total_cmp).1
+}
+
+/// The exact two-sided McNemar test of paired successes: the probability, if both controllers
+/// were equally good, of a split of the `only_first + only_second` discordant pairs at least
+/// as uneven as this one (binomial with p = 1/2). 1 when no pair is discordant.
+///
+/// ```
+/// use rapier_dlo_experiments::intervals::mcnemar_exact;
+/// assert_eq!(mcnemar_exact(0, 0), 1.0);
+/// assert!((mcnemar_exact(0, 6) - 2.0 / 64.0).abs() < 1e-12);
+/// assert!(mcnemar_exact(10, 12) > 0.5);
+/// ```
+pub fn mcnemar_exact(only_first: usize, only_second: usize) -> f64 {
+    let n = only_first + only_second;
+    let k = only_first.min(only_second);
+    // P(X <= k) for X ~ Binomial(n, 1/2), term by term from 0.5^n.
+    let mut term = 0.5f64.powi(n as i32);
+    let mut tail = 0.0;
+    for i in 0..=k {
+        tail += term;
+        term *= (n - i) as f64 / (i + 1) as f64;
+    }
+    (2.0 * tail).min(1.0)
+}

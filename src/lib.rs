@@ -36,6 +36,11 @@ pub mod tasks;
 
 pub use rapier_dlo::sim::RunOptions;
 
+/// The code revision this harness was built from: the git commit, with `-modified` when
+/// tracked files differed from it; `RAPIER_DLO_REVISION` at build time overrides it, and a
+/// build outside git without it says `unknown`. Outputs record it so a result can be traced.
+pub const REVISION: &str = env!("RAPIER_DLO_REVISION");
+
 #[doc = include_str!("../README.md")]
 #[cfg(doctest)]
 pub struct ReadmeDoctests;

@@ -117,11 +117,14 @@ pub fn run_task<'py>(
 /// Runs the unknown-rope benchmark on `scene` (its nominal rope, workspaces and training
 /// settings): `quick` (3 variants x 8 targets x every controller, one path) or the full one,
 /// optionally only the named `controllers` and `variants`, with offline `models` given as
-/// `{minutes: Model}` (missing ones are collected and trained). Returns the summary dict
-/// (`controllers`, `variants`, `cells` with success rates and median times per cell) and the
-/// runs as a list of dicts. The GIL is released while it runs.
+/// `{minutes: Model}` (draw 0's; missing ones are collected and trained), and `seeds` model
+/// draws per data budget (default: 2 quick, 5 full). Returns the summary dict (`controllers`,
+/// `variants`, `cells` with success rates, median times and their 95% intervals per cell,
+/// `comparisons` of each adaptive controller against its offline model run for run), the runs
+/// as a list of dicts, and `info` (the code revision, shard and settings). The GIL is
+/// released while it runs.
 #[pyfunction]
-#[pyo3(signature = (scene, quick = true, controllers = None, variants = None, targets = None, models = None, seed = None))]
+#[pyo3(signature = (scene, quick = true, controllers = None, variants = None, targets = None, models = None, seed = None, seeds = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run_benchmark<'py>(
     py: Python<'py>,
@@ -132,6 +135,7 @@ pub fn run_benchmark<'py>(
     targets: Option<usize>,
     models: Option<Vec<(f64, PyModel)>>,
     seed: Option<u64>,
+    seeds: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = scene.inner.clone();
     let spec = if quick {
@@ -154,17 +158,24 @@ pub fn run_benchmark<'py>(
     if let Some(seed) = seed {
         spec.seed = seed;
     }
+    if let Some(k) = seeds {
+        if k == 0 {
+            return Err(value_error("seeds: must be at least 1"));
+        }
+        spec.seeds = k;
+    }
     if let Some(models) = models {
         spec.models = models
             .into_iter()
             .map(|(m, model)| (m, model.inner))
             .collect();
     }
-    let records = py
+    let runs = py
         .detach(|| run(&spec, Shard::ALL, &RunOptions::default()))
         .map_err(value_error)?;
     let out = PyDict::new(py);
-    out.set_item("summary", to_python(py, &summarise(&records))?)?;
-    out.set_item("runs", to_python(py, &records)?)?;
+    out.set_item("summary", to_python(py, &summarise(&runs.records))?)?;
+    out.set_item("runs", to_python(py, &runs.records)?)?;
+    out.set_item("info", to_python(py, &runs.info)?)?;
     Ok(out)
 }

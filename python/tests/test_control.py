@@ -121,11 +121,18 @@ def test_the_benchmark_runs_from_python_and_returns_its_cells(task1_scene, task1
         variants=["nominal"],
         targets=2,
         models=[(5.0, task1_model)],
+        seeds=1,
     )
     summary, runs = result["summary"], result["runs"]
+    assert result["info"]["settings"]["seeds"] == 1 and result["info"]["revision"]
     assert summary["controllers"] == ["adaptive", "diminishing-rigidity"]
+    cell = summary["cells"][0]
+    low, high = cell["success_rate_interval"]
+    assert low <= cell["success_rate"] <= high
     assert summary["variants"] == ["nominal"]
     assert {r["task"] for r in runs} == {"fixed_target", "path"}
     assert sum(r["success"] for r in runs) >= 1
     with pytest.raises(ValueError, match="psychic"):
         rd.run_benchmark(task1_scene, controllers=["psychic"])
+    with pytest.raises(ValueError, match="seeds"):
+        rd.run_benchmark(task1_scene, seeds=0)

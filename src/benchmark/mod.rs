@@ -8,16 +8,24 @@
 //! run is a fixed target at the paper's task-1 gains from the settled shape (or a path, at
 //! task 2's gain), for every [`ControllerKind`].
 //!
+//! One model is one sample: every data budget gets [`BenchmarkSpec::seeds`] models from
+//! independent collection and training seeds ([`DrawSeeds`]), every controller with a model
+//! runs on each, and the summaries give intervals over models and targets ([`summarise`]).
+//!
 //! Runs are independent, run in parallel with rayon and are bit-identical for a seed whatever
 //! the thread count (wall times aside). [`Shard`] runs one slice of the run list; [`merge`]
-//! combines slices, so a large sweep can run as a job array on any batch scheduler.
+//! combines slices, so a large sweep can run as a job array on any batch scheduler. Every
+//! output records the code revision and the settings ([`RunInfo`]), and slices of different
+//! ones are refused.
 
 mod output;
+mod provenance;
 mod runs;
 pub mod targets;
 mod variants;
 
-pub use output::{merge, read_runs, summarise, write_outputs};
+pub use output::{Cell, Comparison, Summary, merge, read_runs, summarise, write_outputs};
+pub use provenance::{DrawSeeds, GivenModel, RunInfo, Settings};
 pub use runs::{BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one};
 pub use variants::{Camera, ControllerKind, RopeChange, Variant};
 
@@ -115,6 +123,9 @@ pub enum BenchmarkError {
     /// A controller that needs the offline model was run without one.
     #[error("controller `{0}` needs an offline model")]
     NoModel(&'static str),
+    /// No model draws.
+    #[error("seeds: the benchmark needs at least one model draw")]
+    Seeds,
 }
 
 /// One slice `K/N` of the run list: runs `K-1, K-1+N, K-1+2N, ...`.
@@ -181,13 +192,18 @@ pub struct BenchmarkSpec {
     /// benchmark's cost (four forked simulations per refresh).
     pub oracle_refresh: usize,
     /// Offline models to deploy, by the minutes of data they stand for; a variant whose
-    /// minutes have no model here gets one collected and trained on the nominal rope.
+    /// minutes have no model here gets one collected and trained on the nominal rope. They
+    /// are draw 0's models.
     pub models: Vec<(f64, Rbfn)>,
+    /// Model draws per data budget (K): independent collection and training seeds, each
+    /// deployed by every controller with a model (and, under camera noise, every controller,
+    /// each draw with its own noise).
+    pub seeds: usize,
 }
 
 impl BenchmarkSpec {
     /// The full benchmark on `scene`: every variant and controller, 30 targets per variant,
-    /// 5 paths on the nominal rope and the two lengths' ropes.
+    /// 5 paths on the nominal rope and the two lengths' ropes, 5 model draws.
     ///
     /// A rope held by other grippers than the paper's one translating gripper gets desired
     /// shapes instead of targets and paths; every controller, the classic estimators
@@ -213,12 +229,14 @@ impl BenchmarkSpec {
             seed: 2024,
             oracle_refresh: 2,
             models: Vec::new(),
+            seeds: 5,
         }
     }
 
     /// The quick benchmark: 3 variants (nominal, length 0.6 m, stiffness x4) x 8 targets x all
-    /// controllers, one path on the nominal rope. A smoke test: its targets are the 8 nearest
-    /// the start among the full benchmark's 30, so its runs are short; the full run measures.
+    /// controllers, one path on the nominal rope, 2 model draws. A smoke test: its targets are
+    /// the 8 nearest the start among the full benchmark's 30, so its runs are short; the full
+    /// run measures.
     pub fn quick(scene: Scene) -> BenchmarkSpec {
         let keep = ["nominal", "length 0.6 m", "stiffness x4"];
         BenchmarkSpec {
@@ -230,6 +248,7 @@ impl BenchmarkSpec {
             nearest_of: Some(30),
             paths: 1,
             path_variants: vec!["nominal".into()],
+            seeds: 2,
             ..BenchmarkSpec::full(scene)
         }
     }
@@ -316,6 +335,9 @@ impl Goalpost {
 pub struct RunRecord {
     /// Position in the run list.
     pub index: usize,
+    /// The model draw ([`DrawSeeds`]): whose models the controller used, and which camera
+    /// noise it saw.
+    pub draw: usize,
     /// The controller's name.
     pub controller: String,
     /// The variant's name.
@@ -350,9 +372,19 @@ pub struct RunRecord {
     pub lost: bool,
 }
 
+/// A benchmark's runs and where they came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Runs {
+    /// The revision, shard and settings.
+    pub info: RunInfo,
+    /// The runs, in run-list order.
+    pub records: Vec<RunRecord>,
+}
+
 /// One planned run.
 struct Planned {
     index: usize,
+    draw: usize,
     variant: usize,
     goal: Goalpost,
     controller: ControllerKind,
@@ -362,7 +394,7 @@ struct Planned {
 }
 
 /// Runs the benchmark's slice `shard` on the current rayon pool; returns its records in
-/// run-list order.
+/// run-list order, with the revision and settings they came from.
 ///
 /// # Errors
 /// [`BenchmarkError`] naming the step that failed: training a model, making a variant's
@@ -371,7 +403,10 @@ pub fn run_benchmark(
     spec: &BenchmarkSpec,
     shard: Shard,
     options: &RunOptions<'_>,
-) -> Result<Vec<RunRecord>, BenchmarkError> {
+) -> Result<Runs, BenchmarkError> {
+    if spec.seeds == 0 {
+        return Err(BenchmarkError::Seeds);
+    }
     // The models (input and prior) the selected controllers need (world positions first).
     let mut kinds: Vec<(InputRepresentation, PriorKind)> = Vec::new();
     for c in spec.controllers.iter().filter(|c| c.uses_model()) {
@@ -390,37 +425,40 @@ pub fn run_benchmark(
     for (_, model) in &spec.models {
         model.check_provenance(&nominal, "the benchmark's nominal rope")?;
     }
-    // Models by minutes of data, input and prior.
-    let key = |minutes: f64, (input, prior): (InputRepresentation, PriorKind)| {
-        (minutes.to_bits(), input as u8, prior as u8)
+    // Models by draw, minutes of data, input and prior.
+    let key = |draw: usize, minutes: f64, (input, prior): (InputRepresentation, PriorKind)| {
+        (draw, minutes.to_bits(), input as u8, prior as u8)
     };
-    let mut models: BTreeMap<(u64, u8, u8), Rbfn> = spec
+    let mut models: BTreeMap<(usize, u64, u8, u8), Rbfn> = spec
         .models
         .iter()
         .map(|(minutes, model)| {
             let kind = (model.input, model.prior.kind());
-            (key(*minutes, kind), model.clone())
+            (key(0, *minutes, kind), model.clone())
         })
         .collect();
-    for v in &spec.variants {
-        let missing: Vec<(InputRepresentation, PriorKind)> = kinds
-            .iter()
-            .copied()
-            .filter(|k| !models.contains_key(&key(v.model_minutes, *k)))
-            .collect();
-        if missing.is_empty() {
-            continue;
-        }
-        // Every model learns from the same data.
-        let data = collect(&spec.scene, v.model_minutes, options)?;
-        for (input, prior) in missing {
-            let training = rapier_dlo::scene::TrainSpec {
-                input,
-                prior,
-                ..spec.scene.training.clone()
-            };
-            let (model, _) = train(&[&data], &training, options.progress)?;
-            models.insert(key(v.model_minutes, (input, prior)), model);
+    for draw in 0..spec.seeds {
+        let scene = DrawSeeds::of(&spec.scene, draw).apply(&spec.scene);
+        for v in &spec.variants {
+            let missing: Vec<(InputRepresentation, PriorKind)> = kinds
+                .iter()
+                .copied()
+                .filter(|k| !models.contains_key(&key(draw, v.model_minutes, *k)))
+                .collect();
+            if missing.is_empty() {
+                continue;
+            }
+            // Every model of a draw learns from the same data.
+            let data = collect(&scene, v.model_minutes, options)?;
+            for (input, prior) in missing {
+                let training = rapier_dlo::scene::TrainSpec {
+                    input,
+                    prior,
+                    ..scene.training.clone()
+                };
+                let (model, _) = train(&[&data], &training, options.progress)?;
+                models.insert(key(draw, v.model_minutes, (input, prior)), model);
+            }
         }
     }
     let scenes: Vec<Scene> = spec
@@ -429,9 +467,9 @@ pub fn run_benchmark(
         .map(|v| v.scene(&spec.scene))
         .collect::<Result<_, _>>()?;
     for (v, scene) in spec.variants.iter().zip(&scenes) {
-        for model in kinds
-            .iter()
-            .filter_map(|k| models.get(&key(v.model_minutes, *k)))
+        for model in (0..spec.seeds)
+            .flat_map(|d| kinds.iter().map(move |k| key(d, v.model_minutes, *k)))
+            .filter_map(|k| models.get(&k))
         {
             model.check_layout(
                 &rapier_dlo::learn::Layout::new(scene.features.count.get(), scene.gripper_kinds()),
@@ -475,6 +513,12 @@ pub fn run_benchmark(
                 if !controller.uses_model() && variant.differs_only_in_model() {
                     continue;
                 }
+                // Without a model, draws differ only in the camera's noise.
+                let draws = if controller.uses_model() || variant.camera.is_some() {
+                    spec.seeds
+                } else {
+                    1
+                };
                 let seed = [
                     name_key(variant.name),
                     gi as u64,
@@ -482,13 +526,21 @@ pub fn run_benchmark(
                 ]
                 .iter()
                 .fold(spec.seed, |acc, k| derive_seed(acc, *k));
-                plan.push(Planned {
-                    index: plan.len(),
-                    variant: vi,
-                    goal: goal.clone(),
-                    controller,
-                    seed,
-                });
+                for draw in 0..draws {
+                    plan.push(Planned {
+                        index: plan.len(),
+                        draw,
+                        variant: vi,
+                        goal: goal.clone(),
+                        controller,
+                        // Draw 0 keeps the seed a single draw always had.
+                        seed: if draw == 0 {
+                            seed
+                        } else {
+                            derive_seed(seed, draw as u64)
+                        },
+                    });
+                }
             }
         }
     }
@@ -499,17 +551,19 @@ pub fn run_benchmark(
         oracle_refresh: spec.oracle_refresh,
     };
     let done = AtomicU64::new(0);
-    mine.par_iter()
+    let records = mine
+        .par_iter()
         .map(|p| {
             let v = &spec.variants[p.variant];
-            let model = models.get(&key(v.model_minutes, p.controller.model()));
+            let model = models.get(&key(p.draw, v.model_minutes, p.controller.model()));
             let plan = RunPlan {
                 index: p.index,
                 kind: p.controller,
                 goal: &p.goal,
                 seed: p.seed,
             };
-            let record = run_one(plan, &limits, v, &scenes[p.variant], model);
+            let record = run_one(plan, &limits, v, &scenes[p.variant], model)
+                .map(|r| RunRecord { draw: p.draw, ..r });
             options.progress.report(Progress {
                 stage: Stage::Runs,
                 done: done.fetch_add(1, Ordering::Relaxed) + 1,
@@ -519,7 +573,11 @@ pub fn run_benchmark(
             });
             record
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok(Runs {
+        info: RunInfo::of(spec, shard),
+        records,
+    })
 }
 
 /// A stable number for a name (FNV-1a).

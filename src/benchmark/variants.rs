@@ -344,6 +344,22 @@ impl ControllerKind {
         self.model().1 == PriorKind::None
     }
 
+    /// Every adaptive controller with the controller of the same model offline: the pairs
+    /// the summary compares run for run.
+    pub fn offline_pairs() -> [(ControllerKind, ControllerKind); 3] {
+        [
+            (ControllerKind::Adaptive, ControllerKind::OfflineRbfn),
+            (
+                ControllerKind::AdaptiveRelativePrior,
+                ControllerKind::OfflineRelativePrior,
+            ),
+            (
+                ControllerKind::AdaptiveWorldPrior,
+                ControllerKind::OfflineWorldPrior,
+            ),
+        ]
+    }
+
     /// The input representation and prior of the model it uses.
     pub fn model(self) -> (InputRepresentation, PriorKind) {
         match self {

@@ -1,14 +1,15 @@
 //! The unknown-DLO benchmark: its targets are feasible, every controller works on the nominal
-//! rope, runs are deterministic, shards merge into the unsharded result, and bad input is
-//! refused by name.
+//! rope, runs are deterministic, model draws are independent and compared run for run, shards
+//! merge into the unsharded result only when they come from the same code and settings, and bad
+//! input is refused by name.
 
 use crate::common;
 
 use rapier_dlo::learn::{Normalisation, Rbfn};
 use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::benchmark::{
-    BenchmarkError, BenchmarkSpec, ControllerKind, RunRecord, Shard, merge, run_benchmark,
-    summarise, write_outputs,
+    BenchmarkError, BenchmarkSpec, ControllerKind, RunRecord, Runs, Shard, Variant, merge,
+    run_benchmark, summarise, write_outputs,
 };
 
 fn base() -> rapier_dlo::Scene {
@@ -28,6 +29,13 @@ fn tiny() -> BenchmarkSpec {
     spec
 }
 
+/// The runs of `spec`'s `shard`.
+fn run(spec: &BenchmarkSpec, shard: Shard) -> Vec<RunRecord> {
+    run_benchmark(spec, shard, &RunOptions::default())
+        .unwrap()
+        .records
+}
+
 /// The records without their wall times, which no machine repeats.
 fn deterministic(records: &[RunRecord]) -> Vec<RunRecord> {
     records
@@ -42,7 +50,7 @@ fn the_oracle_reaches_almost_every_quick_target() {
     let spec = BenchmarkSpec::quick(base())
         .select(&["oracle".into()], &[])
         .unwrap();
-    let records = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap();
+    let records = run(&spec, Shard::ALL);
     let fixed: Vec<&RunRecord> = records
         .iter()
         .filter(|r| r.task == "fixed_target")
@@ -80,7 +88,8 @@ fn every_controller_reaches_a_near_target_on_the_nominal_rope() {
         .unwrap();
     spec.targets = 3;
     spec.paths = 0;
-    let records = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap();
+    spec.seeds = 1;
+    let records = run(&spec, Shard::ALL);
     assert_eq!(records.len(), 3 * controllers.len());
     // A model's bias can leave one target a few millimetres out (the offline model stops
     // 6 mm from the nearest one): each controller must reach at least two of the three.
@@ -105,45 +114,169 @@ fn every_controller_reaches_a_near_target_on_the_nominal_rope() {
 fn the_benchmark_is_deterministic_and_shards_merge_into_the_whole() {
     let spec = tiny();
     let whole = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap();
-    assert_eq!(whole.len(), 2 * 3, "2 controllers x (2 targets + 1 path)");
-    let again = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap();
-    assert_eq!(deterministic(&whole), deterministic(&again));
+    assert_eq!(
+        whole.records.len(),
+        2 * 3,
+        "2 controllers x (2 targets + 1 path), one draw each: they have no model"
+    );
+    assert_eq!(whole.info.revision, rapier_dlo_experiments::REVISION);
+    assert_eq!(whole.info.settings.targets, 2);
+    let again = run(&spec, Shard::ALL);
+    assert_eq!(deterministic(&whole.records), deterministic(&again));
 
     let dir = std::env::temp_dir().join(format!("rapier-dlo-shards-{}", std::process::id()));
+    let shard_dir = |name: &str, runs: &Runs| {
+        let d = dir.join(name);
+        write_outputs(&d, runs).unwrap();
+        d
+    };
     let mut dirs = Vec::new();
     for k in 1..=2 {
         let shard = Shard::parse(&format!("{k}/2")).unwrap();
         let part = run_benchmark(&spec, shard, &RunOptions::default()).unwrap();
-        assert!(part.len() < whole.len());
-        let d = dir.join(format!("shard{k}"));
-        write_outputs(&d, &part).unwrap();
-        dirs.push(d);
+        assert!(part.records.len() < whole.records.len());
+        dirs.push(shard_dir(&format!("shard{k}"), &part));
     }
     let merged = merge(&dirs).unwrap();
-    assert_eq!(deterministic(&merged), deterministic(&whole));
-    let (a, b) = (summarise(&merged), summarise(&whole));
-    assert_eq!(a.controllers, b.controllers);
-    assert_eq!(a.variants, b.variants);
-    for (x, y) in a.cells.iter().zip(&b.cells) {
-        assert_eq!(
-            (
-                x.success_rate,
-                x.median_time_s,
-                x.median_final_error_m,
-                x.runs
-            ),
-            (
-                y.success_rate,
-                y.median_time_s,
-                y.median_final_error_m,
-                y.runs
-            )
+    assert_eq!(merged.info, whole.info, "a merged run is the whole run");
+    assert_eq!(
+        deterministic(&merged.records),
+        deterministic(&whole.records)
+    );
+    assert_eq!(
+        summarise(&deterministic(&merged.records)),
+        summarise(&deterministic(&whole.records))
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dirs[0].join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["revision"], rapier_dlo_experiments::REVISION);
+    assert_eq!(summary["shard"]["count"], 2);
+    assert_eq!(summary["settings"]["seeds"], spec.seeds);
+
+    // A shard merged twice, or one missing, is refused, not double counted or dropped.
+    let err = merge(&[dirs[0].clone(), dirs[0].clone()]).unwrap_err();
+    assert!(err.to_string().contains("shard 1/2 is also"), "{err}");
+    let err = merge(&dirs[..1]).unwrap_err();
+    assert!(err.to_string().contains("shards 2/2 are missing"), "{err}");
+    // Shards of other settings or another revision are refused, naming the difference.
+    let other = BenchmarkSpec {
+        tolerance_m: 0.004,
+        ..spec.clone()
+    };
+    let part = run_benchmark(&other, Shard::parse("2/2").unwrap(), &RunOptions::default()).unwrap();
+    let odd = shard_dir("other-settings", &part);
+    let err = merge(&[dirs[0].clone(), odd]).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("setting `tolerance_m`: 0.004 against 0.005"),
+        "{err}"
+    );
+    let mut part =
+        run_benchmark(&spec, Shard::parse("2/2").unwrap(), &RunOptions::default()).unwrap();
+    part.info.revision = "0000000-elsewhere".into();
+    let odd = shard_dir("other-revision", &part);
+    let err = merge(&[dirs[0].clone(), odd]).unwrap_err();
+    assert!(
+        err.to_string().contains("revision `0000000-elsewhere`"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn every_model_draw_is_run_and_the_update_is_compared_run_for_run() {
+    // Under camera noise every controller runs once per draw: the models differ, and so
+    // does the noise. Small models (0.5 min of data) keep the test short.
+    let mut spec = BenchmarkSpec::quick(base())
+        .select(
+            &["adaptive".into(), "offline-rbfn".into(), "broyden".into()],
+            &["camera 1 mm + 1 step late".into()],
+        )
+        .unwrap();
+    spec.variants[0] = Variant {
+        model_minutes: 0.5,
+        ..spec.variants[0].clone()
+    };
+    spec.targets = 2;
+    spec.paths = 0;
+    spec.seeds = 2;
+    let records = run(&spec, Shard::ALL);
+    assert_eq!(
+        records.len(),
+        3 * 2 * 2,
+        "3 controllers x 2 targets x 2 draws"
+    );
+    for c in ["adaptive", "offline-rbfn", "broyden"] {
+        let of = |draw| -> Vec<&RunRecord> {
+            records
+                .iter()
+                .filter(|r| r.controller == c && r.draw == draw)
+                .collect()
+        };
+        let (zero, one) = (of(0), of(1));
+        assert_eq!(zero.len(), 2, "{c}");
+        assert_eq!(one.len(), 2, "{c}");
+        assert_ne!(
+            zero.iter().map(|r| r.final_error_m).collect::<Vec<_>>(),
+            one.iter().map(|r| r.final_error_m).collect::<Vec<_>>(),
+            "{c}: the draws are not independent"
         );
     }
-    // A shard merged twice is refused, not double counted.
-    let err = merge(&[dirs[0].clone(), dirs[0].clone()]).unwrap_err();
-    assert!(err.to_string().contains("appears in two shards"), "{err}");
-    std::fs::remove_dir_all(&dir).ok();
+    // Draw 0 is the benchmark of one draw, run for run.
+    let single = run(
+        &BenchmarkSpec {
+            seeds: 1,
+            ..spec.clone()
+        },
+        Shard::ALL,
+    );
+    let draw_zero: Vec<RunRecord> = records
+        .iter()
+        .filter(|r| r.draw == 0)
+        .cloned()
+        .map(|r| RunRecord { index: 0, ..r })
+        .collect();
+    let single: Vec<RunRecord> = single
+        .into_iter()
+        .map(|r| RunRecord { index: 0, ..r })
+        .collect();
+    assert_eq!(deterministic(&draw_zero), deterministic(&single));
+
+    let summary = summarise(&records);
+    let cell = summary
+        .cells
+        .iter()
+        .find(|c| c.controller == "adaptive")
+        .unwrap();
+    assert_eq!((cell.draws, cell.goals, cell.runs), (2, 2, 4));
+    assert_eq!(cell.success_rate_by_draw.len(), 2);
+    let [low, high] = cell.success_rate_interval;
+    assert!(
+        low <= cell.success_rate && cell.success_rate <= high,
+        "{cell:?}"
+    );
+    let [low, high] = cell.median_final_error_interval_m;
+    assert!(low <= cell.median_final_error_m && cell.median_final_error_m <= high);
+    assert_eq!(summary.comparisons.len(), 1);
+    let paired = &summary.comparisons[0];
+    assert_eq!(
+        (paired.adaptive.as_str(), paired.offline.as_str()),
+        ("adaptive", "offline-rbfn")
+    );
+    assert_eq!(paired.pairs, 4);
+    let rate = |c: &str| {
+        summary
+            .cells
+            .iter()
+            .find(|x| x.controller == c)
+            .unwrap()
+            .success_rate
+    };
+    assert!((paired.success_difference - (rate("adaptive") - rate("offline-rbfn"))).abs() < 1e-12);
+    let [low, high] = paired.success_difference_interval;
+    assert!(low <= paired.success_difference && paired.success_difference <= high);
+    assert!((0.0..=1.0).contains(&paired.mcnemar_p));
 }
 
 #[test]
@@ -177,6 +310,16 @@ fn bad_input_is_refused_by_name() {
     );
     let mut spec = tiny().select(&["adaptive".into()], &[]).unwrap();
     spec.models = vec![(5.0, wrong)];
+    let err = run_benchmark(
+        &BenchmarkSpec {
+            seeds: 0,
+            ..spec.clone()
+        },
+        Shard::ALL,
+        &RunOptions::default(),
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("seeds"), "{err}");
     let err = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap_err();
     assert!(matches!(err, BenchmarkError::Model(_)), "{err}");
     assert!(
@@ -189,8 +332,8 @@ fn bad_input_is_refused_by_name() {
     std::fs::write(dir.join("runs.csv"), "index,controller\n1,x\n").unwrap();
     let err = merge(std::slice::from_ref(&dir)).unwrap_err();
     assert!(
-        err.to_string().contains("runs.csv:1"),
-        "the header is named: {err}"
+        err.to_string().contains("runs.csv:1") && err.to_string().contains("revision"),
+        "the missing provenance is named: {err}"
     );
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -209,7 +352,8 @@ fn a_dual_arm_rope_gets_shape_goals_and_the_learned_controllers_reach_them() {
         )
         .unwrap();
     spec.targets = 2;
-    let records = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap();
+    spec.seeds = 1;
+    let records = run(&spec, Shard::ALL);
     assert_eq!(records.len(), 2 * 2 * 2);
     for r in &records {
         assert_eq!(r.task, "shape");
@@ -236,8 +380,8 @@ fn the_classic_estimators_servo_a_dual_arm_shape_on_its_stacked_jacobian() {
         )
         .unwrap();
     spec.targets = 2;
-    let records = run_benchmark(&spec, Shard::ALL, &RunOptions::default()).unwrap();
-    assert_eq!(records.len(), 4 * 2);
+    let records = run(&spec, Shard::ALL);
+    assert_eq!(records.len(), 4 * 2, "no model: one draw each");
     for r in &records {
         assert_eq!(r.task, "shape");
         assert!(r.blow_up.is_none() && !r.lost, "{r:?}");
