@@ -161,3 +161,41 @@ pub fn mcnemar_exact(only_first: usize, only_second: usize) -> f64 {
     }
     (2.0 * tail).min(1.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn intervals_cover_the_estimate_and_one_model_shows_no_spread_between_models() {
+        // Two models that agree on every goal: the interval is the goals' alone.
+        let agree = vec![vec![Some(1.0), Some(0.0), Some(1.0), Some(1.0)]; 2];
+        // Two models that disagree on everything, with the same overall rate.
+        let disagree = vec![
+            vec![Some(1.0); 4],
+            vec![Some(1.0), Some(0.0), Some(0.0), Some(1.0)],
+        ];
+        let [a_low, a_high] = crossed_interval(&agree, mean);
+        let [d_low, d_high] = crossed_interval(&disagree, mean);
+        assert!(a_low <= 0.75 && 0.75 <= a_high);
+        assert!(d_low <= 0.75 && 0.75 <= d_high);
+        // One model alone shows none of the spread between models.
+        let [one_low, one_high] = crossed_interval(&disagree[..1], mean);
+        assert_eq!([one_low, one_high], [1.0, 1.0]);
+        // Missing runs are left out, and an empty grid has no interval.
+        let sparse = vec![vec![Some(2.0), None], vec![None, Some(2.0)]];
+        assert_eq!(crossed_interval(&sparse, median), [2.0, 2.0]);
+        assert!(crossed_interval(&[], mean)[0].is_nan());
+    }
+
+    #[test]
+    fn the_median_is_the_lower_middle_and_counts_failures_as_largest() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 3.0, 2.0]), 2.0);
+        assert_eq!(
+            median(&mut [f64::INFINITY, 1.0, f64::INFINITY]),
+            f64::INFINITY
+        );
+        assert!(median(&mut []).is_nan());
+    }
+}

@@ -1,4 +1,4 @@
-//! PNG figures: grids of line/point panels, drawn with plotters.
+//! PNG figures: grids of line/point panels and heat-map tables, drawn with plotters.
 //!
 //! Owns drawing only; callers hand it plain `(x, y)` series. Text uses the DejaVu Sans font
 //! shipped in `assets/` (its licence is beside it), so no system font library is needed.
@@ -304,9 +304,122 @@ where
     Ok(())
 }
 
+/// One cell of a [`draw_heat_map`]: a value in `[0, 1]` that sets the colour, and the lines of
+/// text written on it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeatCell {
+    /// The value, 0 to 1 (red to green).
+    pub value: f64,
+    /// Text lines, centred; the first larger.
+    pub lines: Vec<String>,
+}
+
+/// The colour of a heat-map value: red (0) through pale yellow (0.5) to green (1).
+fn heat_colour(value: f64) -> RGBColor {
+    let v = value.clamp(0.0, 1.0);
+    let mix = |a: f64, b: f64, t: f64| (a + (b - a) * t) as u8;
+    let (from, to, t) = if v < 0.5 {
+        ((215.0, 80.0, 70.0), (250.0, 235.0, 160.0), v / 0.5)
+    } else {
+        ((250.0, 235.0, 160.0), (90.0, 185.0, 100.0), (v - 0.5) / 0.5)
+    };
+    RGBColor(
+        mix(from.0, to.0, t),
+        mix(from.1, to.1, t),
+        mix(from.2, to.2, t),
+    )
+}
+
+/// Draws a table of coloured cells, `cells[row][column]` (`None`: not run, left grey), with
+/// the row labels on the left and the column labels on top, into a PNG.
+pub fn draw_heat_map(
+    path: &Path,
+    title: &str,
+    rows: &[String],
+    columns: &[String],
+    cells: &[Vec<Option<HeatCell>>],
+) -> Result<(), PlotError> {
+    register_font();
+    let err = |message: String| PlotError {
+        file: path.to_path_buf(),
+        message,
+    };
+    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
+    }
+    let (label_w, header_h, title_h, cell_w, cell_h) = (230i32, 70i32, 44i32, 112i32, 46i32);
+    let size = (
+        (label_w + cell_w * columns.len() as i32 + 10) as u32,
+        (title_h + header_h + cell_h * rows.len() as i32 + 10) as u32,
+    );
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        let font = |size: f64, h: plotters::style::text_anchor::HPos| {
+            ("sans-serif", size).into_font().color(&BLACK).pos(
+                plotters::style::text_anchor::Pos::new(
+                    h,
+                    plotters::style::text_anchor::VPos::Center,
+                ),
+            )
+        };
+        let centred = |size: f64| font(size, plotters::style::text_anchor::HPos::Center);
+        root.draw(&Text::new(
+            title.to_string(),
+            (size.0 as i32 / 2, title_h / 2),
+            centred(20.0),
+        ))?;
+        for (c, name) in columns.iter().enumerate() {
+            // Column names are long: break them at their hyphens, over three lines at most.
+            let words: Vec<&str> = name.split('-').collect();
+            let per_line = words.len().div_ceil(3).max(1);
+            let lines: Vec<String> = words.chunks(per_line).map(|w| w.join("-")).collect();
+            let x = label_w + cell_w * c as i32 + cell_w / 2;
+            for (k, line) in lines.iter().enumerate() {
+                let y = title_h + header_h - 12 - 17 * (lines.len() - 1 - k) as i32;
+                root.draw(&Text::new(line.clone(), (x, y), centred(14.0)))?;
+            }
+        }
+        for (r, name) in rows.iter().enumerate() {
+            let y = title_h + header_h + cell_h * r as i32;
+            root.draw(&Text::new(
+                name.clone(),
+                (8, y + cell_h / 2),
+                font(15.0, plotters::style::text_anchor::HPos::Left),
+            ))?;
+            for c in 0..columns.len() {
+                let x = label_w + cell_w * c as i32;
+                let corners = [(x + 1, y + 1), (x + cell_w - 1, y + cell_h - 1)];
+                let Some(cell) = cells
+                    .get(r)
+                    .and_then(|row| row.get(c))
+                    .and_then(Option::as_ref)
+                else {
+                    root.draw(&Rectangle::new(corners, RGBColor(225, 225, 225).filled()))?;
+                    continue;
+                };
+                root.draw(&Rectangle::new(corners, heat_colour(cell.value).filled()))?;
+                let n = cell.lines.len() as i32;
+                for (k, line) in cell.lines.iter().enumerate() {
+                    let dy = (2 * k as i32 - (n - 1)) * 9;
+                    let size = if k == 0 { 16.0 } else { 12.0 };
+                    root.draw(&Text::new(
+                        line.clone(),
+                        (x + cell_w / 2, y + cell_h / 2 + dy),
+                        centred(size),
+                    ))?;
+                }
+            }
+        }
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| err(e.to_string()))
+}
+
 #[cfg(test)]
 mod tests {
-    use super::tick_label;
+    use super::*;
 
     #[test]
     fn tick_labels_have_no_float_noise() {
@@ -330,5 +443,31 @@ mod tests {
         for (value, label) in cases {
             assert_eq!(tick_label(value), label, "{value}");
         }
+    }
+
+    #[test]
+    fn a_heat_map_has_a_cell_per_row_and_column_and_grey_for_missing_ones() {
+        let dir = std::env::temp_dir().join(format!("rapier-dlo-heat-{}", std::process::id()));
+        let path = dir.join("heat.png");
+        let cell = |v: f64| {
+            Some(HeatCell {
+                value: v,
+                lines: vec![format!("{v}"), "[0, 1]".into()],
+            })
+        };
+        let rows = ["a".to_string(), "b".to_string()];
+        let columns = ["x-y".to_string(), "z".to_string(), "w".to_string()];
+        let cells = vec![vec![cell(0.0), cell(0.5), cell(1.0)], vec![None, cell(0.2)]];
+        draw_heat_map(&path, "t", &rows, &columns, &cells).unwrap();
+        let png = std::fs::read(&path).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let dim = |at: usize| u32::from_be_bytes(png[at..at + 4].try_into().unwrap());
+        assert_eq!(
+            (dim(16), dim(20)),
+            (230 + 3 * 112 + 10, 44 + 70 + 2 * 46 + 10)
+        );
+        assert_eq!(heat_colour(1.0), RGBColor(90, 185, 100));
+        assert_eq!(heat_colour(-1.0), RGBColor(215, 80, 70));
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -9,7 +9,7 @@
 
 use super::{BenchmarkError, ControllerKind, RunInfo, RunRecord, Runs, Shard};
 use crate::intervals::{crossed_interval, mcnemar_exact, mean, median};
-use crate::plot::{Mark, Panel, Series, draw_grid};
+use crate::plot::{HeatCell, draw_heat_map};
 use rapier_dlo::common::fs::write_atomically;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -558,21 +558,9 @@ struct SummaryFile<'a> {
     summary: &'a Summary,
 }
 
-const PALETTE: [(u8, u8, u8); 10] = [
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-    (227, 119, 194),
-    (127, 127, 127),
-    (188, 189, 34),
-    (23, 190, 207),
-];
-
-/// Writes `runs.csv`, `summary.json`, `success_rate.png` and `time_to_goal.png` into `dir`;
-/// returns the files. Every file is written whole or not at all.
+/// Writes `runs.csv`, `summary.json`, and the heat maps `success_rate.png` and
+/// `time_to_goal.png` (variants by controllers, with the 95% intervals) into `dir`; returns the
+/// files. Every file is written whole or not at all.
 ///
 /// # Errors
 /// [`BenchmarkError::Write`] or [`BenchmarkError::Plot`] naming the file.
@@ -592,55 +580,74 @@ pub fn write_outputs(dir: &Path, runs: &Runs) -> Result<Vec<PathBuf>, BenchmarkE
     let json = serde_json::to_string_pretty(&file).expect("summary serialises");
     write_atomically(&path, json.as_bytes())?;
     files.push(path);
-    for (file, label, value) in [
-        (
-            "success_rate.png",
-            "success rate",
-            (|c: &Cell| Some(c.success_rate)) as fn(&Cell) -> Option<f64>,
-        ),
-        ("time_to_goal.png", "median time to goal [s]", |c: &Cell| {
-            c.median_time_s
-        }),
+    // Point and shape goals: one cell per variant and controller.
+    let goal_cell = |v: &str, c: &str| {
+        summary
+            .cells
+            .iter()
+            .find(|x| x.variant == v && x.controller == c && x.task != "path")
+    };
+    let times: Vec<f64> = summary
+        .cells
+        .iter()
+        .filter_map(|c| c.median_time_s)
+        .collect();
+    let (fastest, slowest) = times
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
+            (a.min(*t), b.max(*t))
+        });
+    let pct = |v: f64| format!("{:.0}", 100.0 * v);
+    let secs = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.1}"));
+    let draws = runs.info.settings.seeds;
+    for (file, label) in [
+        ("success_rate.png", "success rate, % [95% interval]"),
+        ("time_to_goal.png", "median time to goal, s [95% interval]"),
     ] {
-        let panels: Vec<Panel> = summary
+        let cells: Vec<Vec<Option<HeatCell>>> = summary
             .variants
             .iter()
-            .enumerate()
-            .map(|(vi, v)| Panel {
-                title: v.clone(),
-                x_label: "controller".into(),
-                y_label: label.into(),
-                series: summary
+            .map(|v| {
+                summary
                     .controllers
                     .iter()
-                    .enumerate()
-                    .map(|(ci, c)| {
-                        let points = summary
-                            .cells
-                            .iter()
-                            .filter(|cell| {
-                                &cell.controller == c && &cell.variant == v && cell.task != "path"
-                            })
-                            .filter_map(|cell| value(cell).map(|y| ((ci + 1) as f64, y)))
-                            .collect();
-                        let name = if vi == 0 { c.as_str() } else { "" };
-                        Series::line(name, PALETTE[ci % PALETTE.len()], points)
-                            .with_mark(Mark::BigDots)
+                    .map(|c| {
+                        let cell = goal_cell(v, c)?;
+                        Some(if file == "success_rate.png" {
+                            let [lo, hi] = cell.success_rate_interval;
+                            HeatCell {
+                                value: cell.success_rate,
+                                lines: vec![
+                                    format!("{}%", pct(cell.success_rate)),
+                                    format!("[{}, {}]", pct(lo), pct(hi)),
+                                ],
+                            }
+                        } else {
+                            let [lo, hi] = cell.median_time_interval_s;
+                            // Fastest green, slowest (or never) red.
+                            let value = cell.median_time_s.map_or(0.0, |t| {
+                                1.0 - (t - fastest) / (slowest - fastest).max(1e-9)
+                            });
+                            HeatCell {
+                                value,
+                                lines: vec![
+                                    secs(cell.median_time_s),
+                                    format!("[{}, {}]", secs(lo), secs(hi)),
+                                ],
+                            }
+                        })
                     })
-                    .collect(),
-                equal_aspect: false,
-                log_x: false,
-                log_y: false,
+                    .collect()
             })
             .collect();
         let path = dir.join(file);
         let tmp = dir.join(format!(".tmp{}-{file}", std::process::id()));
-        draw_grid(
+        draw_heat_map(
             &tmp,
-            &format!("Unknown-DLO benchmark: {label}"),
-            &panels,
-            4,
-            (420, 320),
+            &format!("Unknown-DLO benchmark ({draws} model draws): {label}"),
+            &summary.variants,
+            &summary.controllers,
+            &cells,
         )?;
         std::fs::rename(&tmp, &path).map_err(|source| rapier_dlo::common::fs::WriteError {
             file: path.clone(),
