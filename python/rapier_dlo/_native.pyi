@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__revision__: str
 
 FloatArray = npt.NDArray[np.float32]
 ArrayLike = Union[npt.ArrayLike, Sequence[float]]
@@ -247,6 +248,39 @@ def run_benchmark(
     seed: Optional[int] = None,
     seeds: Optional[int] = None,
 ) -> dict[str, Any]: ...
+def benchmark_model_jobs(
+    scene: Scene,
+    quick: bool = True,
+    controllers: Optional[Sequence[str]] = None,
+    variants: Optional[Sequence[str]] = None,
+    targets: Optional[int] = None,
+    seed: Optional[int] = None,
+    seeds: Optional[int] = None,
+) -> list[tuple[int, float]]: ...
+def benchmark_train(
+    scene: Scene,
+    draw: int,
+    minutes: float,
+    quick: bool = True,
+    controllers: Optional[Sequence[str]] = None,
+    variants: Optional[Sequence[str]] = None,
+    targets: Optional[int] = None,
+    seed: Optional[int] = None,
+    seeds: Optional[int] = None,
+) -> list[str]: ...
+def benchmark_shard(
+    scene: Scene,
+    index: int,
+    count: int,
+    models: Optional[Sequence[str]] = None,
+    quick: bool = True,
+    controllers: Optional[Sequence[str]] = None,
+    variants: Optional[Sequence[str]] = None,
+    targets: Optional[int] = None,
+    seed: Optional[int] = None,
+    seeds: Optional[int] = None,
+) -> str: ...
+def benchmark_merge(dirs: Sequence[PathLike[str]], out: PathLike[str]) -> list[Path]: ...
 def builtin_scene_names() -> list[str]: ...
 def builtin_scene(name: str) -> Scene: ...
 def _raise_rust_panic() -> None: ...

@@ -107,9 +107,14 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(learn::train_model, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run_task, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run_benchmark, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::benchmark_model_jobs, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::benchmark_train, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::benchmark_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::benchmark_merge, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scene_names, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scene, m)?)?;
     m.add_function(wrap_pyfunction!(_raise_rust_panic, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("__revision__", rapier_dlo_experiments::REVISION)?;
     Ok(())
 }

@@ -11,9 +11,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rapier_dlo::control::AdaptiveController;
 use rapier_dlo::sim::RunOptions;
-use rapier_dlo_experiments::benchmark::{BenchmarkSpec, Shard, run_benchmark as run, summarise};
+use rapier_dlo_experiments::benchmark::{
+    BenchmarkSpec, DeployedModel, ModelJob, Shard, merge, run_benchmark as run, runs_csv,
+    summarise, train_models, write_outputs,
+};
 use rapier_dlo_experiments::model_cache::{ModelCacheError, ensure_model};
 use rapier_dlo_experiments::tasks::{TaskError, TaskRun, adaptive_params, run_task as run_one};
+use std::path::PathBuf;
 
 fn task_error(e: TaskError) -> PyErr {
     match e {
@@ -114,29 +118,17 @@ pub fn run_task<'py>(
     Ok(out)
 }
 
-/// Runs the unknown-rope benchmark on `scene` (its nominal rope, workspaces and training
-/// settings): `quick` (3 variants x 8 targets x every controller, one path) or the full one,
-/// optionally only the named `controllers` and `variants`, with offline `models` given as
-/// `{minutes: Model}` (draw 0's; missing ones are collected and trained), and `seeds` model
-/// draws per data budget (default: 2 quick, 5 full). Returns the summary dict (`controllers`,
-/// `variants`, `cells` with success rates, median times and their 95% intervals per cell,
-/// `comparisons` of each adaptive controller against its offline model run for run), the runs
-/// as a list of dicts, and `info` (the code revision, shard and settings). The GIL is
-/// released while it runs.
-#[pyfunction]
-#[pyo3(signature = (scene, quick = true, controllers = None, variants = None, targets = None, models = None, seed = None, seeds = None))]
+/// The benchmark on `scene` as the keyword arguments of `run_benchmark` choose it.
 #[allow(clippy::too_many_arguments)]
-pub fn run_benchmark<'py>(
-    py: Python<'py>,
+fn benchmark_spec(
     scene: &PyScene,
     quick: bool,
     controllers: Option<Vec<String>>,
     variants: Option<Vec<String>>,
     targets: Option<usize>,
-    models: Option<Vec<(f64, PyModel)>>,
     seed: Option<u64>,
     seeds: Option<usize>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<BenchmarkSpec> {
     let base = scene.inner.clone();
     let spec = if quick {
         BenchmarkSpec::quick(base)
@@ -164,10 +156,41 @@ pub fn run_benchmark<'py>(
         }
         spec.seeds = k;
     }
+    Ok(spec)
+}
+
+/// Runs the unknown-rope benchmark on `scene` (its nominal rope, workspaces and training
+/// settings): `quick` (3 variants x 8 targets x every controller, one path) or the full one,
+/// optionally only the named `controllers` and `variants`, with offline `models` given as
+/// `{minutes: Model}` (draw 0's; missing ones are collected and trained), and `seeds` model
+/// draws per data budget (default: 2 quick, 5 full). Returns the summary dict (`controllers`,
+/// `variants`, `cells` with success rates, median times and their 95% intervals per cell,
+/// `comparisons` of each adaptive controller against its offline model run for run), the runs
+/// as a list of dicts, and `info` (the code revision, shard and settings). The GIL is
+/// released while it runs.
+#[pyfunction]
+#[pyo3(signature = (scene, quick = true, controllers = None, variants = None, targets = None, models = None, seed = None, seeds = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_benchmark<'py>(
+    py: Python<'py>,
+    scene: &PyScene,
+    quick: bool,
+    controllers: Option<Vec<String>>,
+    variants: Option<Vec<String>>,
+    targets: Option<usize>,
+    models: Option<Vec<(f64, PyModel)>>,
+    seed: Option<u64>,
+    seeds: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut spec = benchmark_spec(scene, quick, controllers, variants, targets, seed, seeds)?;
     if let Some(models) = models {
         spec.models = models
             .into_iter()
-            .map(|(m, model)| (m, model.inner))
+            .map(|(minutes, model)| DeployedModel {
+                draw: 0,
+                minutes,
+                model: model.inner,
+            })
             .collect();
     }
     let runs = py
@@ -178,4 +201,109 @@ pub fn run_benchmark<'py>(
     out.set_item("runs", to_python(py, &runs.records)?)?;
     out.set_item("info", to_python(py, &runs.info)?)?;
     Ok(out)
+}
+
+/// The benchmark's model jobs as `run_benchmark`'s keyword arguments choose it: a list of
+/// `(draw, minutes)`, each an independent collection and training (`benchmark_train`), for a
+/// cluster to spread.
+#[pyfunction]
+#[pyo3(signature = (scene, quick = true, controllers = None, variants = None, targets = None, seed = None, seeds = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn benchmark_model_jobs(
+    scene: &PyScene,
+    quick: bool,
+    controllers: Option<Vec<String>>,
+    variants: Option<Vec<String>>,
+    targets: Option<usize>,
+    seed: Option<u64>,
+    seeds: Option<usize>,
+) -> PyResult<Vec<(usize, f64)>> {
+    let spec = benchmark_spec(scene, quick, controllers, variants, targets, seed, seeds)?;
+    Ok(spec
+        .model_jobs()
+        .into_iter()
+        .map(|j| (j.draw, j.minutes))
+        .collect())
+}
+
+/// Collects and trains the models of one job `(draw, minutes)` of `benchmark_model_jobs`;
+/// returns them as JSON texts (to pass to `benchmark_shard`). The GIL is released while it
+/// runs.
+#[pyfunction]
+#[pyo3(signature = (scene, draw, minutes, quick = true, controllers = None, variants = None, targets = None, seed = None, seeds = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn benchmark_train(
+    py: Python<'_>,
+    scene: &PyScene,
+    draw: usize,
+    minutes: f64,
+    quick: bool,
+    controllers: Option<Vec<String>>,
+    variants: Option<Vec<String>>,
+    targets: Option<usize>,
+    seed: Option<u64>,
+    seeds: Option<usize>,
+) -> PyResult<Vec<String>> {
+    let spec = benchmark_spec(scene, quick, controllers, variants, targets, seed, seeds)?;
+    let job = ModelJob { draw, minutes };
+    if !spec.model_jobs().contains(&job) {
+        return Err(value_error(format!(
+            "draw, minutes: ({draw}, {minutes}) is not one of the benchmark's model jobs"
+        )));
+    }
+    let models = py
+        .detach(|| train_models(&spec, job, &RunOptions::default()))
+        .map_err(value_error)?;
+    Ok(models
+        .iter()
+        .map(|m| serde_json::to_string(m).expect("a model serialises"))
+        .collect())
+}
+
+/// Runs slice `index` of `count` of the benchmark with the models of `benchmark_train` (JSON
+/// texts; missing ones are trained here); returns the slice's `runs.csv` text, which records
+/// the code revision, the shard and the settings. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (scene, index, count, models = None, quick = true, controllers = None, variants = None, targets = None, seed = None, seeds = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn benchmark_shard(
+    py: Python<'_>,
+    scene: &PyScene,
+    index: usize,
+    count: usize,
+    models: Option<Vec<String>>,
+    quick: bool,
+    controllers: Option<Vec<String>>,
+    variants: Option<Vec<String>>,
+    targets: Option<usize>,
+    seed: Option<u64>,
+    seeds: Option<usize>,
+) -> PyResult<String> {
+    let mut spec = benchmark_spec(scene, quick, controllers, variants, targets, seed, seeds)?;
+    let shard = Shard::parse(&format!("{index}/{count}")).map_err(value_error)?;
+    spec.models = models
+        .unwrap_or_default()
+        .iter()
+        .enumerate()
+        .map(|(k, text)| {
+            serde_json::from_str::<DeployedModel>(text)
+                .map_err(|e| value_error(format!("models[{k}]: {e}")))
+        })
+        .collect::<PyResult<_>>()?;
+    let runs = py
+        .detach(|| run(&spec, shard, &RunOptions::default()))
+        .map_err(value_error)?;
+    Ok(runs_csv(&runs))
+}
+
+/// Merges the shard directories `dirs` (each holding a `runs.csv`) into the benchmark's
+/// outputs in `out`, as `benchmark merge` does; returns the files written. Shards of other
+/// revisions or settings, or a missing or repeated shard, raise `ValueError` naming it.
+#[pyfunction]
+pub fn benchmark_merge(py: Python<'_>, dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
+    py.detach(|| {
+        let runs = merge(&dirs)?;
+        write_outputs(&out, &runs)
+    })
+    .map_err(value_error)
 }

@@ -24,8 +24,8 @@ mod runs;
 pub mod targets;
 mod variants;
 
-pub use output::{Cell, Comparison, Summary, merge, read_runs, summarise, write_outputs};
-pub use provenance::{DrawSeeds, GivenModel, RunInfo, Settings};
+pub use output::{Cell, Comparison, Summary, merge, read_runs, runs_csv, summarise, write_outputs};
+pub use provenance::{DrawSeeds, ModelFingerprint, RunInfo, Settings};
 pub use runs::{BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one};
 pub use variants::{Camera, ControllerKind, RopeChange, Variant};
 
@@ -126,6 +126,14 @@ pub enum BenchmarkError {
     /// No model draws.
     #[error("seeds: the benchmark needs at least one model draw")]
     Seeds,
+    /// A given model of a draw the benchmark does not make.
+    #[error("models: a model of draw {draw}, but the benchmark makes draws 0 to {} (seeds {seeds})", seeds - 1)]
+    ModelDraw {
+        /// The model's draw.
+        draw: usize,
+        /// The benchmark's draws.
+        seeds: usize,
+    },
 }
 
 /// One slice `K/N` of the run list: runs `K-1, K-1+N, K-1+2N, ...`.
@@ -191,10 +199,10 @@ pub struct BenchmarkSpec {
     /// period). The rope's shape moves little in 0.2 s and the oracle is most of the
     /// benchmark's cost (four forked simulations per refresh).
     pub oracle_refresh: usize,
-    /// Offline models to deploy, by the minutes of data they stand for; a variant whose
-    /// minutes have no model here gets one collected and trained on the nominal rope. They
-    /// are draw 0's models.
-    pub models: Vec<(f64, Rbfn)>,
+    /// Offline models to deploy, by draw and the minutes of data they stand for; a variant
+    /// whose draw and minutes have no model of a kind here gets one collected and trained on
+    /// the nominal rope ([`train_models`]).
+    pub models: Vec<DeployedModel>,
     /// Model draws per data budget (K): independent collection and training seeds, each
     /// deployed by every controller with a model (and, under camera noise, every controller,
     /// each draw with its own noise).
@@ -393,6 +401,117 @@ struct Planned {
     seed: u64,
 }
 
+/// An offline model the benchmark deploys: the draw whose seeds trained it, the minutes of
+/// data it stands for, and the network (its input and prior say which controllers use it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DeployedModel {
+    /// The model draw ([`DrawSeeds`]).
+    pub draw: usize,
+    /// Minutes of data.
+    pub minutes: f64,
+    /// The network.
+    pub model: Rbfn,
+}
+
+/// Models the benchmark needs for one draw and data budget: one collection, one training per
+/// kind of model.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelJob {
+    /// The model draw.
+    pub draw: usize,
+    /// Minutes of data.
+    pub minutes: f64,
+}
+
+/// Models by draw, minutes of data, input and prior.
+type ModelKey = (usize, u64, u8, u8);
+
+fn model_key(
+    draw: usize,
+    minutes: f64,
+    (input, prior): (InputRepresentation, PriorKind),
+) -> ModelKey {
+    (draw, minutes.to_bits(), input as u8, prior as u8)
+}
+
+impl BenchmarkSpec {
+    /// The kinds of model (input and prior) the selected controllers use, world positions
+    /// first.
+    pub fn model_kinds(&self) -> Vec<(InputRepresentation, PriorKind)> {
+        let mut kinds: Vec<(InputRepresentation, PriorKind)> = Vec::new();
+        for c in self.controllers.iter().filter(|c| c.uses_model()) {
+            if !kinds.contains(&c.model()) {
+                kinds.push(c.model());
+            }
+        }
+        kinds.sort_by_key(|(i, p)| {
+            (
+                *i != InputRepresentation::WorldPositions,
+                *p != PriorKind::None,
+            )
+        });
+        kinds
+    }
+
+    /// The draws and data budgets whose models are not given in [`BenchmarkSpec::models`],
+    /// in the order they are trained: each is independent of the others, so a cluster can
+    /// train them in parallel ([`train_models`]) and give them back.
+    pub fn model_jobs(&self) -> Vec<ModelJob> {
+        let kinds = self.model_kinds();
+        let given: Vec<ModelKey> = self
+            .models
+            .iter()
+            .map(|m| model_key(m.draw, m.minutes, (m.model.input, m.model.prior.kind())))
+            .collect();
+        let mut jobs: Vec<ModelJob> = Vec::new();
+        for draw in 0..self.seeds {
+            for v in &self.variants {
+                let job = ModelJob {
+                    draw,
+                    minutes: v.model_minutes,
+                };
+                let missing = kinds
+                    .iter()
+                    .any(|k| !given.contains(&model_key(draw, v.model_minutes, *k)));
+                if missing && !jobs.contains(&job) {
+                    jobs.push(job);
+                }
+            }
+        }
+        jobs
+    }
+}
+
+/// Collects `job.minutes` of data on the nominal rope with the draw's seeds and trains every
+/// kind of model the selected controllers use on it.
+///
+/// # Errors
+/// [`BenchmarkError::Collect`] or [`BenchmarkError::Train`].
+pub fn train_models(
+    spec: &BenchmarkSpec,
+    job: ModelJob,
+    options: &RunOptions<'_>,
+) -> Result<Vec<DeployedModel>, BenchmarkError> {
+    let scene = DrawSeeds::of(&spec.scene, job.draw).apply(&spec.scene);
+    let data = collect(&scene, job.minutes, options)?;
+    spec.model_kinds()
+        .into_iter()
+        .map(|(input, prior)| {
+            let training = rapier_dlo::scene::TrainSpec {
+                input,
+                prior,
+                ..scene.training.clone()
+            };
+            let (model, _) = train(&[&data], &training, options.progress)?;
+            Ok(DeployedModel {
+                draw: job.draw,
+                minutes: job.minutes,
+                model,
+            })
+        })
+        .collect()
+}
+
 /// Runs the benchmark's slice `shard` on the current rayon pool; returns its records in
 /// run-list order, with the revision and settings they came from.
 ///
@@ -407,59 +526,34 @@ pub fn run_benchmark(
     if spec.seeds == 0 {
         return Err(BenchmarkError::Seeds);
     }
-    // The models (input and prior) the selected controllers need (world positions first).
-    let mut kinds: Vec<(InputRepresentation, PriorKind)> = Vec::new();
-    for c in spec.controllers.iter().filter(|c| c.uses_model()) {
-        if !kinds.contains(&c.model()) {
-            kinds.push(c.model());
-        }
-    }
-    kinds.sort_by_key(|(i, p)| {
-        (
-            *i != InputRepresentation::WorldPositions,
-            *p != PriorKind::None,
-        )
-    });
+    let kinds = spec.model_kinds();
     // Every variant is measured against the model of the nominal rope: given models must be it.
     let nominal = rapier_dlo::scene::Provenance::of(&spec.scene);
-    for (_, model) in &spec.models {
-        model.check_provenance(&nominal, "the benchmark's nominal rope")?;
-    }
-    // Models by draw, minutes of data, input and prior.
-    let key = |draw: usize, minutes: f64, (input, prior): (InputRepresentation, PriorKind)| {
-        (draw, minutes.to_bits(), input as u8, prior as u8)
-    };
-    let mut models: BTreeMap<(usize, u64, u8, u8), Rbfn> = spec
-        .models
-        .iter()
-        .map(|(minutes, model)| {
-            let kind = (model.input, model.prior.kind());
-            (key(0, *minutes, kind), model.clone())
-        })
-        .collect();
-    for draw in 0..spec.seeds {
-        let scene = DrawSeeds::of(&spec.scene, draw).apply(&spec.scene);
-        for v in &spec.variants {
-            let missing: Vec<(InputRepresentation, PriorKind)> = kinds
-                .iter()
-                .copied()
-                .filter(|k| !models.contains_key(&key(draw, v.model_minutes, *k)))
-                .collect();
-            if missing.is_empty() {
-                continue;
-            }
-            // Every model of a draw learns from the same data.
-            let data = collect(&scene, v.model_minutes, options)?;
-            for (input, prior) in missing {
-                let training = rapier_dlo::scene::TrainSpec {
-                    input,
-                    prior,
-                    ..scene.training.clone()
-                };
-                let (model, _) = train(&[&data], &training, options.progress)?;
-                models.insert(key(draw, v.model_minutes, (input, prior)), model);
-            }
+    for m in &spec.models {
+        m.model
+            .check_provenance(&nominal, "the benchmark's nominal rope")?;
+        if m.draw >= spec.seeds {
+            return Err(BenchmarkError::ModelDraw {
+                draw: m.draw,
+                seeds: spec.seeds,
+            });
         }
+    }
+    let mut models: BTreeMap<ModelKey, Rbfn> = BTreeMap::new();
+    let trained = spec
+        .model_jobs()
+        .into_iter()
+        .map(|job| train_models(spec, job, options))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Given models first: a trained one never replaces one the caller gave.
+    for m in spec.models.iter().chain(trained.iter().flatten()) {
+        models
+            .entry(model_key(
+                m.draw,
+                m.minutes,
+                (m.model.input, m.model.prior.kind()),
+            ))
+            .or_insert_with(|| m.model.clone());
     }
     let scenes: Vec<Scene> = spec
         .variants
@@ -468,7 +562,7 @@ pub fn run_benchmark(
         .collect::<Result<_, _>>()?;
     for (v, scene) in spec.variants.iter().zip(&scenes) {
         for model in (0..spec.seeds)
-            .flat_map(|d| kinds.iter().map(move |k| key(d, v.model_minutes, *k)))
+            .flat_map(|d| kinds.iter().map(move |k| model_key(d, v.model_minutes, *k)))
             .filter_map(|k| models.get(&k))
         {
             model.check_layout(
@@ -555,7 +649,7 @@ pub fn run_benchmark(
         .par_iter()
         .map(|p| {
             let v = &spec.variants[p.variant];
-            let model = models.get(&key(p.draw, v.model_minutes, p.controller.model()));
+            let model = models.get(&model_key(p.draw, v.model_minutes, p.controller.model()));
             let plan = RunPlan {
                 index: p.index,
                 kind: p.controller,
@@ -574,8 +668,12 @@ pub fn run_benchmark(
             record
         })
         .collect::<Result<_, _>>()?;
+    let deployed: Vec<(usize, f64, &Rbfn)> = models
+        .iter()
+        .map(|((draw, minutes, _, _), model)| (*draw, f64::from_bits(*minutes), model))
+        .collect();
     Ok(Runs {
-        info: RunInfo::of(spec, shard),
+        info: RunInfo::of(spec, shard, &deployed),
         records,
     })
 }

@@ -358,7 +358,7 @@ fn opt(v: Option<f64>) -> String {
 
 /// `runs.csv` text: where the runs came from, then one row per run; numbers print as the
 /// shortest text that reads back to the same value, so merging shards loses nothing.
-fn runs_csv(runs: &Runs) -> String {
+pub fn runs_csv(runs: &Runs) -> String {
     let info = serde_json::to_string(&runs.info).expect("run info serialises");
     let mut text = format!("{INFO_PREFIX}{info}\n{HEADER}\n");
     for r in &runs.records {

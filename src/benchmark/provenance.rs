@@ -4,6 +4,7 @@
 
 use super::{BenchmarkSpec, Shard};
 use rapier_dlo::common::hash::fnv1a;
+use rapier_dlo::learn::rbfn::Rbfn;
 use rapier_dlo::scene::Scene;
 use serde::{Deserialize, Serialize};
 
@@ -42,12 +43,17 @@ impl DrawSeeds {
     }
 }
 
-/// An offline model the caller gave, by the minutes of data it stands for and a fingerprint
-/// of its file contents.
+/// An offline model the runs deployed, given or trained: its draw, the minutes of data it
+/// stands for, its kind, and a fingerprint of its contents. Two runs with the same models
+/// have the same fingerprints, wherever the models were trained.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct GivenModel {
+pub struct ModelFingerprint {
+    /// The model draw.
+    pub draw: usize,
     /// Minutes of data.
     pub minutes: f64,
+    /// Its input representation and prior.
+    pub kind: String,
     /// FNV-1a of the model's JSON, 16 hex digits.
     pub fingerprint: String,
 }
@@ -82,16 +88,17 @@ pub struct Settings {
     pub tolerance_m: f64,
     /// Control periods between the oracle's Jacobians.
     pub oracle_refresh: usize,
-    /// Models given rather than trained.
-    pub models: Vec<GivenModel>,
+    /// The models deployed, by draw, minutes and kind.
+    pub models: Vec<ModelFingerprint>,
 }
 
 impl Settings {
-    /// The settings of `spec`.
-    pub fn of(spec: &BenchmarkSpec) -> Settings {
+    /// The settings of `spec`, which deployed `models` (draw, minutes, network).
+    pub fn of(spec: &BenchmarkSpec, models: &[(usize, f64, &Rbfn)]) -> Settings {
         let scene = ron::to_string(&spec.scene).expect("a scene serialises");
+        let hex = |text: &str| format!("{:016x}", fnv1a(text.as_bytes()));
         Settings {
-            scene: format!("{:016x}", fnv1a(scene.as_bytes())),
+            scene: hex(&scene),
             variants: spec.variants.iter().map(|v| v.name.to_string()).collect(),
             controllers: spec.controllers.iter().map(|c| c.name().into()).collect(),
             seeds: spec.seeds,
@@ -106,19 +113,13 @@ impl Settings {
             time_limit_s: spec.time_limit_s,
             tolerance_m: spec.tolerance_m,
             oracle_refresh: spec.oracle_refresh,
-            models: spec
-                .models
+            models: models
                 .iter()
-                .map(|(minutes, model)| GivenModel {
+                .map(|(draw, minutes, model)| ModelFingerprint {
+                    draw: *draw,
                     minutes: *minutes,
-                    fingerprint: format!(
-                        "{:016x}",
-                        fnv1a(
-                            serde_json::to_string(model)
-                                .expect("a model serialises")
-                                .as_bytes()
-                        )
-                    ),
+                    kind: format!("{:?}/{:?}", model.input, model.prior.kind()),
+                    fingerprint: hex(&serde_json::to_string(model).expect("a model serialises")),
                 })
                 .collect(),
         }
@@ -138,12 +139,13 @@ pub struct RunInfo {
 }
 
 impl RunInfo {
-    /// The runs of `spec`'s slice `shard`, built from this code.
-    pub fn of(spec: &BenchmarkSpec, shard: Shard) -> RunInfo {
+    /// The runs of `spec`'s slice `shard` with `models` (draw, minutes, network), built from
+    /// this code.
+    pub fn of(spec: &BenchmarkSpec, shard: Shard, models: &[(usize, f64, &Rbfn)]) -> RunInfo {
         RunInfo {
             revision: crate::REVISION.into(),
             shard,
-            settings: Settings::of(spec),
+            settings: Settings::of(spec, models),
         }
     }
 
@@ -182,7 +184,7 @@ mod tests {
     use super::*;
 
     fn info() -> RunInfo {
-        RunInfo::of(&BenchmarkSpec::quick(Scene::default()), Shard::ALL)
+        RunInfo::of(&BenchmarkSpec::quick(Scene::default()), Shard::ALL, &[])
     }
 
     #[test]

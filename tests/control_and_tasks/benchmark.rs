@@ -8,8 +8,8 @@ use crate::common;
 use rapier_dlo::learn::{Normalisation, Rbfn};
 use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::benchmark::{
-    BenchmarkError, BenchmarkSpec, ControllerKind, RunRecord, Runs, Shard, Variant, merge,
-    run_benchmark, summarise, write_outputs,
+    BenchmarkError, BenchmarkSpec, ControllerKind, DeployedModel, RunRecord, Runs, Shard, Variant,
+    merge, run_benchmark, summarise, write_outputs,
 };
 
 fn base() -> rapier_dlo::Scene {
@@ -309,7 +309,11 @@ fn bad_input_is_refused_by_name() {
         vec![1.0; 4],
     );
     let mut spec = tiny().select(&["adaptive".into()], &[]).unwrap();
-    spec.models = vec![(5.0, wrong)];
+    spec.models = vec![DeployedModel {
+        draw: 0,
+        minutes: 5.0,
+        model: wrong,
+    }];
     let err = run_benchmark(
         &BenchmarkSpec {
             seeds: 0,
