@@ -165,6 +165,19 @@ fn bounds(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     ((x0, x1), (y0, y1))
 }
 
+/// Registers the font and creates the PNG's directory; returns the error maker for `path`.
+fn prepare(path: &Path) -> Result<impl Fn(String) -> PlotError + '_, PlotError> {
+    register_font();
+    let err = move |message: String| PlotError {
+        file: path.to_path_buf(),
+        message,
+    };
+    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
+    }
+    Ok(err)
+}
+
 /// Draws `panels` in a grid of `columns` columns into a PNG of `panel_size` pixels per panel.
 pub fn draw_grid(
     path: &Path,
@@ -173,14 +186,7 @@ pub fn draw_grid(
     columns: usize,
     panel_size: (u32, u32),
 ) -> Result<(), PlotError> {
-    register_font();
-    let err = |message: String| PlotError {
-        file: path.to_path_buf(),
-        message,
-    };
-    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
-    }
+    let err = prepare(path)?;
     let columns = columns.max(1);
     let rows = panels.len().div_ceil(columns).max(1);
     let size = (
@@ -339,14 +345,7 @@ pub fn draw_heat_map(
     columns: &[String],
     cells: &[Vec<Option<HeatCell>>],
 ) -> Result<(), PlotError> {
-    register_font();
-    let err = |message: String| PlotError {
-        file: path.to_path_buf(),
-        message,
-    };
-    if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| err(e.to_string()))?;
-    }
+    let err = prepare(path)?;
     let (label_w, header_h, title_h, cell_w, cell_h) = (230i32, 70i32, 44i32, 112i32, 46i32);
     let size = (
         (label_w + cell_w * columns.len() as i32 + 10) as u32,
