@@ -54,6 +54,8 @@ pub struct Cell {
     pub median_final_error_interval_m: [f64; 2],
     /// Median RMS tracking error (paths).
     pub median_rms_tracking_error_m: Option<f64>,
+    /// Its 95% interval (paths).
+    pub median_rms_tracking_error_interval_m: [Option<f64>; 2],
     /// RMS over the cell's runs of the model error `||e_w||`, m/s (controllers with a model).
     pub rms_model_error: Option<f64>,
     /// Mean controller call, microseconds.
@@ -90,7 +92,9 @@ pub struct Comparison {
     /// What `median_difference` measures: `time_to_goal_s` (fixed targets and shapes) or
     /// `rms_tracking_error_m` (paths).
     pub measure: String,
-    /// Median over the pairs both succeeded on of adaptive minus offline.
+    /// Median of adaptive minus offline: over the pairs both reached (time to goal), or over
+    /// every pair (a path's tracking error, defined whether or not the path ended in
+    /// tolerance).
     pub median_difference: Option<f64>,
     /// Its 95% interval.
     pub median_difference_interval: [Option<f64>; 2],
@@ -235,6 +239,11 @@ fn cell(controller: &str, variant: &str, task: &str, runs: &[&RunRecord]) -> Cel
                 .filter_map(|r| r.rms_tracking_error_m)
                 .collect::<Vec<_>>(),
         )),
+        median_rms_tracking_error_interval_m: if is_fixed {
+            [None; 2]
+        } else {
+            crossed_interval(&grid.values(|r| r.rms_tracking_error_m), median).map(finite)
+        },
         rms_model_error: (!model.is_empty())
             .then(|| (model.iter().map(|e| e * e).sum::<f64>() / model.len() as f64).sqrt()),
         step_us: runs.iter().map(|r| r.step_us).sum::<f64>() / n as f64,
@@ -277,7 +286,7 @@ fn comparison(
     let difference = |a: &RunRecord| partner(a).map(|o| win(a) - win(o));
     let both = |a: &RunRecord| {
         let o = partner(a)?;
-        if a.success && o.success {
+        if paths || (a.success && o.success) {
             Some(measure(a)? - measure(o)?)
         } else {
             None

@@ -147,6 +147,20 @@ fn the_benchmark_is_deterministic_and_shards_merge_into_the_whole() {
         summarise(&deterministic(&merged.records)),
         summarise(&deterministic(&whole.records))
     );
+    // A path's tracking error has its interval too.
+    let path = summarise(&whole.records)
+        .cells
+        .into_iter()
+        .find(|c| c.task == "path")
+        .unwrap();
+    let (median, [low, high]) = (
+        path.median_rms_tracking_error_m.unwrap(),
+        path.median_rms_tracking_error_interval_m,
+    );
+    assert!(
+        low.unwrap() <= median && median <= high.unwrap(),
+        "{path:?}"
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dirs[0].join("summary.json")).unwrap())
             .unwrap();
