@@ -37,9 +37,9 @@ struct Targets {
 }
 
 impl Targets {
-    /// The targets of `goal` (one) or `shape` (several) in `obs`, after checking the
-    /// observation and `command` against `m` features (`None`: as many as observed) and `n`
-    /// command components.
+    /// The targets of `goal` (a point goal's one, a shape goal's several) in `obs`, after
+    /// checking the observation and `command` against `m` features (`None`: as many as
+    /// observed) and `n` command components.
     fn read(
         obs: &Observation<'_>,
         goal: GoalRef<'_>,
