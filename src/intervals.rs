@@ -52,11 +52,10 @@ impl Interval {
             })
             .collect();
         means.sort_by(f64::total_cmp);
-        let at = |p: f64| means[((p * (RESAMPLES - 1) as f64).round() as usize).min(RESAMPLES - 1)];
         Interval {
             mean,
-            low: at(0.025),
-            high: at(0.975),
+            low: percentile(&means, 0.025),
+            high: percentile(&means, 0.975),
             min: draws.iter().copied().fold(f64::INFINITY, f64::min),
             max: draws.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             draws: draws.to_vec(),
@@ -120,8 +119,14 @@ pub fn crossed_interval(
         return [f64::NAN; 2];
     }
     stats.sort_by(f64::total_cmp);
-    let at = |p: f64| stats[((p * (stats.len() - 1) as f64).round() as usize).min(stats.len() - 1)];
-    [at(0.025), at(0.975)]
+    [percentile(&stats, 0.025), percentile(&stats, 0.975)]
+}
+
+/// The value at fraction `p` of the sorted, non-empty `sorted`, by nearest rank over
+/// `0..len - 1`: the bootstrap's percentile.
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let last = sorted.len() - 1;
+    sorted[((p * last as f64).round() as usize).min(last)]
 }
 
 /// The mean of `values` (NaN for none): a statistic for [`crossed_interval`].

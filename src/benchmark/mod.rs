@@ -458,11 +458,6 @@ impl BenchmarkSpec {
     /// train them in parallel ([`train_models`]) and give them back.
     pub fn model_jobs(&self) -> Vec<ModelJob> {
         let kinds = self.model_kinds();
-        let given: Vec<ModelKey> = self
-            .models
-            .iter()
-            .map(|m| model_key(m.draw, m.minutes, (m.model.input, m.model.prior.kind())))
-            .collect();
         let mut jobs: Vec<ModelJob> = Vec::new();
         for draw in 0..self.seeds {
             for v in &self.variants {
@@ -470,9 +465,7 @@ impl BenchmarkSpec {
                     draw,
                     minutes: v.model_minutes,
                 };
-                let missing = kinds
-                    .iter()
-                    .any(|k| !given.contains(&model_key(draw, v.model_minutes, *k)));
+                let missing = kinds.iter().any(|k| !self.gives(draw, v.model_minutes, *k));
                 if missing && !jobs.contains(&job) {
                     jobs.push(job);
                 }
@@ -480,10 +473,25 @@ impl BenchmarkSpec {
         }
         jobs
     }
+
+    /// Whether [`BenchmarkSpec::models`] holds a model of `kind` for `draw` and `minutes`.
+    fn gives(&self, draw: usize, minutes: f64, kind: (InputRepresentation, PriorKind)) -> bool {
+        self.models
+            .iter()
+            .any(|m| model_key(m.draw, m.minutes, m.kind()) == model_key(draw, minutes, kind))
+    }
 }
 
-/// Collects `job.minutes` of data on the nominal rope with the draw's seeds and trains every
-/// kind of model the selected controllers use on it.
+impl DeployedModel {
+    /// Its input representation and prior.
+    fn kind(&self) -> (InputRepresentation, PriorKind) {
+        (self.model.input, self.model.prior.kind())
+    }
+}
+
+/// Collects `job.minutes` of data on the nominal rope with the draw's seeds and trains on it
+/// every kind of model the selected controllers use that [`BenchmarkSpec::models`] does not
+/// give for this draw and budget.
 ///
 /// # Errors
 /// [`BenchmarkError::Collect`] or [`BenchmarkError::Train`].
@@ -493,8 +501,16 @@ pub fn train_models(
     options: &RunOptions<'_>,
 ) -> Result<Vec<DeployedModel>, BenchmarkError> {
     let scene = DrawSeeds::of(&spec.scene, job.draw).apply(&spec.scene);
+    let missing: Vec<(InputRepresentation, PriorKind)> = spec
+        .model_kinds()
+        .into_iter()
+        .filter(|k| !spec.gives(job.draw, job.minutes, *k))
+        .collect();
+    if missing.is_empty() {
+        return Ok(Vec::new());
+    }
     let data = collect(&scene, job.minutes, options)?;
-    spec.model_kinds()
+    missing
         .into_iter()
         .map(|(input, prior)| {
             let training = rapier_dlo::scene::TrainSpec {
@@ -545,14 +561,10 @@ pub fn run_benchmark(
         .into_iter()
         .map(|job| train_models(spec, job, options))
         .collect::<Result<Vec<_>, _>>()?;
-    // Given models first: a trained one never replaces one the caller gave.
+    // Given models first: of two with the same key, the first given is the one deployed.
     for m in spec.models.iter().chain(trained.iter().flatten()) {
         models
-            .entry(model_key(
-                m.draw,
-                m.minutes,
-                (m.model.input, m.model.prior.kind()),
-            ))
+            .entry(model_key(m.draw, m.minutes, m.kind()))
             .or_insert_with(|| m.model.clone());
     }
     let scenes: Vec<Scene> = spec
@@ -627,12 +639,7 @@ pub fn run_benchmark(
                         variant: vi,
                         goal: goal.clone(),
                         controller,
-                        // Draw 0 keeps the seed a single draw always had.
-                        seed: if draw == 0 {
-                            seed
-                        } else {
-                            derive_seed(seed, draw as u64)
-                        },
+                        seed: provenance::draw_seed(seed, draw),
                     });
                 }
             }

@@ -144,6 +144,11 @@ fn time_or_never(r: &RunRecord) -> f64 {
     }
 }
 
+/// A run's success as a number to average: 1 or 0.
+fn success_value(r: &RunRecord) -> f64 {
+    if r.success { 1.0 } else { 0.0 }
+}
+
 /// The runs of a cell as a grid over model draws and goals (in first-seen order).
 struct Grid<'a> {
     draws: Vec<usize>,
@@ -156,15 +161,12 @@ impl<'a> Grid<'a> {
         let mut draws: Vec<usize> = runs.iter().map(|r| r.draw).collect();
         draws.sort_unstable();
         draws.dedup();
-        let goals: Vec<&str> = first_seen(runs.iter().map(|r| r.target.as_str()))
-            .into_iter()
-            .map(|g| {
-                runs.iter()
-                    .find(|r| r.target == g)
-                    .map(|r| r.target.as_str())
-                    .expect("seen")
-            })
-            .collect();
+        let mut goals: Vec<&str> = Vec::new();
+        for r in runs {
+            if !goals.contains(&r.target.as_str()) {
+                goals.push(&r.target);
+            }
+        }
         let mut grid = vec![vec![None; goals.len()]; draws.len()];
         for r in runs {
             let d = draws.binary_search(&r.draw).expect("seen");
@@ -193,7 +195,6 @@ fn cell(controller: &str, variant: &str, task: &str, runs: &[&RunRecord]) -> Cel
     times.sort_by(f64::total_cmp);
     let model: Vec<f64> = runs.iter().filter_map(|r| r.rms_model_error).collect();
     let is_fixed = task != "path";
-    let success = |r: &RunRecord| Some(if r.success { 1.0 } else { 0.0 });
     let [time_low, time_high] = if is_fixed {
         crossed_interval(&grid.values(|r| Some(time_or_never(r))), median)
     } else {
@@ -208,7 +209,7 @@ fn cell(controller: &str, variant: &str, task: &str, runs: &[&RunRecord]) -> Cel
         draws: grid.draws.len(),
         goals: grid.goals.len(),
         success_rate: runs.iter().filter(|r| r.success).count() as f64 / n as f64,
-        success_rate_interval: crossed_interval(&grid.values(success), mean),
+        success_rate_interval: crossed_interval(&grid.values(|r| Some(success_value(r))), mean),
         success_rate_by_draw: grid
             .runs
             .iter()
@@ -282,8 +283,7 @@ fn comparison(
             r.time_to_goal_s
         }
     };
-    let win = |r: &RunRecord| if r.success { 1.0 } else { 0.0 };
-    let difference = |a: &RunRecord| partner(a).map(|o| win(a) - win(o));
+    let difference = |a: &RunRecord| partner(a).map(|o| success_value(a) - success_value(o));
     let both = |a: &RunRecord| {
         let o = partner(a)?;
         if paths || (a.success && o.success) {

@@ -8,6 +8,16 @@ use rapier_dlo::learn::rbfn::Rbfn;
 use rapier_dlo::scene::Scene;
 use serde::{Deserialize, Serialize};
 
+/// `seed` for model draw `draw`: draw 0 keeps it, so one draw is the benchmark as it ran
+/// before draws existed; the others derive their own from it.
+pub(super) fn draw_seed(seed: u64, draw: usize) -> u64 {
+    if draw == 0 {
+        seed
+    } else {
+        rapier_dlo::common::rng::derive_seed(seed, draw as u64)
+    }
+}
+
 /// The collection and training seeds of one model draw.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct DrawSeeds {
@@ -21,16 +31,9 @@ impl DrawSeeds {
     /// Draw `draw` of `scene`: draw 0 is the scene's own seeds (so one draw is the benchmark as
     /// it ran before draws existed), the others derived from them.
     pub fn of(scene: &Scene, draw: usize) -> DrawSeeds {
-        let derive = |seed: u64| {
-            if draw == 0 {
-                seed
-            } else {
-                rapier_dlo::common::rng::derive_seed(seed, draw as u64)
-            }
-        };
         DrawSeeds {
-            collect: derive(scene.collect.seed),
-            training: derive(scene.training.seed),
+            collect: draw_seed(scene.collect.seed, draw),
+            training: draw_seed(scene.training.seed, draw),
         }
     }
 

@@ -271,14 +271,13 @@ pub fn run_one(
         truncation: 0.01,
     };
     let length = world.dlo().constants().length;
-    let kinds: Vec<GripperKind> = world.grippers().iter().map(|g| g.kind).collect();
     let mut driver = BenchmarkController::new(
         kind,
         model,
         gains,
         world.feature_arc_lengths(),
         length,
-        &kinds,
+        &scene.gripper_kinds(),
     )?;
     let mut eyes = Eyes::new(variant.camera, seed);
     let locked = world.locked();
@@ -297,6 +296,11 @@ pub fn run_one(
             .map_err(|source| BenchmarkError::Control { run: index, source })?,
         ),
         _ => None,
+    };
+    // The features the oracle measures the Jacobian of.
+    let oracle_targets = match &shape_goal {
+        Some(shape) => shape.features.clone(),
+        None => vec![feature],
     };
     // Point-like goals end once settled, and are given up when lost.
     let reaches = !matches!(goalpost, Goalpost::Path(_));
@@ -364,11 +368,7 @@ pub fn run_one(
         if let BenchmarkController::Oracle(c) = &mut driver
             && steps.is_multiple_of(oracle_refresh.max(1))
         {
-            let targets = match &shape_goal {
-                Some(shape) => shape.features.clone(),
-                None => vec![feature],
-            };
-            match oracle_jacobian(&world, &targets) {
+            match oracle_jacobian(&world, &oracle_targets) {
                 Ok(j) => c.set_jacobian(j),
                 Err(e) if e.is_physics_failure() => {
                     record.blow_up = Some(format!("oracle probe: {e}"));

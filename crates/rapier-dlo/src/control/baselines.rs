@@ -24,6 +24,7 @@
 use super::servo::{ServoGains, servo_command_stacked};
 use super::{ControlError, Controller, Goal, Observation, ShapeGoal};
 use crate::common::{Feature, GripperKind};
+use crate::learn::prior::turn_columns;
 use nalgebra::{DMatrix, DVector};
 use std::collections::VecDeque;
 
@@ -212,11 +213,10 @@ impl DiminishingRigidity {
                     j[(3 * t + a, command_at + a)] = w;
                 }
                 if *kind == GripperKind::SixDof {
-                    // omega x r: column b is e_b x r.
+                    // omega x r for r from the gripper to the feature.
                     let r: [f64; 3] =
                         std::array::from_fn(|a| (features[3 * i + a] - poses[pose_at + a]) as f64);
-                    let columns = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]];
-                    for (b, column) in columns.iter().enumerate() {
+                    for (b, column) in turn_columns(r).iter().enumerate() {
                         for (a, v) in column.iter().enumerate() {
                             j[(3 * t + a, command_at + 3 + b)] = w * v;
                         }

@@ -375,6 +375,19 @@ fn rigid_motions(
     }
 }
 
+/// The Jacobian columns of a turn about a point for a point at `r` from it: column `b` is
+/// `e_b x r` (the velocity of the point for a unit angular velocity about axis `b`).
+pub(crate) fn turn_columns<T: Copy + Default + std::ops::Neg<Output = T>>(
+    r: [T; 3],
+) -> [[T; 3]; 3] {
+    let zero = T::default();
+    [
+        [zero, -r[2], r[1]],
+        [r[2], zero, -r[0]],
+        [-r[1], r[0], zero],
+    ]
+}
+
 /// Adds `weight(i, g, d_ig)` times gripper `g`'s rigid-motion columns at feature `i` into the
 /// Jacobians `out`, for every feature and gripper.
 fn add_rigid_motions(
@@ -421,8 +434,7 @@ fn add_rigid_motions(
                 // w x r for r = x_i - p: column b is e_b x r.
                 let x = point(i);
                 let r = [x[0] - p[0], x[1] - p[1], x[2] - p[2]].map(|v| v as f32);
-                let cross = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]];
-                for (b, column) in cross.iter().enumerate() {
+                for (b, column) in turn_columns(r).iter().enumerate() {
                     let c = command_at + 3 + b;
                     for (j, v) in column.iter().enumerate() {
                         jac[c * 3 + j] += w * v;
