@@ -141,12 +141,16 @@ fn check_fits(model: &Rbfn, scene: &Scene, task: &TaskSpec) -> Result<(), ModelC
     Ok(())
 }
 
-/// How a cached model is made, as text: the minutes of data and the `collect` and `training`
-/// settings of the scene it is made on. A change to any of them makes a new cache file.
+/// How a cached model is made, as text: the minutes of data and the `physics` (its solver
+/// resolved for this build), `collect` and `training` settings of the scene it is made on. A
+/// change to any of them makes a new cache file.
 pub fn recipe(task: &TaskSpec, source: &Scene) -> String {
+    let mut physics = source.physics.clone();
+    physics.multibody_solver = physics.multibody_solver.resolve();
     format!(
-        "{}/{}/{}",
+        "{}/{}/{}/{}",
         task.model_minutes,
+        ron::to_string(&physics).expect("physics settings serialise"),
         ron::to_string(&source.collect).expect("collection settings serialise"),
         ron::to_string(&source.training).expect("training settings serialise")
     )

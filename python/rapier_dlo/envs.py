@@ -56,7 +56,7 @@ SceneLike = Union["_native.Scene", str, Path]
 
 def make_scene(scene: SceneLike, solver: Optional[str] = None) -> "_native.Scene":
     """A scene from a Scene, a built-in scene's name or a RON file's path, with its multibody
-    solver set to ``solver`` ("Dense" or "Articulated") when given."""
+    solver set to ``solver`` ("Auto", "Dense" or "Articulated") when given."""
     if isinstance(scene, _native.Scene):
         result = scene
     elif isinstance(scene, str) and scene in _native.builtin_scene_names():
@@ -66,8 +66,8 @@ def make_scene(scene: SceneLike, solver: Optional[str] = None) -> "_native.Scene
     else:
         raise ValueError(f"scene: expected a Scene, a built-in scene name or a path, got {scene!r}")
     if solver is not None:
-        if solver not in ("Dense", "Articulated"):
-            raise ValueError(f'solver: expected "Dense" or "Articulated", got {solver!r}')
+        if solver not in ("Auto", "Dense", "Articulated"):
+            raise ValueError(f'solver: expected "Auto", "Dense" or "Articulated", got {solver!r}')
         d = result.to_dict()
         d["physics"]["multibody_solver"] = solver
         result = _native.Scene.from_dict(d)
@@ -95,7 +95,8 @@ class TaskEnv(gym.Env):
     Args:
         scene: a :class:`rapier_dlo.Scene`, a built-in scene's name or a RON file's path.
         randomize: ranges of scene fields drawn per episode, ``{"dlo.length": (0.4, 0.6)}``.
-        solver: the multibody solver, "Dense" or "Articulated" (default: the scene's).
+        solver: the multibody solver, "Auto", "Dense" or "Articulated" (default: the scene's,
+            whose own default "Auto" is the articulated solver in this package).
         render_mode: None or "rgb_array".
         width, height: the rendered frame's size in pixels.
     """

@@ -32,7 +32,8 @@
 //! ([`scene::MultibodySolver::Articulated`], cost linear in the links) needs the patched
 //! rapier3d of this repository's `vendor/rapier3d` and the cargo feature `articulated-solver`;
 //! without them a scene asking for it is refused with [`sim::DloError::SolverUnavailable`],
-//! which says what to add.
+//! which says what to add. A scene that does not choose ([`scene::MultibodySolver::Auto`], the
+//! default) runs the articulated solver where the build has it and the dense one otherwise.
 //!
 //! ## Quick start
 //!

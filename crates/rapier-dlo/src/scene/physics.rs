@@ -20,15 +20,44 @@ pub fn multibody_pieces(links: usize, multibody_links: usize) -> usize {
 }
 
 /// How a multibody's joint-space mass matrix is factorised each substep.
+///
+/// The default, `Auto`, is the articulated solver where this build of the crate has it (the
+/// `articulated-solver` cargo feature, on in rapier-dlo's own workspace and its Python
+/// package) and the dense one otherwise, so a scene runs in an app on the published rapier3d
+/// as well as here; [`MultibodySolver::resolve`] says which.
+///
+/// ```
+/// use rapier_dlo::scene::MultibodySolver;
+/// let chosen = MultibodySolver::Auto.resolve();
+/// assert_eq!(chosen == MultibodySolver::Articulated, MultibodySolver::ARTICULATED_AVAILABLE);
+/// assert_eq!(MultibodySolver::Dense.resolve(), MultibodySolver::Dense);
+/// ```
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
 pub enum MultibodySolver {
+    /// `Articulated` where this build has it, `Dense` otherwise.
+    #[default]
+    Auto,
     /// Rapier's own path: assemble the dense matrix and LU-factorise it, `O(links³)`, with
     /// semi-implicit Coriolis and gyroscopic terms.
-    #[default]
     Dense,
     /// Featherstone's articulated-body recursion on the same matrix, `O(links)` (the patched
     /// Rapier's `Multibody::set_articulated_solver`); velocity-product forces are explicit.
     Articulated,
+}
+
+impl MultibodySolver {
+    /// Whether this build has the articulated solver (rapier-dlo's `articulated-solver`
+    /// feature, which needs the patched rapier3d).
+    pub const ARTICULATED_AVAILABLE: bool = cfg!(feature = "articulated-solver");
+
+    /// The solver that runs: `Auto` resolved for this build, any other choice as it is.
+    pub fn resolve(self) -> MultibodySolver {
+        match self {
+            MultibodySolver::Auto if Self::ARTICULATED_AVAILABLE => MultibodySolver::Articulated,
+            MultibodySolver::Auto => MultibodySolver::Dense,
+            chosen => chosen,
+        }
+    }
 }
 
 /// Solver settings.
@@ -54,8 +83,9 @@ pub struct PhysicsSpec {
     /// multibody). [`MultibodySolver::Articulated`] is cheaper still and keeps one multibody's
     /// accuracy: prefer it.
     pub multibody_links: Count,
-    /// How each multibody's mass matrix is factorised (default `Dense`; `Articulated` for long
-    /// ropes: 37x real time at 100 links instead of 0.9x).
+    /// How each multibody's mass matrix is factorised (default `Auto`: `Articulated` where the
+    /// build has it, 37x real time at 100 links instead of the dense solver's 0.9x; `Dense`
+    /// otherwise).
     pub multibody_solver: MultibodySolver,
     /// Gravity in m/s^2.
     pub gravity: Vec3,
@@ -68,7 +98,7 @@ impl Default for PhysicsSpec {
             substeps: Count::lit(1),
             joint_iterations: Count::lit(16),
             multibody_links: Count::lit(DEFAULT_MULTIBODY_LINKS),
-            multibody_solver: MultibodySolver::Dense,
+            multibody_solver: MultibodySolver::Auto,
             gravity: [0.0, 0.0, -9.81],
         }
     }

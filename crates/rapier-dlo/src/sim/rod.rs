@@ -31,7 +31,8 @@
 //! # Solvers
 //! Each multibody's mass matrix is factorised densely (Rapier's own path, `O(N³)`) or by the
 //! articulated-body recursion of the patched Rapier (`O(N)`, [`DloBuilder::multibody_solver`]);
-//! the second is what makes ropes of a hundred links and more run faster than real time.
+//! the second is what makes ropes of a hundred links and more run faster than real time, and
+//! the default wherever the build has it ([`MultibodySolver::Auto`]).
 
 use crate::scene::{
     DEFAULT_MULTIBODY_LINKS, DloSpec, HeldEnd, InitialShape, Mass, MultibodySolver, SceneError,
@@ -234,8 +235,9 @@ impl DloBuilder {
         self
     }
 
-    /// How each multibody's mass matrix is factorised (default [`MultibodySolver::Dense`]).
-    /// [`MultibodySolver::Articulated`] costs time linear in the links instead of cubic.
+    /// How each multibody's mass matrix is factorised (default [`MultibodySolver::Auto`]: the
+    /// articulated solver where this build has it, whose cost is linear in the links instead
+    /// of cubic; the dense one otherwise).
     pub fn multibody_solver(mut self, solver: MultibodySolver) -> Self {
         self.solver = solver;
         self
@@ -323,7 +325,8 @@ impl Dlo {
         solver: MultibodySolver,
         mut sets: RapierSets<'_>,
     ) -> Result<Dlo, DloError> {
-        if solver == MultibodySolver::Articulated && !cfg!(feature = "articulated-solver") {
+        let solver = solver.resolve();
+        if solver == MultibodySolver::Articulated && !MultibodySolver::ARTICULATED_AVAILABLE {
             return Err(DloError::SolverUnavailable);
         }
         let c = RodConstants::from_spec(spec);

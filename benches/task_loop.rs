@@ -1,0 +1,99 @@
+//! The paper's three task loops with the dense and the articulated multibody solver, in one
+//! process: each task's cached model (made on first use), the online and the offline run,
+//! the solvers interleaved round by round. Prints each run's median loop time, the ratio
+//! articulated / dense, and how far the articulated runs' results are from the dense ones.
+//!
+//! `cargo bench --bench task_loop` (about 2 minutes once the models are cached; the first run
+//! makes them); `-- --rounds N` (default 5).
+
+use rapier_dlo::Scene;
+use rapier_dlo::control::AdaptiveController;
+use rapier_dlo::learn::Rbfn;
+use rapier_dlo::scene::MultibodySolver;
+use rapier_dlo_experiments::tasks::{TaskRunSummary, adaptive_params, run_task};
+use rapier_dlo_experiments::{RunOptions, model_cache};
+use std::path::Path;
+
+const SCENES: [&str; 3] = [
+    "task1_fixed_target.ron",
+    "task2_cylinder_path.ron",
+    "task3_u_shape.ron",
+];
+const SOLVERS: [MultibodySolver; 2] = [MultibodySolver::Dense, MultibodySolver::Articulated];
+
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+fn run(scene: &Scene, solver: MultibodySolver, online: bool, model: &Rbfn) -> TaskRunSummary {
+    let mut scene = scene.clone();
+    scene.physics.multibody_solver = solver;
+    let params = adaptive_params(&scene, online).expect("a task scene");
+    let mut controller = AdaptiveController::new(model.clone(), params);
+    let run =
+        run_task(&scene, &mut controller, online, &RunOptions::default()).expect("the task runs");
+    assert!(run.summary.blow_up.is_none(), "{:?}", run.summary.blow_up);
+    run.summary
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let rounds: usize = args
+        .iter()
+        .position(|a| a == "--rounds")
+        .and_then(|i| args.get(i + 1))
+        .map(|n| n.parse().expect("--rounds N"))
+        .unwrap_or(5);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    println!(
+        "task loop wall time, median of {rounds} rounds (solvers interleaved), and the \
+         articulated runs' results against the dense ones"
+    );
+    println!(
+        "{:<22} {:>7} {:>9} {:>9} {:>7} {:>14} {:>16}",
+        "task", "update", "dense s", "artic. s", "ratio", "goal time Δ s", "final error Δ mm"
+    );
+    let mut totals = [0.0f64; 2];
+    for name in SCENES {
+        let scene = Scene::load(dir.join(name)).expect("shipped scene");
+        let model = model_cache::ensure_model(&scene, &RunOptions::default()).expect("the model");
+        for online in [true, false] {
+            let mut walls = [Vec::new(), Vec::new()];
+            let mut summaries = [None, None];
+            for _ in 0..rounds {
+                for (s, solver) in SOLVERS.into_iter().enumerate() {
+                    let summary = run(&scene, solver, online, &model);
+                    walls[s].push(summary.wall_seconds);
+                    summaries[s] = Some(summary);
+                }
+            }
+            let [dense, articulated] = summaries.map(|s| s.expect("at least one round"));
+            let medians = walls.map(|mut w| median(&mut w));
+            totals[0] += medians[0];
+            totals[1] += medians[1];
+            let goal_gap = match (dense.time_to_goal_s, articulated.time_to_goal_s) {
+                (Some(a), Some(b)) => format!("{:.3}", b - a),
+                (a, b) => format!("{a:?}/{b:?}"),
+            };
+            println!(
+                "{:<22} {:>7} {:>9.3} {:>9.3} {:>7.2} {:>14} {:>16.3}",
+                name.trim_end_matches(".ron"),
+                if online { "on" } else { "off" },
+                medians[0],
+                medians[1],
+                medians[1] / medians[0],
+                goal_gap,
+                1e3 * (articulated.final_error_m - dense.final_error_m),
+            );
+        }
+    }
+    println!(
+        "{:<22} {:>7} {:>9.3} {:>9.3} {:>7.2}",
+        "all six runs",
+        "",
+        totals[0],
+        totals[1],
+        totals[1] / totals[0]
+    );
+}
