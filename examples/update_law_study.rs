@@ -2,7 +2,8 @@
 //! on the nominal rope with the 5-minute model, and how much motion the adapted Jacobian
 //! predicts for the command actually applied, against the simulation's own finite-difference
 //! Jacobian (`|J_hat u| / |J u|`; below 1 the controller thinks it moves less than it does,
-//! so it commands more).
+//! so it commands more). A run the physics stops is reported at the end and the study exits
+//! non-zero, as the task runs do.
 //!
 //! ```text
 //! cargo run --release --example update_law_study
@@ -59,6 +60,7 @@ fn main() -> anyhow::Result<()> {
         ("raw SI", UpdateLaw::Raw, 10.0, true),
         ("network units", UpdateLaw::NetworkUnits, 10.0, true),
     ];
+    let mut stops = Vec::new();
     for (label, law, lambda, online) in cases {
         let mut params = tasks::adaptive_params(&scene, online)?;
         params.update_law = law;
@@ -71,6 +73,9 @@ fn main() -> anyhow::Result<()> {
         let (mut early, mut late) = (Vec::new(), Vec::new());
         let mut last = Vector::ZERO;
         let mut u = [0.0f32; 3];
+        // A run the physics stops (a weld pulled open, a blow-up) ends there and is reported,
+        // as in the task runs: the other laws still run.
+        let mut stopped = None;
         while world.time() < 40.0 {
             let t = world.time();
             let error = (world.features()[feature.index()] - goal.position).length();
@@ -90,7 +95,13 @@ fn main() -> anyhow::Result<()> {
             };
             controller.command(&obs, &goal, &mut u)?;
             let estimate = controller.estimate(world.flat_features(), &poses, feature);
-            last = Vector::from_slice(world.step_command(&u)?);
+            match world.step_command(&u) {
+                Ok(applied) => last = Vector::from_slice(applied),
+                Err(error) => {
+                    stopped = Some(format!("{label}, lambda {lambda}: {error}"));
+                    break;
+                }
+            }
             max_u = max_u.max(last.length());
             let applied = DVector::from_vec(vec![last.x as f64, last.y as f64, last.z as f64]);
             if applied.norm() > 1e-4 {
@@ -117,6 +128,7 @@ fn main() -> anyhow::Result<()> {
             median(early),
             median(late)
         );
+        stops.push(stopped);
     }
-    Ok(())
+    support::ensure_no_failed_runs(stops.iter().map(Option::as_deref))
 }

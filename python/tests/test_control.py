@@ -27,14 +27,20 @@ def test_the_adaptive_controller_brings_the_feature_to_its_goal(task1_scene, tas
     assert controller.jacobian(5, world.features, world.gripper_poses).shape == (3, 3)
 
 
-def test_the_update_switch_stops_the_online_updates(task1_scene, task1_model):
+def test_the_update_switch_stops_and_restarts_the_online_updates(task1_scene, task1_model):
+    # Starts with the update on: this scene's model alone pulls the gripper's weld open in
+    # 1.4 s (a poor model draw, docs/studies.md), and the update is what keeps it working.
     world = rd.World(task1_scene)
-    controller = rd.Controller.adaptive(task1_model, online_update=False)
+    controller = rd.Controller.adaptive(task1_model, online_update=True)
     drive(world, controller, 5, [0.155, 0.04, 0.16], 20)
-    assert controller.updates == 0 and controller.online_update is False
+    updates = controller.updates
+    assert updates > 0 and controller.online_update is True
+    controller.set_online_update(False)
+    drive(world, controller, 5, [0.155, 0.04, 0.16], 20)
+    assert controller.updates == updates and controller.online_update is False
     controller.set_online_update(True)
     drive(world, controller, 5, [0.17, 0.02, 0.18], 20)
-    assert controller.updates > 0
+    assert controller.updates > updates
 
 
 @pytest.mark.parametrize("kind", ["broyden", "least-squares", "diminishing-rigidity"])
