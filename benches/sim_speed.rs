@@ -12,8 +12,9 @@
 //! `--mujoco PYTHON` (a Python with `mujoco<4`) to run MuJoCo's cable
 //! (`benches/reference/mujoco_cable.py`) beside it at 20 and 50 links.
 //!
-//! rapier-dlo runs one multibody with the dense solver (Rapier's own, the default) and with
-//! the articulated one (`physics.multibody_solver: Articulated`), and the rope in pieces of 20
+//! rapier-dlo runs one multibody with the articulated solver (the default, `Auto`, in this
+//! workspace) and with the dense one (Rapier's own, `physics.multibody_solver: Dense`), and
+//! the rope in pieces of 20
 //! links (`physics.multibody_links: 20`). Its converged run is one dense multibody at dt
 //! 1/600 s up to 100 links; at 200 links, where that run would take a quarter of an hour, it is
 //! one articulated multibody at dt 1/600 s (the articulated run at dt 1/600 s is measured
@@ -249,7 +250,7 @@ fn main() {
         if links <= 100 {
             plan.extend([
                 (one(30.0, dense), "ladder"),
-                (one(60.0, dense), "default"),
+                (one(60.0, dense), "dense"),
                 (one(120.0, dense), "ladder"),
             ]);
         }
@@ -334,7 +335,7 @@ fn main() {
             .filter(|r| r.engine.starts_with(engine))
             // A rope of 20 links is one piece.
             .filter(|r| {
-                r.role == role || (role == "pieces" && r.role == "default" && r.links <= 20)
+                r.role == role || (role == "pieces" && r.role == "dense" && r.links <= 20)
             })
             .map(|r| (r.links as f64, r.us_per_step))
             .collect();
@@ -347,14 +348,14 @@ fn main() {
         series: vec![
             series(
                 "rapier-dlo",
-                "default",
+                "dense",
                 "rapier-dlo, one dense multibody (dt 1/60)",
                 colors::FIRST,
             ),
             series(
                 "rapier-dlo",
                 "articulated",
-                "rapier-dlo, one articulated multibody (dt 1/60)",
+                "rapier-dlo, one articulated multibody (dt 1/60, the default)",
                 colors::SECOND,
             ),
             series(
