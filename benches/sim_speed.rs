@@ -334,9 +334,7 @@ fn main() {
             .iter()
             .filter(|r| r.engine.starts_with(engine))
             // A rope of 20 links is one piece.
-            .filter(|r| {
-                r.role == role || (role == "pieces" && r.role == "dense" && r.links <= 20)
-            })
+            .filter(|r| r.role == role || (role == "pieces" && r.role == "dense" && r.links <= 20))
             .map(|r| (r.links as f64, r.us_per_step))
             .collect();
         Series::line(label, color, points).with_mark(Mark::Line)

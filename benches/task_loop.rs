@@ -1,7 +1,8 @@
 //! The paper's three task loops with the dense and the articulated multibody solver, in one
 //! process: each task's cached model (made on first use), the online and the offline run,
 //! the solvers interleaved round by round. Prints each run's median loop time, the ratio
-//! articulated / dense, and how far the articulated runs' results are from the dense ones.
+//! articulated / dense, how far the articulated runs' results are from the dense ones, and
+//! whether the invariant monitor stopped a run (it is then timed up to the stop).
 //!
 //! `cargo bench --bench task_loop` (about 2 minutes once the models are cached; the first run
 //! makes them); `-- --rounds N` (default 5).
@@ -31,10 +32,9 @@ fn run(scene: &Scene, solver: MultibodySolver, online: bool, model: &Rbfn) -> Ta
     scene.physics.multibody_solver = solver;
     let params = adaptive_params(&scene, online).expect("a task scene");
     let mut controller = AdaptiveController::new(model.clone(), params);
-    let run =
-        run_task(&scene, &mut controller, online, &RunOptions::default()).expect("the task runs");
-    assert!(run.summary.blow_up.is_none(), "{:?}", run.summary.blow_up);
-    run.summary
+    run_task(&scene, &mut controller, online, &RunOptions::default())
+        .expect("the task runs")
+        .summary
 }
 
 fn main() {
@@ -51,7 +51,7 @@ fn main() {
          articulated runs' results against the dense ones"
     );
     println!(
-        "{:<22} {:>7} {:>9} {:>9} {:>7} {:>14} {:>16}",
+        "{:<22} {:>7} {:>9} {:>9} {:>7} {:>14} {:>16}  run stopped (dense / articulated)",
         "task", "update", "dense s", "artic. s", "ratio", "goal time Δ s", "final error Δ mm"
     );
     let mut totals = [0.0f64; 2];
@@ -76,8 +76,13 @@ fn main() {
                 (Some(a), Some(b)) => format!("{:.3}", b - a),
                 (a, b) => format!("{a:?}/{b:?}"),
             };
+            // A run the invariant monitor stopped is timed up to the stop, and says where.
+            let stopped = |s: &TaskRunSummary| match s.blow_up {
+                Some(_) => format!("at {:.1} s", s.sim_seconds),
+                None => "no".into(),
+            };
             println!(
-                "{:<22} {:>7} {:>9.3} {:>9.3} {:>7.2} {:>14} {:>16.3}",
+                "{:<22} {:>7} {:>9.3} {:>9.3} {:>7.2} {:>14} {:>16.3}  {} / {}",
                 name.trim_end_matches(".ron"),
                 if online { "on" } else { "off" },
                 medians[0],
@@ -85,6 +90,8 @@ fn main() {
                 medians[1] / medians[0],
                 goal_gap,
                 1e3 * (articulated.final_error_m - dense.final_error_m),
+                stopped(&dense),
+                stopped(&articulated),
             );
         }
     }
