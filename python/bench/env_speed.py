@@ -17,7 +17,7 @@ this one process, each figure the median of several timed runs:
   ``benches/reference/mujoco_cable.py`` builds the same rope) at dt 1/2000 s, the finest step of
   the Rust speed bench, alone and in gymnasium's ``AsyncVectorEnv`` of 16 (one process per core).
 
-Both rapier-dlo solvers run ("Dense", the scenes' default, and "Articulated"), at the scene's
+Both rapier-dlo solvers run ("Articulated", the default, and "Dense"), at the scene's
 dt of 1/60 s; the vectors also run with the articulated solver at dt 1/30 s, the coarsest step
 of the Rust speed bench. The accuracy
 column is the Rust speed bench's trajectory error of each setting against its own converged

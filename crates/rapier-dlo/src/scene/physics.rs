@@ -84,7 +84,7 @@ pub struct PhysicsSpec {
     /// accuracy: prefer it.
     pub multibody_links: Count,
     /// How each multibody's mass matrix is factorised (default `Auto`: `Articulated` where the
-    /// build has it, 37x real time at 100 links instead of the dense solver's 0.9x; `Dense`
+    /// build has it, 26-37x real time at 100 links instead of the dense solver's 0.9x; `Dense`
     /// otherwise).
     pub multibody_solver: MultibodySolver,
     /// Gravity in m/s^2.
