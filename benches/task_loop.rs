@@ -4,7 +4,7 @@
 //! articulated / dense, how far the articulated runs' results are from the dense ones, and
 //! whether the invariant monitor stopped a run (it is then timed up to the stop).
 //!
-//! `cargo bench --bench task_loop` (about 2 minutes once the models are cached; the first run
+//! `cargo bench --bench task_loop` (about 30 s once the models are cached; the first run
 //! makes them); `-- --rounds N` (default 5).
 
 use rapier_dlo::Scene;
