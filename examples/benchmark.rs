@@ -14,6 +14,11 @@
 //! code revision and the settings. Slices of a sharded run merge into the same files as one
 //! unsharded run; with a batch scheduler's job array, pass `--shard $K/$N`. `merge` refuses
 //! slices of another revision or other settings.
+//!
+//! A run the invariant monitor stops (a weld pulled open, a blow-up) is a result here: it is
+//! recorded in `runs.csv` and counted in each cell's `blow_ups`, and the last line says how
+//! many there were. The benchmark exits non-zero for them only with `--strict`; it always does
+//! when it could not run (a model that failed to train, a bad scene, a refused shard).
 
 mod support;
 
@@ -22,7 +27,7 @@ use clap::{Parser, Subcommand};
 use rapier_dlo::Scene;
 use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::benchmark::{
-    BenchmarkSpec, Shard, merge, run_benchmark, summarise, write_outputs,
+    BenchmarkSpec, RunRecord, Shard, merge, run_benchmark, summarise, write_outputs,
 };
 use std::path::PathBuf;
 
@@ -57,6 +62,9 @@ struct Args {
     /// The base scene: the nominal rope the model is trained on.
     #[arg(long, default_value = "scenes/task1_fixed_target.ron")]
     scene: PathBuf,
+    /// Exit non-zero when any run was stopped by a broken invariant.
+    #[arg(long)]
+    strict: bool,
 }
 
 #[derive(Subcommand)]
@@ -69,12 +77,29 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Exit non-zero when any run was stopped by a broken invariant.
+        #[arg(long)]
+        strict: bool,
     },
+}
+
+/// Says how many runs the invariant monitor stopped; with `strict`, fails if any was.
+fn report_stopped(records: &[RunRecord], strict: bool) -> anyhow::Result<()> {
+    let stopped = records.iter().filter(|r| r.blow_up.is_some()).count();
+    println!(
+        "{stopped} of {} runs stopped by a broken invariant (recorded in runs.csv and the cells' \
+         `blow_ups`)",
+        records.len()
+    );
+    if strict {
+        support::ensure_no_failed_runs(records.iter().map(|r| r.blow_up.as_deref()))?;
+    }
+    Ok(())
 }
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
-    if let Some(Command::Merge { dirs, out }) = &args.command {
+    if let Some(Command::Merge { dirs, out, strict }) = &args.command {
         let runs = merge(dirs)?;
         let files = write_outputs(out, &runs)?;
         println!(
@@ -85,7 +110,7 @@ fn main() -> anyhow::Result<()> {
         for f in files {
             println!("  {}", f.display());
         }
-        return support::ensure_no_failed_runs(runs.records.iter().map(|r| r.blow_up.as_deref()));
+        return report_stopped(&runs.records, *strict);
     }
     let reporter = support::Reporter::new();
     let options = RunOptions {
@@ -170,5 +195,5 @@ fn main() -> anyhow::Result<()> {
     for f in files {
         println!("  {}", f.display());
     }
-    support::ensure_no_failed_runs(runs.records.iter().map(|r| r.blow_up.as_deref()))
+    report_stopped(&runs.records, args.strict)
 }
