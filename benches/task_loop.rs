@@ -11,6 +11,7 @@ use rapier_dlo::Scene;
 use rapier_dlo::control::AdaptiveController;
 use rapier_dlo::learn::Rbfn;
 use rapier_dlo::scene::MultibodySolver;
+use rapier_dlo_experiments::intervals::median;
 use rapier_dlo_experiments::tasks::{TaskRunSummary, adaptive_params, run_task};
 use rapier_dlo_experiments::{RunOptions, model_cache};
 use std::path::Path;
@@ -21,11 +22,6 @@ const SCENES: [&str; 3] = [
     "task3_u_shape.ron",
 ];
 const SOLVERS: [MultibodySolver; 2] = [MultibodySolver::Dense, MultibodySolver::Articulated];
-
-fn median(values: &mut [f64]) -> f64 {
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
-}
 
 fn run(scene: &Scene, solver: MultibodySolver, online: bool, model: &Rbfn) -> TaskRunSummary {
     let mut scene = scene.clone();
