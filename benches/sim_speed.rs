@@ -7,6 +7,11 @@
 //! the cheapest setting within 1 mm and 5 mm of the converged run, and the cost per physics
 //! step against the link count, and writes them to `--json FILE` and a log-log PNG.
 //!
+//! It then times self-collision at 20, 50 and 100 links: `physics.self_collision` on and off,
+//! interleaved in this process, in free motion (nothing touches) and in the coil scene (a rope
+//! dropped onto itself on a table), and prints the ratio of their wall times
+//! (`-- --self-collision` runs only that part).
+//!
 //! `cargo bench --bench sim_speed` (about 10 minutes; `-- --quick` for 20 and 50 links in
 //! about a minute). Options: `--out DIR` (default `out/sim_speed`), `--json FILE`, and
 //! `--mujoco PYTHON` (a Python with `mujoco<4`) to run MuJoCo's cable
@@ -23,6 +28,7 @@
 use rapier_dlo::Scene;
 use rapier_dlo::scene::{Count, MultibodySolver, NonNegative, Positive};
 use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::intervals::median;
 use rapier_dlo_experiments::plot::{Mark, Panel, Series, colors, draw_grid};
 use rapier_dlo_experiments::scripted::{feature_rms_distance, run_scripted};
 use serde::Serialize;
@@ -204,8 +210,67 @@ fn arg(args: &[String], name: &str) -> Option<String> {
         .and_then(|i| args.get(i + 1).cloned())
 }
 
+/// Wall seconds with `physics.self_collision` on and off, `rounds` times each, interleaved, in
+/// the free-motion scene (nothing touches: the cost of the extra pairs alone) and the coil
+/// scene (a rope dropped onto itself), each rope thinned like [`scene`]'s where its links are
+/// short; prints the medians and their ratio per link count.
+fn self_collision_cost(link_counts: &[usize], rounds: usize) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    println!(
+        "\nself-collision on and off, 10 s of each scene, {rounds} rounds interleaved\n\
+         {:<12} {:>5} {:>9} {:>9} {:>9} {:>18}",
+        "scene", "links", "on, s", "off, s", "on / off", "closest at end"
+    );
+    for name in ["free_motion", "coil"] {
+        let base = Scene::load(dir.join(format!("{name}.ron"))).expect("shipped scene");
+        for &links in link_counts {
+            let scene = scene(&base, links, 10.0);
+            let (mut on, mut off) = (Vec::new(), Vec::new());
+            let (mut closest, mut stopped) = (f32::NAN, None);
+            for _ in 0..rounds {
+                for (enabled, times) in [(true, &mut on), (false, &mut off)] {
+                    let mut scene = scene.clone();
+                    scene.physics.self_collision = enabled;
+                    let mut last = f32::NAN;
+                    let s = run_scripted(&scene, &RunOptions::default(), |w| {
+                        last = w
+                            .dlo()
+                            .closest_self_approach(&w.physics.bodies)
+                            .map_or(f32::NAN, |c| c.2)
+                    })
+                    .expect("the scene runs");
+                    times.push(s.wall_seconds);
+                    if enabled {
+                        closest = last;
+                    }
+                    if s.blow_up.is_some() {
+                        stopped = Some((enabled, s.sim_seconds));
+                    }
+                }
+            }
+            let (on, off) = (median(&mut on), median(&mut off));
+            let ratio = match stopped {
+                None => format!("{:.2}", on / off),
+                Some((enabled, at)) => {
+                    let which = if enabled { "on" } else { "off" };
+                    format!("({which} stopped at {at:.1} s)")
+                }
+            };
+            println!(
+                "{name:<12} {links:>5} {on:>9.3} {off:>9.3} {ratio:>9} {:>9.1} mm of {:.0}",
+                closest * 1e3,
+                2e3 * scene.dlo.radius.get()
+            );
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--self-collision") {
+        self_collision_cost(&[20, 50, 100], 5);
+        return;
+    }
     let quick = args.iter().any(|a| a == "--quick");
     let out = PathBuf::from(arg(&args, "--out").unwrap_or_else(|| "out/sim_speed".into()));
     let python = arg(&args, "--mujoco");
@@ -373,6 +438,7 @@ fn main() {
         log_y: true,
         ..Panel::default()
     };
+    self_collision_cost(&[20, 50, 100], if quick { 1 } else { 5 });
     let png = out.join("cost_per_step.png");
     match draw_grid(&png, "free motion", &[panel], 1, (760, 520)) {
         Ok(()) => println!("\nwrote {}", png.display()),

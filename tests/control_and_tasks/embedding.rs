@@ -180,16 +180,20 @@ fn plugin_refuses_a_control_rate_that_is_not_a_whole_number_of_steps() {
 #[test]
 fn the_collision_group_is_the_apps_choice() {
     let scene = common::shipped_scene("task1_fixed_target.ron");
-    let mut app = App::new();
-    let dlo = Dlo::builder(&scene.dlo)
-        .collision_group(Group::GROUP_3)
-        .build(app.sets())
-        .unwrap();
-    for &link in dlo.links() {
-        for &c in app.bodies[link].colliders() {
-            let groups = app.colliders[c].collision_groups();
-            assert_eq!(groups.memberships, Group::GROUP_3);
-            assert_eq!(groups.filter, !Group::GROUP_3);
+    // Colliding with itself, the rope touches its own group; not, it touches none of it.
+    for (self_collision, filter) in [(true, Group::ALL), (false, !Group::GROUP_3)] {
+        let mut app = App::new();
+        let dlo = Dlo::builder(&scene.dlo)
+            .collision_group(Group::GROUP_3)
+            .self_collision(self_collision)
+            .build(app.sets())
+            .unwrap();
+        for &link in dlo.links() {
+            for &c in app.bodies[link].colliders() {
+                let groups = app.colliders[c].collision_groups();
+                assert_eq!(groups.memberships, Group::GROUP_3);
+                assert_eq!(groups.filter, filter, "self-collision {self_collision}");
+            }
         }
     }
 }

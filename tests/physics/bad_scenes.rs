@@ -63,6 +63,23 @@ fn radius_larger_than_a_link_is_refused() {
 }
 
 #[test]
+fn a_helix_whose_turns_overlap_is_refused() {
+    // Turns 6 mm apart on a rope 10 mm thick would start inside each other.
+    let err = refuse(
+        "(dlo: (length: 1.0, links: 40, direction: (0, 0, 1),
+                shape: Helix(radius: 0.08, pitch: 0.006, towards: (1, 0, 0))), gripper: None)",
+    );
+    assert_eq!(err.field(), Some("dlo.shape"), "{err}");
+    assert!(err.to_string().contains("passes through itself"), "{err}");
+    let err = refuse(
+        "(dlo: (direction: (0, 0, 1),
+                shape: Helix(radius: 0.08, pitch: 0.03, towards: (0, 0, 2))), gripper: None)",
+    );
+    assert_eq!(err.field(), Some("dlo.shape"), "{err}");
+    assert!(err.to_string().contains("`towards`"), "{err}");
+}
+
+#[test]
 fn straight_rope_between_two_grippers_is_refused() {
     let err = refuse("(dlo: (shape: Straight))");
     assert_eq!(err.field(), Some("dlo.shape"), "{err}");

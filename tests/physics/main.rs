@@ -16,4 +16,5 @@ mod free_vibration;
 mod grippers;
 mod long_rope;
 mod nail;
+mod self_collision;
 mod stability;

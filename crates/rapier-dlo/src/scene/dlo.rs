@@ -51,6 +51,20 @@ pub enum InitialShape {
         /// The side the arc bulges towards (any vector not parallel to `direction`).
         bulge: Vec3,
     },
+    /// A helix whose axis runs along `direction`, `radius` from the fixed end towards
+    /// `towards`: the rope winds about the axis (right-handed about `direction`), advancing
+    /// `pitch` along it per turn, for as many turns as its length makes. A coil, e.g. to drop
+    /// onto a table; the turns must be at least a diameter apart (`pitch`), or the rope would
+    /// start inside itself.
+    Helix {
+        /// Radius of the helix (of the centreline), m.
+        radius: Positive,
+        /// Advance along `direction` per turn, m.
+        pitch: Positive,
+        /// The side of the fixed end the axis lies on (any vector not parallel to
+        /// `direction`).
+        towards: Vec3,
+    },
 }
 
 /// The deformable linear object.

@@ -17,6 +17,7 @@
 //! assert_eq!(scene.features.count.get(), 10); // defaults fill the rest
 //! ```
 
+pub mod curve;
 mod dlo;
 mod error;
 mod features;

@@ -87,6 +87,14 @@ pub struct PhysicsSpec {
     /// build has it, 26-37x real time at 100 links instead of the dense solver's 0.9x; `Dense`
     /// otherwise).
     pub multibody_solver: MultibodySolver,
+    /// Whether the rope collides with itself (default `true`): every two links that are not
+    /// neighbours touch, with the rope's friction, so a rope laid on itself, coiled or knotted
+    /// does not pass through itself; neighbours share a joint and never touch. `false` lets
+    /// the rope pass through itself, as it did before this switch existed. With no
+    /// link near another the trajectories are the same either way, unless the rope touches an
+    /// obstacle: Rapier then solves the obstacle's contacts in another order, which moves
+    /// results in the last digits.
+    pub self_collision: bool,
     /// Gravity in m/s^2.
     pub gravity: Vec3,
 }
@@ -99,6 +107,7 @@ impl Default for PhysicsSpec {
             joint_iterations: Count::lit(16),
             multibody_links: Count::lit(DEFAULT_MULTIBODY_LINKS),
             multibody_solver: MultibodySolver::Auto,
+            self_collision: true,
             gravity: [0.0, 0.0, -9.81],
         }
     }

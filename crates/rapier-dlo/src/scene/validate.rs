@@ -203,8 +203,12 @@ impl Scene {
                 [self.collect.workspace.min, self.collect.workspace.max].concat(),
             ),
         ];
-        if let InitialShape::Arc { bulge, .. } = self.dlo.shape {
-            named.push(("dlo.shape".into(), bulge.to_vec()));
+        match self.dlo.shape {
+            InitialShape::Arc { bulge, .. } => named.push(("dlo.shape".into(), bulge.to_vec())),
+            InitialShape::Helix { towards, .. } => {
+                named.push(("dlo.shape".into(), towards.to_vec()))
+            }
+            InitialShape::Straight => {}
         }
         if let Some(ws) = self.gripper.as_ref().and_then(|g| g.workspace) {
             named.push(("gripper.workspace".into(), [ws.min, ws.max].concat()));
@@ -511,7 +515,38 @@ impl DloSpec {
                     );
                 }
             }
-            _ => {}
+            InitialShape::Helix { towards, .. } => {
+                let dir = normalize(d.direction);
+                let along = dot(towards, dir);
+                let side = [
+                    towards[0] - along * dir[0],
+                    towards[1] - along * dir[1],
+                    towards[2] - along * dir[2],
+                ];
+                if norm(side) < 1e-6 {
+                    return bad(
+                        "dlo.shape",
+                        "`towards` must not be parallel to dlo.direction".into(),
+                    );
+                }
+            }
+            InitialShape::Straight => {}
+        }
+        // A curve must not start inside itself: Rapier would push the overlapping links apart
+        // in the first step, or, without self-collision, leave them inside each other.
+        if let Some((i, j, gap)) =
+            super::curve::joint_points(d).and_then(|p| super::curve::closest_links(&p))
+            && gap < 2.0 * d.radius.get()
+        {
+            return bad(
+                "dlo.shape",
+                format!(
+                    "the shape passes through itself: links {i} and {j} start {:.1} mm apart, \
+                     closer than the rope's diameter ({:.1} mm)",
+                    gap * 1e3,
+                    2e3 * d.radius.get()
+                ),
+            );
         }
         Ok(())
     }

@@ -28,6 +28,12 @@
 //! joints between pieces are solved iteratively and hold a stiff rod less well than one
 //! multibody does (the README's speed section has the measurements).
 //!
+//! # Self-collision
+//! On by default ([`DloBuilder::self_collision`]): links that are not neighbours collide with
+//! the rope's friction. Neighbours share a joint with contacts off, and links closer along the
+//! rope than a hairpin (`pi r`) are kept out of contact by a free joint (see
+//! `ignore_close_neighbours`).
+//!
 //! # Solvers
 //! Each multibody's mass matrix is factorised densely (Rapier's own path, `O(N³)`) or by the
 //! articulated-body recursion of the patched Rapier (`O(N)`, [`DloBuilder::multibody_solver`]);
@@ -41,8 +47,7 @@ use crate::scene::{
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
-/// The default collision group of a DLO's links ([`DloBuilder::collision_group`]): links never
-/// collide with each other, and touch everything outside this group.
+/// The default collision group of a DLO's links ([`DloBuilder::collision_group`]).
 pub const DEFAULT_DLO_GROUP: Group = Group::GROUP_32;
 
 /// An error while building or changing a DLO.
@@ -197,6 +202,7 @@ pub struct DloBuilder {
     group: Group,
     multibody_links: usize,
     solver: MultibodySolver,
+    self_collision: bool,
 }
 
 impl DloBuilder {
@@ -215,9 +221,10 @@ impl DloBuilder {
         self
     }
 
-    /// The collision group the links belong to (default [`DEFAULT_DLO_GROUP`]). Links never
-    /// collide with each other and touch every collider outside this group; pick a group your
-    /// app does not use.
+    /// The collision group the links belong to (default [`DEFAULT_DLO_GROUP`]). With
+    /// [`DloBuilder::self_collision`] on, the links touch every collider (those of other DLOs in
+    /// the group too); off, they touch every collider outside this group, so nothing in it,
+    /// their own rope included: then pick a group your app does not use.
     pub fn collision_group(mut self, group: Group) -> Self {
         self.group = group;
         self
@@ -232,6 +239,14 @@ impl DloBuilder {
     /// `16 x pieces`; see the README's speed section for what that holds).
     pub fn multibody_links(mut self, links: usize) -> Self {
         self.multibody_links = links.max(1);
+        self
+    }
+
+    /// Whether links that are not neighbours collide with each other, with the rope's friction
+    /// (default `true`, the scene's `physics.self_collision`). Neighbours share a joint and
+    /// never touch.
+    pub fn self_collision(mut self, enabled: bool) -> Self {
+        self.self_collision = enabled;
         self
     }
 
@@ -261,7 +276,7 @@ impl DloBuilder {
             (self.near_gripper, self.gripper),
             self.group,
             self.multibody_links,
-            self.solver,
+            (self.solver, self.self_collision),
             sets,
         )
     }
@@ -314,6 +329,7 @@ impl Dlo {
             group: DEFAULT_DLO_GROUP,
             multibody_links: DEFAULT_MULTIBODY_LINKS,
             solver: MultibodySolver::default(),
+            self_collision: true,
         }
     }
 
@@ -322,7 +338,7 @@ impl Dlo {
         (with_near_gripper, with_gripper): (bool, bool),
         group: Group,
         multibody_links: usize,
-        solver: MultibodySolver,
+        (solver, self_collision): (MultibodySolver, bool),
         mut sets: RapierSets<'_>,
     ) -> Result<Dlo, DloError> {
         let solver = solver.resolve();
@@ -330,7 +346,7 @@ impl Dlo {
             return Err(DloError::SolverUnavailable);
         }
         let c = RodConstants::from_spec(spec);
-        let (root_rotation, per_joint_turn) = initial_frame(spec);
+        let (root_rotation, joint_turns) = initial_frames(spec);
         let mprops = c.link_mass_properties();
         // A held near end: the clamp's body is free, welded to a kinematic gripper (a
         // kinematic multibody root would move the rod without its velocity).
@@ -349,7 +365,8 @@ impl Dlo {
             segment_starts.len(),
             multibody_pieces(c.links, multibody_links)
         );
-        let groups = InteractionGroups::new(group, !group, InteractionTestMode::And);
+        let filter = if self_collision { Group::ALL } else { !group };
+        let groups = InteractionGroups::new(group, filter, InteractionTestMode::And);
         let links = insert_links(&mut sets, spec, &c, anchor, groups, &segment_starts)?;
         let mut dlo = Dlo {
             constants: c,
@@ -364,9 +381,12 @@ impl Dlo {
         dlo.configure_multibodies(
             &mut *sets.multibody_joints,
             &mut *sets.bodies,
-            per_joint_turn,
-            solver,
+            &joint_turns,
+            (solver, self_collision),
         );
+        if self_collision {
+            ignore_close_neighbours(&mut sets, &dlo.links, &c);
+        }
         if with_gripper {
             let last = &sets.bodies[*dlo.links.last().expect("at least one link")];
             let h = 0.5 * c.link_length;
@@ -389,8 +409,8 @@ impl Dlo {
         &self,
         multibodies: &mut MultibodyJointSet,
         bodies: &mut RigidBodySet,
-        per_joint_turn: f32,
-        solver: MultibodySolver,
+        joint_turns: &[Vector],
+        (solver, self_collision): (MultibodySolver, bool),
     ) {
         let c = self.constants;
         let h = 0.5 * c.link_length;
@@ -400,7 +420,10 @@ impl Dlo {
                 let previous = *bodies[self.links[range.start - 1]].position();
                 let root = previous
                     * Pose::from_translation(Vector::new(h, 0.0, 0.0))
-                    * Pose::from_parts(Vector::ZERO, Rotation::from_rotation_z(per_joint_turn))
+                    * Pose::from_parts(
+                        Vector::ZERO,
+                        Rotation::from_scaled_axis(joint_turns[range.start]),
+                    )
                     * Pose::from_translation(Vector::new(h, 0.0, 0.0));
                 bodies[self.links[range.start]].set_position(root, true);
             }
@@ -410,7 +433,8 @@ impl Dlo {
                 // A one-link piece is a free body, not a multibody.
                 continue;
             };
-            mb.set_self_contacts_enabled(false);
+            // Neighbours never touch: every joint of the rod has its contacts disabled.
+            mb.set_self_contacts_enabled(self_collision);
             #[cfg(feature = "articulated-solver")]
             mb.set_articulated_solver(solver == MultibodySolver::Articulated);
             #[cfg(not(feature = "articulated-solver"))]
@@ -424,8 +448,7 @@ impl Dlo {
                 let link = mb
                     .link_mut(j - range.start + first_id)
                     .expect("one multibody link per DLO link");
-                let turn = if j == 0 { 0.5 } else { 1.0 } * per_joint_turn;
-                link.joint.apply_displacement(&[0.0, 0.0, turn]);
+                link.joint.apply_displacement(&joint_turns[j].to_array());
                 let (k_twist, k_bend) = c.joint_stiffness(j);
                 link.joint.set_spring(3, k_twist, 0.0);
                 link.joint.set_spring(4, k_bend, 0.0);
@@ -623,6 +646,39 @@ impl Dlo {
         gap.max((root - first).length())
     }
 
+    /// The closest approach of two links that are not neighbours: the pair `(i, j)`, `i + 1 <
+    /// j`, whose centrelines (each link's axis, a segment of the link's length) come closest,
+    /// and that distance. With [`DloBuilder::self_collision`] on, it stays at or above the rope's
+    /// diameter (less Rapier's contact tolerance) where the rope lies on itself. `None` for a
+    /// rope of fewer than three links.
+    ///
+    /// Every pair is measured: the cost is quadratic in the links (5,000 pairs at 100 links),
+    /// for checks and tests, not for every step of a long run.
+    pub fn closest_self_approach(&self, bodies: &RigidBodySet) -> Option<(usize, usize, f32)> {
+        let h = 0.5 * self.constants.link_length;
+        let axes: Vec<(Vector, Vector)> = self
+            .links
+            .iter()
+            .map(|l| {
+                let pose = bodies[*l].position();
+                (
+                    *pose * Vector::new(-h, 0.0, 0.0),
+                    *pose * Vector::new(h, 0.0, 0.0),
+                )
+            })
+            .collect();
+        let mut closest: Option<(usize, usize, f32)> = None;
+        for (i, a) in axes.iter().enumerate() {
+            for (j, b) in axes.iter().enumerate().skip(i + 2) {
+                let d = crate::scene::curve::segment_distance(*a, *b);
+                if closest.is_none_or(|(_, _, best)| d < best) {
+                    closest = Some((i, j, d));
+                }
+            }
+        }
+        closest
+    }
+
     /// Nails the point at arc length `s` to the world where it is now.
     pub fn nail(
         &mut self,
@@ -770,12 +826,14 @@ fn v(a: Vec3) -> Vector {
     Vector::new(a[0], a[1], a[2])
 }
 
-/// The root frame (local x along the DLO's first tangent, local y the side it turns towards)
-/// and the turn of each joint about local z.
-fn initial_frame(spec: &DloSpec) -> (Rotation, f32) {
+/// The root frame (local x along the DLO's first tangent) and each joint's initial rotation, a
+/// rotation vector in its parent's frame (joint 0's parent is the root).
+fn initial_frames(spec: &DloSpec) -> (Rotation, Vec<Vector>) {
+    if let Some(points) = crate::scene::curve::joint_points(spec) {
+        return frames_along(&points);
+    }
     let chord = v(spec.direction).normalize();
     let (tangent, turn_towards, bend) = match spec.shape {
-        InitialShape::Straight => (chord, chord.any_orthonormal_vector(), 0.0),
         InitialShape::Arc { bend_deg, bulge } => {
             let bend = bend_deg.get().to_radians();
             let side = v(bulge) - chord * v(bulge).dot(chord);
@@ -785,12 +843,42 @@ fn initial_frame(spec: &DloSpec) -> (Rotation, f32) {
             let across = side * (0.5 * bend).cos() - chord * (0.5 * bend).sin();
             (tangent, -across, bend)
         }
+        // (Curves returned above.)
+        InitialShape::Straight | InitialShape::Helix { .. } => {
+            (chord, chord.any_orthonormal_vector(), 0.0)
+        }
     };
     let x = tangent;
     let y = (turn_towards - x * turn_towards.dot(x)).normalize();
     let z = x.cross(y);
     let rotation = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(x, y, z));
-    (rotation, bend / spec.links.get() as f32)
+    // A planar arc: every joint turns about its local z, the clamp (half a link) by half.
+    let turn = bend / spec.links.get() as f32;
+    let turns = (0..spec.links.get())
+        .map(|j| Vector::new(0.0, 0.0, if j == 0 { 0.5 } else { 1.0 } * turn))
+        .collect();
+    (rotation, turns)
+}
+
+/// The frames of links laid along the joint positions `points`: the root along the first
+/// link, then each link's frame carried to the next by the smallest rotation between their
+/// tangents (parallel transport, so the rope starts without twist).
+fn frames_along(points: &[Vector]) -> (Rotation, Vec<Vector>) {
+    let tangents: Vec<Vector> = points
+        .windows(2)
+        .map(|p| (p[1] - p[0]).normalize())
+        .collect();
+    let x = tangents[0];
+    let y = x.any_orthonormal_vector();
+    let root = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(x, y, x.cross(y)));
+    let mut frame = root;
+    let mut turns = vec![Vector::ZERO];
+    for pair in tangents.windows(2) {
+        let next = (Rotation::from_rotation_arc(pair[0], pair[1]) * frame).normalize();
+        turns.push((frame.inverse() * next).to_scaled_axis());
+        frame = next;
+    }
+    (root, turns)
 }
 
 /// Inserts the links (capsules of the rope's friction in `groups`) and their joints, from the
@@ -846,6 +934,24 @@ fn insert_links(
         parent = body;
     }
     Ok(links)
+}
+
+/// Keeps links that are close along the rope from touching: two points of a rope of radius `r`
+/// can only touch when the rope between them is at least a hairpin, `pi r` long, so links `i`
+/// and `i + k` whose facing ends are closer than that along the rope (`(k - 1) l < pi r`) never
+/// touch. Neighbours (`k = 1`) are kept apart by their own joint; for the rest, where links
+/// are short next to the rope's thickness, Rapier's only per-pair filter that needs no hooks
+/// from the app is a joint with its contacts disabled: a free joint (no axis locked, no motor,
+/// so no constraint rows) between the two links. Without it, thin links would press
+/// speculative contacts on their second and third neighbours all the time.
+fn ignore_close_neighbours(sets: &mut RapierSets<'_>, links: &[RigidBodyHandle], c: &RodConstants) {
+    let hairpin = std::f32::consts::PI * c.radius;
+    for k in (2..links.len()).take_while(|&k| (k - 1) as f32 * c.link_length < hairpin) {
+        for pair in links.windows(k + 1) {
+            let free = GenericJointBuilder::new(JointAxesMask::empty()).contacts_enabled(false);
+            sets.impulse_joints.insert(pair[0], pair[k], free, false);
+        }
+    }
 }
 
 /// The joint at link `i` where piece `piece` starts: its angular motors are the rod's springs

@@ -137,6 +137,7 @@ impl DloWorld {
             .near_gripper(scene.near_gripper.is_some())
             .multibody_links(scene.physics.multibody_links.get())
             .multibody_solver(scene.physics.multibody_solver)
+            .self_collision(scene.physics.self_collision)
             .build(sets.reborrow())?;
         for obstacle in &scene.obstacles {
             add_obstacle(sets.colliders, obstacle);
