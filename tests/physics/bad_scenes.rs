@@ -80,6 +80,28 @@ fn a_helix_whose_turns_overlap_is_refused() {
 }
 
 #[test]
+fn a_polyline_without_points_or_with_a_repeated_one_is_refused() {
+    for (shape, says) in [
+        ("Polyline([])", "at least one point"),
+        (
+            "Polyline([(0.1, 0, 0.3), (0.1, 0, 0.3)])",
+            "point 1 repeats",
+        ),
+        // Back over itself: the rope would start inside itself.
+        (
+            "Polyline([(0.2, 0, 0.3), (0.0, 0.002, 0.3)])",
+            "passes through itself",
+        ),
+    ] {
+        let err = refuse(&format!(
+            "(dlo: (fixed_end: (0, 0, 0.3), shape: {shape}), gripper: None)"
+        ));
+        assert_eq!(err.field(), Some("dlo.shape"), "{err}");
+        assert!(err.to_string().contains(says), "{shape}: {err}");
+    }
+}
+
+#[test]
 fn straight_rope_between_two_grippers_is_refused() {
     let err = refuse("(dlo: (shape: Straight))");
     assert_eq!(err.field(), Some("dlo.shape"), "{err}");

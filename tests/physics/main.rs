@@ -1,4 +1,4 @@
-//! The rope as a physical object: beam theory, vibration, contact, nails, grippers, long ropes, determinism, blow-ups, and scenes refused or survived.
+//! The rope as a physical object: beam theory, vibration, contact, self-collision, friction, nails, grippers, long ropes, determinism, blow-ups, and scenes refused or survived.
 //!
 //! One test binary per group, so the tests link the crates once per group rather than once per
 //! file; each module is one behaviour.
@@ -13,6 +13,7 @@ mod contact;
 mod determinism;
 mod extreme_scenes;
 mod free_vibration;
+mod friction;
 mod grippers;
 mod long_rope;
 mod nail;

@@ -34,15 +34,21 @@ const SAMPLES_PER_LINK: usize = 64;
 pub fn joint_points(spec: &DloSpec) -> Option<Vec<Vec3>> {
     let start = Vec3::from(spec.fixed_end);
     let axis = Vec3::from(spec.direction).normalize();
-    let curve: Box<dyn Fn(f32) -> Vec3> = match spec.shape {
+    let curve: Box<dyn Fn(f32) -> Vec3> = match &spec.shape {
         InitialShape::Straight | InitialShape::Arc { .. } => return None,
+        InitialShape::Polyline(points) => {
+            let corners: Vec<Vec3> = std::iter::once(start)
+                .chain(points.iter().map(|p| Vec3::from(*p)))
+                .collect();
+            Box::new(move |s: f32| along_polyline(&corners, s))
+        }
         InitialShape::Helix {
             radius,
             pitch,
             towards,
         } => {
             let (radius, pitch) = (radius.get(), pitch.get());
-            let towards = Vec3::from(towards);
+            let towards = Vec3::from(*towards);
             let u = (towards - axis * towards.dot(axis)).normalize();
             let w = axis.cross(u);
             let centre = start + u * radius;
@@ -84,6 +90,22 @@ pub fn joint_points(spec: &DloSpec) -> Option<Vec<Vec3>> {
         points.push(a + d * t);
     }
     Some(points)
+}
+
+/// The point at arc length `s` along the polyline `corners` (at least two, no two equal in a
+/// row), continuing straight past its end.
+fn along_polyline(corners: &[Vec3], mut s: f32) -> Vec3 {
+    for pair in corners.windows(2) {
+        let length = pair[0].distance(pair[1]);
+        if s <= length {
+            return pair[0].lerp(pair[1], s / length);
+        }
+        s -= length;
+    }
+    let [.., before, last] = corners else {
+        unreachable!("a polyline has at least two corners")
+    };
+    *last + (*last - *before).normalize() * s
 }
 
 /// The closest two links that are not neighbours come to each other on the polyline

@@ -35,7 +35,7 @@ pub enum Stiffness {
 }
 
 /// The DLO's shape at the start, before it settles.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum InitialShape {
     /// Straight along the fixed end's direction. Only allowed without a second gripper:
@@ -65,6 +65,11 @@ pub enum InitialShape {
         /// `direction`).
         towards: Vec3,
     },
+    /// Through the given points in order, from `fixed_end` (not listed), in straight pieces
+    /// whose corners the links cut; past the last point the rope goes on along the last
+    /// piece. E.g. a rope draped over a cylinder, a knot's curve, or a shape measured on a
+    /// real rope. `direction` is not used.
+    Polyline(Vec<Vec3>),
 }
 
 /// The deformable linear object.

@@ -203,10 +203,13 @@ impl Scene {
                 [self.collect.workspace.min, self.collect.workspace.max].concat(),
             ),
         ];
-        match self.dlo.shape {
+        match &self.dlo.shape {
             InitialShape::Arc { bulge, .. } => named.push(("dlo.shape".into(), bulge.to_vec())),
             InitialShape::Helix { towards, .. } => {
                 named.push(("dlo.shape".into(), towards.to_vec()))
+            }
+            InitialShape::Polyline(points) => {
+                named.push(("dlo.shape".into(), points.concat()));
             }
             InitialShape::Straight => {}
         }
@@ -485,7 +488,7 @@ impl DloSpec {
                 "must be a non-zero vector of finite length".into(),
             );
         }
-        match d.shape {
+        match &d.shape {
             InitialShape::Straight if held_at_both_ends => {
                 return bad(
                     "dlo.shape",
@@ -494,7 +497,7 @@ impl DloSpec {
                         .into(),
                 );
             }
-            InitialShape::Arc { bend_deg, bulge } => {
+            &InitialShape::Arc { bend_deg, bulge } => {
                 if bend_deg.get() > 360.0 {
                     return bad(
                         "dlo.shape",
@@ -515,7 +518,7 @@ impl DloSpec {
                     );
                 }
             }
-            InitialShape::Helix { towards, .. } => {
+            &InitialShape::Helix { towards, .. } => {
                 let dir = normalize(d.direction);
                 let along = dot(towards, dir);
                 let side = [
@@ -528,6 +531,22 @@ impl DloSpec {
                         "dlo.shape",
                         "`towards` must not be parallel to dlo.direction".into(),
                     );
+                }
+            }
+            InitialShape::Polyline(points) => {
+                let mut corner = d.fixed_end;
+                if points.is_empty() {
+                    return bad("dlo.shape", "a polyline needs at least one point".into());
+                }
+                for (i, p) in points.iter().enumerate() {
+                    let piece = [p[0] - corner[0], p[1] - corner[1], p[2] - corner[2]];
+                    if norm(piece) < 1e-6 {
+                        return bad(
+                            "dlo.shape",
+                            format!("polyline point {i} repeats the point before it"),
+                        );
+                    }
+                    corner = *p;
                 }
             }
             InitialShape::Straight => {}

@@ -565,6 +565,29 @@ impl Dlo {
         }
     }
 
+    /// The force, in N and world axes, that the gripper holding `end` exerted on the rope through
+    /// its weld in the last step (`None` without that gripper): the rope's tension where the
+    /// gripper holds it, as a force sensor in the gripper would read it. Read from the weld's
+    /// impulse in the last substep of `params`, so call it after a step.
+    pub fn gripper_force(
+        &self,
+        bodies: &RigidBodySet,
+        impulse_joints: &ImpulseJointSet,
+        end: HeldEnd,
+        params: &IntegrationParameters,
+    ) -> Option<Vector> {
+        let (gripper, weld) = match end {
+            HeldEnd::Near => self.near_gripper?,
+            HeldEnd::Far => self.gripper?,
+        };
+        let impulses = impulse_joints.get(weld)?.impulses;
+        let substep = params.dt / params.num_solver_iterations.max(1) as f32;
+        // The weld's frame on the gripper is the gripper's own; its impulse acts on the gripper
+        // (the first body), the rope gets the opposite.
+        let linear = Vector::new(impulses[0], impulses[1], impulses[2]);
+        Some(-(bodies[gripper].rotation() * linear) / substep)
+    }
+
     /// Every link's pose, from the fixed end, appended to `out` as 7 numbers per link: the
     /// position of its centre and its orientation as a unit quaternion `x, y, z, w` (the link's
     /// local x axis runs along the rope).
@@ -833,8 +856,8 @@ fn initial_frames(spec: &DloSpec) -> (Rotation, Vec<Vector>) {
         return frames_along(&points);
     }
     let chord = v(spec.direction).normalize();
-    let (tangent, turn_towards, bend) = match spec.shape {
-        InitialShape::Arc { bend_deg, bulge } => {
+    let (tangent, turn_towards, bend) = match &spec.shape {
+        &InitialShape::Arc { bend_deg, bulge } => {
             let bend = bend_deg.get().to_radians();
             let side = v(bulge) - chord * v(bulge).dot(chord);
             let side = side.normalize();
@@ -844,7 +867,7 @@ fn initial_frames(spec: &DloSpec) -> (Rotation, Vec<Vector>) {
             (tangent, -across, bend)
         }
         // (Curves returned above.)
-        InitialShape::Straight | InitialShape::Helix { .. } => {
+        InitialShape::Straight | InitialShape::Helix { .. } | InitialShape::Polyline(_) => {
             (chord, chord.any_orthonormal_vector(), 0.0)
         }
     };
