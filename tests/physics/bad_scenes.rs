@@ -102,6 +102,13 @@ fn a_polyline_without_points_or_with_a_repeated_one_is_refused() {
 }
 
 #[test]
+fn a_free_near_end_held_by_a_near_gripper_is_refused() {
+    let err = refuse("(dlo: (near_end: Free), near_gripper: ())");
+    assert_eq!(err.field(), Some("dlo.near_end"), "{err}");
+    assert!(err.to_string().contains("cannot also be free"), "{err}");
+}
+
+#[test]
 fn straight_rope_between_two_grippers_is_refused() {
     let err = refuse("(dlo: (shape: Straight))");
     assert_eq!(err.field(), Some("dlo.shape"), "{err}");

@@ -218,3 +218,139 @@ fn a_rope_slips_over_a_cylinder_as_the_capstan_equation_says() {
         }
     }
 }
+
+/// A rope lying straight down an incline of `degrees` with friction `mu` on both: a level table
+/// under gravity turned by that angle about y (the same physics as a tilted plane under upright
+/// gravity, in the plane's frame). Returns how far the rope's middle moved down the slope in
+/// 2 s.
+fn slide_down(mu: f32, degrees: f32) -> f32 {
+    let a = degrees.to_radians();
+    let (gx, gz) = (G * a.sin(), -G * a.cos());
+    let scene = common::inline_scene(&format!(
+        "(
+            physics: (gravity: ({gx}, 0, {gz})),
+            dlo: (links: 20, length: 0.5, radius: 0.005, friction: {mu}, near_end: Free,
+                  fixed_end: (-0.25, 0, 0.005), direction: (1, 0, 0), shape: Straight),
+            gripper: None,
+            obstacles: [Table(center: (0, 0), top: 0, size: (3, 1), thickness: 0.05,
+                              friction: {mu})],
+            control_rate_hz: 20,
+            settle_seconds: 0,
+        )"
+    ));
+    let mut world = DloWorld::new(&scene).unwrap();
+    let middle = |w: &DloWorld| w.features()[w.features().len() / 2].x;
+    let start = middle(&world);
+    for _ in 0..40 {
+        world.step_command(&[]).unwrap();
+    }
+    middle(&world) - start
+}
+
+/// The angle, in degrees, between the steepest incline the rope stays on (moving less than
+/// 1 cm in 2 s: it settles by a millimetre or two) and the gentlest it slides down, by
+/// bisection between `atan(mu)` -/+ 5 degrees to 0.01 degrees.
+fn critical_incline(mu: f32) -> f32 {
+    let guess = mu.atan().to_degrees();
+    let (mut stays, mut slides) = (guess - 5.0, guess + 5.0);
+    assert!(slide_down(mu, stays) < 0.01 && slide_down(mu, slides) > 0.01);
+    while slides - stays > 0.01 {
+        let mid = 0.5 * (stays + slides);
+        if slide_down(mu, mid) < 0.01 {
+            stays = mid;
+        } else {
+            slides = mid;
+        }
+    }
+    0.5 * (stays + slides)
+}
+
+/// A rope on an incline stays below `atan(mu)` and slides above it: the critical angle within
+/// 0.5 degrees (measured: 0.02-0.03 degrees above it: Rapier's friction coefficient as set).
+#[test]
+fn a_rope_slides_down_an_incline_steeper_than_atan_mu() {
+    for mu in [0.2_f32, 0.4] {
+        let critical = critical_incline(mu);
+        let expected = mu.atan().to_degrees();
+        println!("mu {mu}: slides from {critical:.2} deg, atan(mu) = {expected:.2} deg");
+        assert!(
+            (critical - expected).abs() < 0.5,
+            "mu {mu}: the rope slides from {critical} degrees, atan(mu) is {expected}"
+        );
+    }
+}
+
+/// A rope of 0.5 m lying straight on a table towards its edge (at x = 0), `hanging` m of it
+/// past the edge: 3 cm straight on, then down. Whether its near end (on the table) moves 1 cm
+/// within 3 s (it settles by a millimetre or two; one that slides is stopped there, before it
+/// falls off).
+fn slides_off_the_edge(mu: f32, hanging: f32) -> bool {
+    let length = 0.5;
+    let r = 0.005;
+    let scene = common::inline_scene(&format!(
+        "(
+            dlo: (links: 20, length: {length}, radius: {r}, friction: {mu}, near_end: Free,
+                  stiffness: Rigidities(bending: 0.0001, twisting: 0.0001),
+                  fixed_end: ({}, 0, {r}),
+                  shape: Polyline([(0.03, 0, {r}), (0.03, 0, -1)])),
+            gripper: None,
+            obstacles: [Table(center: (-0.5, 0), top: 0, size: (1, 1), thickness: 0.5,
+                              friction: {mu})],
+            control_rate_hz: 20,
+            settle_seconds: 0,
+        )",
+        -(length - hanging)
+    ));
+    let mut world = DloWorld::new(&scene).unwrap();
+    let start = world.features()[0];
+    (0..60).any(|_| {
+        world.step_command(&[]).unwrap();
+        (world.features()[0] - start).length() > 0.01
+    })
+}
+
+/// The hanging length, in m, from which the rope slides off, by bisection between 5 and 30 cm
+/// to 2 mm.
+fn critical_overhang(mu: f32) -> f32 {
+    let (mut stays, mut slides) = (0.05, 0.3);
+    assert!(!slides_off_the_edge(mu, stays) && slides_off_the_edge(mu, slides));
+    while slides - stays > 0.002 {
+        let mid = 0.5 * (stays + slides);
+        if slides_off_the_edge(mu, mid) {
+            slides = mid;
+        } else {
+            stays = mid;
+        }
+    }
+    0.5 * (stays + slides)
+}
+
+/// A rope lying across a table edge slides off once the hanging part outweighs the friction on
+/// the rest. The static balance `h = mu (L - h + m_root / rho)` (the free end's root body
+/// carries a link's mass, `m_root / rho` = 2.5 cm of rope) leaves out the friction at the edge,
+/// where the rope turns by 90 degrees; the capstan there, `h exp(-mu pi / 2) = mu (L - h + ...)`,
+/// is the most the edge can add. The critical length lies between the two (within 2% of the
+/// span); measured: at the capstan's for `mu` 0.2, 48% of the way from the balance to it for
+/// 0.4.
+#[test]
+fn a_rope_slides_off_a_table_edge_when_its_hanging_part_outweighs_the_friction() {
+    let length = 0.5;
+    let root = 0.5 / 20.0;
+    for mu in [0.2_f32, 0.4] {
+        let critical = critical_overhang(mu);
+        let balance = mu * (length + root) / (1.0 + mu);
+        let capstan = mu * (length + root) / ((-mu * 0.5 * PI).exp() + mu);
+        println!(
+            "mu {mu}: slides from {:.1} cm hanging; static balance {:.1} cm, with the edge's \
+             capstan {:.1} cm",
+            critical * 100.0,
+            balance * 100.0,
+            capstan * 100.0
+        );
+        let slack = 0.02 * (capstan - balance) + 0.002;
+        assert!(
+            (balance - slack..=capstan + slack).contains(&critical),
+            "mu {mu}: slides from {critical} m hanging, outside [{balance}, {capstan}]"
+        );
+    }
+}

@@ -72,6 +72,26 @@ pub enum InitialShape {
     Polyline(Vec<Vec3>),
 }
 
+/// How the near end (at `fixed_end`, arc length 0) is held when no `near_gripper` holds it.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+pub enum NearEnd {
+    /// Clamped in place, position and direction (the paper's).
+    #[default]
+    Clamped,
+    /// Free: the rope lies, slides or hangs as it will. The end carries the multibody's root,
+    /// a body of one link's mass at the end point, without a collider of its own (the first
+    /// link's capsule covers it).
+    Free,
+}
+
+impl NearEnd {
+    /// Whether this is the default, [`NearEnd::Clamped`] (a clamped rope's description, and its
+    /// provenance fingerprint, leave the field out).
+    pub fn is_clamped(&self) -> bool {
+        *self == NearEnd::Clamped
+    }
+}
+
 /// The deformable linear object.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -91,8 +111,11 @@ pub struct DloSpec {
     pub damping_time: NonNegative,
     /// Coulomb friction coefficient of the DLO's surface.
     pub friction: NonNegative,
-    /// Where the fixed end is held.
+    /// Where the fixed end is held (or, with `near_end: Free`, where it starts).
     pub fixed_end: Vec3,
+    /// How the near end is held without a near gripper: clamped (the default) or free.
+    #[serde(skip_serializing_if = "NearEnd::is_clamped")]
+    pub near_end: NearEnd,
     /// Direction from the fixed end towards the far end: the chord of an `Arc`, the tangent of
     /// a `Straight` DLO (normalised on load).
     pub direction: Vec3,
@@ -114,6 +137,7 @@ impl Default for DloSpec {
             damping_time: NonNegative::lit(0.02),
             friction: NonNegative::lit(0.5),
             fixed_end: [0.0, 0.0, 0.3],
+            near_end: NearEnd::Clamped,
             direction: [1.0, 0.0, 0.0],
             shape: InitialShape::Arc {
                 bend_deg: Positive::lit(60.0),

@@ -32,7 +32,7 @@ mod task;
 mod validate;
 mod values;
 
-pub use dlo::{DloSpec, InitialShape, Mass, Stiffness};
+pub use dlo::{DloSpec, InitialShape, Mass, NearEnd, Stiffness};
 pub use error::SceneError;
 pub use features::FeatureSpec;
 pub use gripper::{GripperKind, GripperSpec, LockedAxes};
@@ -72,7 +72,8 @@ pub struct Scene {
     /// The controlled gripper at the far end; `None` leaves that end free (e.g. a cantilever).
     pub gripper: Option<GripperSpec>,
     /// A controlled gripper holding the near end (at `dlo.fixed_end`, which then moves with
-    /// it); `None` (the default) clamps that end in place. Its command components come first.
+    /// it); `None` (the default) leaves that end as `dlo.near_end` says: clamped in place
+    /// (the default) or free. Its command components come first.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub near_gripper: Option<GripperSpec>,
     /// Static obstacles.

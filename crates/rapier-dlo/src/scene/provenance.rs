@@ -77,3 +77,25 @@ impl Provenance {
         (!parts.is_empty()).then(|| parts.join(" and "))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::NearEnd;
+
+    /// Fields added after models were made leave a rope's fingerprint alone at their defaults,
+    /// so the models' caches and provenance checks still match; set, they change it.
+    #[test]
+    fn a_clamped_ropes_fingerprint_leaves_near_end_out() {
+        let clamped = Scene::default();
+        assert!(!ron::to_string(&clamped.dlo).unwrap().contains("near_end"));
+        let mut free = clamped.clone();
+        free.dlo.near_end = NearEnd::Free;
+        assert_eq!(
+            Provenance::of(&clamped)
+                .difference(&Provenance::of(&free))
+                .as_deref(),
+            Some("the rope")
+        );
+    }
+}

@@ -42,6 +42,12 @@ impl Scene {
         self.check_finite()?;
         self.check_bounds()?;
         self.dlo.check(self.gripper.is_some())?;
+        if self.near_gripper.is_some() && !self.dlo.near_end.is_clamped() {
+            return bad(
+                "dlo.near_end",
+                "a near_gripper holds the near end: it cannot also be free".into(),
+            );
+        }
         if let Err(e) =
             crate::common::steps_per_control(self.physics.dt.get(), self.control_rate_hz.get())
         {
@@ -489,7 +495,7 @@ impl DloSpec {
             );
         }
         match &d.shape {
-            InitialShape::Straight if held_at_both_ends => {
+            InitialShape::Straight if held_at_both_ends && d.near_end.is_clamped() => {
                 return bad(
                     "dlo.shape",
                     "a straight DLO held by both grippers starts taut and singular; \

@@ -349,9 +349,11 @@ impl Dlo {
         let (root_rotation, joint_turns) = initial_frames(spec);
         let mprops = c.link_mass_properties();
         // A held near end: the clamp's body is free, welded to a kinematic gripper (a
-        // kinematic multibody root would move the rod without its velocity).
+        // kinematic multibody root would move the rod without its velocity). A free near end:
+        // the same body, unwelded.
         let root_pose = Pose::from_parts(v(spec.fixed_end), root_rotation);
-        let anchor = sets.bodies.insert(if with_near_gripper {
+        let free_root = with_near_gripper || !spec.near_end.is_clamped();
+        let anchor = sets.bodies.insert(if free_root {
             RigidBodyBuilder::dynamic()
                 .additional_mass_properties(mprops)
                 .can_sleep(false)
