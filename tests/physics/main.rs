@@ -15,6 +15,7 @@ mod extreme_scenes;
 mod free_vibration;
 mod friction;
 mod grippers;
+mod knot;
 mod long_rope;
 mod nail;
 mod self_collision;
