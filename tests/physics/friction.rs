@@ -166,20 +166,31 @@ fn slip(mu: f32, wrap: f32) -> Slip {
 /// tension: Rapier's friction as the rope feels it (bisection; the hold tension falls as `mu`
 /// grows).
 fn effective_mu(slip: &Slip) -> f32 {
-    let hold_at = |mu: f32| {
-        let (a, b) = heavy_capstan(mu, slip.from, RHO * G, WRAP - 0.0005);
-        ((slip.load as f64 - b) / a) as f32
-    };
-    let (mut lo, mut hi) = (0.0_f32, 2.0_f32);
-    for _ in 0..40 {
-        let mid = 0.5 * (lo + hi);
-        if hold_at(mid) > slip.hold {
-            lo = mid;
+    bisect((0.0, 2.0), 1e-5, |mu| capstan_hold(mu, slip) > slip.hold)
+}
+
+/// The hold tension the heavy rope's capstan asks for at the load and departure `slip` measured.
+fn capstan_hold(mu: f32, slip: &Slip) -> f32 {
+    let (a, b) = heavy_capstan(mu, slip.from, RHO * G, WRAP - 0.0005);
+    ((slip.load as f64 - b) / a) as f32
+}
+
+/// The point in `(low, high)` where `low_side` turns false, to `tolerance`, by bisection
+/// (`low_side` must hold at `low` and not at `high`).
+fn bisect((mut low, mut high): (f32, f32), tolerance: f32, low_side: impl Fn(f32) -> bool) -> f32 {
+    assert!(
+        low_side(low) && !low_side(high),
+        "no change in ({low}, {high})"
+    );
+    while high - low > tolerance {
+        let mid = 0.5 * (low + high);
+        if low_side(mid) {
+            low = mid;
         } else {
-            hi = mid;
+            high = mid;
         }
     }
-    0.5 * (lo + hi)
+    0.5 * (low + high)
 }
 
 /// The holding force at slip against the capstan equation, for wraps of pi and pi / 2 and
@@ -195,8 +206,7 @@ fn a_rope_slips_over_a_cylinder_as_the_capstan_equation_says() {
     for mu in [0.2_f32, 0.4] {
         for wrap in [PI, 0.5 * PI] {
             let s = slip(mu, wrap);
-            let (a, b) = heavy_capstan(mu, s.from, RHO * G, WRAP - 0.0005);
-            let expected_hold = ((s.load as f64 - b) / a) as f32;
+            let expected_hold = capstan_hold(mu, &s);
             let felt = effective_mu(&s);
             println!(
                 "mu {mu}, wrap {:.0} deg (leaves at {:.1} deg): hold / load {:.3}, heavy \
@@ -252,17 +262,9 @@ fn slide_down(mu: f32, degrees: f32) -> f32 {
 /// bisection between `atan(mu)` -/+ 5 degrees to 0.01 degrees.
 fn critical_incline(mu: f32) -> f32 {
     let guess = mu.atan().to_degrees();
-    let (mut stays, mut slides) = (guess - 5.0, guess + 5.0);
-    assert!(slide_down(mu, stays) < 0.01 && slide_down(mu, slides) > 0.01);
-    while slides - stays > 0.01 {
-        let mid = 0.5 * (stays + slides);
-        if slide_down(mu, mid) < 0.01 {
-            stays = mid;
-        } else {
-            slides = mid;
-        }
-    }
-    0.5 * (stays + slides)
+    bisect((guess - 5.0, guess + 5.0), 0.01, |degrees| {
+        slide_down(mu, degrees) < 0.01
+    })
 }
 
 /// A rope on an incline stays below `atan(mu)` and slides above it: the critical angle within
@@ -312,17 +314,9 @@ fn slides_off_the_edge(mu: f32, hanging: f32) -> bool {
 /// The hanging length, in m, from which the rope slides off, by bisection between 5 and 30 cm
 /// to 2 mm.
 fn critical_overhang(mu: f32) -> f32 {
-    let (mut stays, mut slides) = (0.05, 0.3);
-    assert!(!slides_off_the_edge(mu, stays) && slides_off_the_edge(mu, slides));
-    while slides - stays > 0.002 {
-        let mid = 0.5 * (stays + slides);
-        if slides_off_the_edge(mu, mid) {
-            slides = mid;
-        } else {
-            stays = mid;
-        }
-    }
-    0.5 * (stays + slides)
+    bisect((0.05, 0.3), 0.002, |hanging| {
+        !slides_off_the_edge(mu, hanging)
+    })
 }
 
 /// A rope lying across a table edge slides off once the hanging part outweighs the friction on

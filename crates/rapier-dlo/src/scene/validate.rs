@@ -1,6 +1,6 @@
 //! Checks between fields, run on every scene whether it was read from a file or built in code.
 
-use super::{DloSpec, InitialShape, Motion, Scene, SceneError, TaskKind};
+use super::{DloSpec, InitialShape, Motion, Scene, SceneError, TaskKind, Vec3};
 use super::{dot, norm, normalize};
 use crate::common::gripper_kinds;
 
@@ -510,34 +510,10 @@ impl DloSpec {
                         format!("bend_deg must be <= 360, got {}", bend_deg.get()),
                     );
                 }
-                let dir = normalize(d.direction);
-                let along = dot(bulge, dir);
-                let side = [
-                    bulge[0] - along * dir[0],
-                    bulge[1] - along * dir[1],
-                    bulge[2] - along * dir[2],
-                ];
-                if norm(side) < 1e-6 {
-                    return bad(
-                        "dlo.shape",
-                        "`bulge` must not be parallel to dlo.direction".into(),
-                    );
-                }
+                across_direction(d.direction, bulge, "bulge")?;
             }
             &InitialShape::Helix { towards, .. } => {
-                let dir = normalize(d.direction);
-                let along = dot(towards, dir);
-                let side = [
-                    towards[0] - along * dir[0],
-                    towards[1] - along * dir[1],
-                    towards[2] - along * dir[2],
-                ];
-                if norm(side) < 1e-6 {
-                    return bad(
-                        "dlo.shape",
-                        "`towards` must not be parallel to dlo.direction".into(),
-                    );
-                }
+                across_direction(d.direction, towards, "towards")?;
             }
             InitialShape::Polyline(points) => {
                 let mut corner = d.fixed_end;
@@ -575,4 +551,23 @@ impl DloSpec {
         }
         Ok(())
     }
+}
+
+/// Refuses a shape's side vector `name` that is parallel to the rope's direction (it then picks
+/// no side).
+fn across_direction(direction: Vec3, side: Vec3, name: &str) -> Result<(), (String, String)> {
+    let dir = normalize(direction);
+    let along = dot(side, dir);
+    let off = [
+        side[0] - along * dir[0],
+        side[1] - along * dir[1],
+        side[2] - along * dir[2],
+    ];
+    if norm(off) < 1e-6 {
+        return Err((
+            "dlo.shape".into(),
+            format!("`{name}` must not be parallel to dlo.direction"),
+        ));
+    }
+    Ok(())
 }
