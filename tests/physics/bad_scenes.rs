@@ -99,6 +99,13 @@ fn a_polyline_without_points_or_with_a_repeated_one_is_refused() {
         assert_eq!(err.field(), Some("dlo.shape"), "{err}");
         assert!(err.to_string().contains(says), "{shape}: {err}");
     }
+    let points: Vec<String> = (1..=100_001).map(|i| format!("({i}e-3, 0, 0)")).collect();
+    let err = refuse(&format!(
+        "(dlo: (fixed_end: (0, 0, 0), shape: Polyline([{}])), gripper: None)",
+        points.join(", ")
+    ));
+    assert_eq!(err.field(), Some("dlo.shape"), "{err}");
+    assert!(err.to_string().contains("exceed the limit"), "{err}");
 }
 
 #[test]

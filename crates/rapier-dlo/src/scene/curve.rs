@@ -40,7 +40,15 @@ pub fn joint_points(spec: &DloSpec) -> Option<Vec<Vec3>> {
             let corners: Vec<Vec3> = std::iter::once(start)
                 .chain(points.iter().map(|p| Vec3::from(*p)))
                 .collect();
-            Box::new(move |s: f32| along_polyline(&corners, s))
+            let mut reach = 0.0;
+            let ends: Vec<f32> = corners
+                .windows(2)
+                .map(|p| {
+                    reach += p[0].distance(p[1]);
+                    reach
+                })
+                .collect();
+            Box::new(move |s: f32| along_polyline(&corners, &ends, s))
         }
         InitialShape::Helix {
             radius,
@@ -93,19 +101,13 @@ pub fn joint_points(spec: &DloSpec) -> Option<Vec<Vec3>> {
 }
 
 /// The point at arc length `s` along the polyline `corners` (at least two, no two equal in a
-/// row), continuing straight past its end.
-fn along_polyline(corners: &[Vec3], mut s: f32) -> Vec3 {
-    for pair in corners.windows(2) {
-        let length = pair[0].distance(pair[1]);
-        if s <= length {
-            return pair[0].lerp(pair[1], s / length);
-        }
-        s -= length;
-    }
-    let [.., before, last] = corners else {
-        unreachable!("a polyline has at least two corners")
-    };
-    *last + (*last - *before).normalize() * s
+/// row; `ends[k]` the arc length at corner `k + 1`), continuing straight past its end.
+fn along_polyline(corners: &[Vec3], ends: &[f32], s: f32) -> Vec3 {
+    let piece = ends.partition_point(|&end| end < s).min(ends.len() - 1);
+    let (a, b) = (corners[piece], corners[piece + 1]);
+    let start = if piece == 0 { 0.0 } else { ends[piece - 1] };
+    // Past the last corner the last piece goes on: `t` above 1.
+    a + (b - a) * ((s - start) / (ends[piece] - start))
 }
 
 /// The closest two links that are not neighbours come to each other on the polyline

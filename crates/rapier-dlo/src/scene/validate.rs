@@ -193,6 +193,8 @@ pub mod bounds {
     pub const MAX_SIZE: f32 = 1e3;
     /// Smallest size (rope radius, obstacle dimensions), m.
     pub const MIN_SIZE: f32 = 1e-6;
+    /// Points of a polyline initial shape.
+    pub const MAX_POLYLINE_POINTS: usize = 100_000;
 }
 
 impl Scene {
@@ -306,6 +308,10 @@ impl Scene {
             ("dlo.length".into(), self.dlo.length.get()),
             ("dlo.radius".into(), self.dlo.radius.get()),
         ];
+        if let InitialShape::Helix { radius, pitch, .. } = self.dlo.shape {
+            sizes.push(("dlo.shape".into(), radius.get()));
+            sizes.push(("dlo.shape".into(), pitch.get()));
+        }
         for (i, o) in self.obstacles.iter().enumerate() {
             let at = |f: &str| format!("obstacles[{i}].{f}");
             match o {
@@ -519,6 +525,16 @@ impl DloSpec {
                 let mut corner = d.fixed_end;
                 if points.is_empty() {
                     return bad("dlo.shape", "a polyline needs at least one point".into());
+                }
+                if points.len() > bounds::MAX_POLYLINE_POINTS {
+                    return bad(
+                        "dlo.shape",
+                        format!(
+                            "{} polyline points exceed the limit of {}",
+                            points.len(),
+                            bounds::MAX_POLYLINE_POINTS
+                        ),
+                    );
                 }
                 for (i, p) in points.iter().enumerate() {
                     let piece = [p[0] - corner[0], p[1] - corner[1], p[2] - corner[2]];
