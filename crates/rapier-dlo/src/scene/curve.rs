@@ -114,11 +114,18 @@ fn along_polyline(corners: &[Vec3], ends: &[f32], s: f32) -> Vec3 {
 /// `points` (joint positions): `(i, j, distance between their axes)`, for the validation of a
 /// shape that must not start inside itself.
 pub(super) fn closest_links(points: &[Vec3]) -> Option<(usize, usize, f32)> {
+    let axes: Vec<(Vec3, Vec3)> = points.windows(2).map(|p| (p[0], p[1])).collect();
+    closest_non_neighbours(&axes)
+}
+
+/// The two segments of a chain, not neighbours in it (`i + 1 < j`), that come closest, and
+/// their distance; `None` for fewer than three. Every pair is measured, so the cost is
+/// quadratic in the segments.
+pub fn closest_non_neighbours(segments: &[(Vec3, Vec3)]) -> Option<(usize, usize, f32)> {
     let mut closest: Option<(usize, usize, f32)> = None;
-    let links = points.len().saturating_sub(1);
-    for i in 0..links {
-        for j in i + 2..links {
-            let d = segment_distance((points[i], points[i + 1]), (points[j], points[j + 1]));
+    for (i, a) in segments.iter().enumerate() {
+        for (j, b) in segments.iter().enumerate().skip(i + 2) {
+            let d = segment_distance(*a, *b);
             if closest.is_none_or(|(_, _, best)| d < best) {
                 closest = Some((i, j, d));
             }

@@ -692,16 +692,7 @@ impl Dlo {
                 )
             })
             .collect();
-        let mut closest: Option<(usize, usize, f32)> = None;
-        for (i, a) in axes.iter().enumerate() {
-            for (j, b) in axes.iter().enumerate().skip(i + 2) {
-                let d = crate::scene::curve::segment_distance(*a, *b);
-                if closest.is_none_or(|(_, _, best)| d < best) {
-                    closest = Some((i, j, d));
-                }
-            }
-        }
-        closest
+        crate::scene::curve::closest_non_neighbours(&axes)
     }
 
     /// Nails the point at arc length `s` to the world where it is now.
@@ -968,7 +959,9 @@ fn insert_links(
 /// are short next to the rope's thickness, Rapier's only per-pair filter that needs no hooks
 /// from the app is a joint with its contacts disabled: a free joint (no axis locked, no motor,
 /// so no constraint rows) between the two links. Without it, thin links would press
-/// speculative contacts on their second and third neighbours all the time.
+/// speculative contacts on their second neighbours all the time. Since a link is longer than
+/// the rope is thick (`2 r < l`, checked on load), `pi r < 1.6 l`: only second neighbours are
+/// ever this close, one free joint per link at most.
 fn ignore_close_neighbours(sets: &mut RapierSets<'_>, links: &[RigidBodyHandle], c: &RodConstants) {
     let hairpin = std::f32::consts::PI * c.radius;
     for k in (2..links.len()).take_while(|&k| (k - 1) as f32 * c.link_length < hairpin) {
