@@ -32,7 +32,8 @@ use pyo3::prelude::*;
 
 /// The scenes this repository ships (`scenes/*.ron`), compiled in so an installed package has
 /// them: name, RON text.
-const BUILTIN_SCENES: [(&str, &str); 8] = [
+const BUILTIN_SCENES: [(&str, &str); 10] = [
+    ("coil", include_str!("../../scenes/coil.ron")),
     (
         "dual_arm_shape",
         include_str!("../../scenes/dual_arm_shape.ron"),
@@ -40,6 +41,10 @@ const BUILTIN_SCENES: [(&str, &str); 8] = [
     ("free_motion", include_str!("../../scenes/free_motion.ron")),
     ("long_rope", include_str!("../../scenes/long_rope.ron")),
     ("obstacles", include_str!("../../scenes/obstacles.ron")),
+    (
+        "overhand_knot",
+        include_str!("../../scenes/overhand_knot.ron"),
+    ),
     (
         "task1_fixed_target",
         include_str!("../../scenes/task1_fixed_target.ron"),

@@ -1,4 +1,5 @@
-//! Friction against closed forms: the capstan equation over a fixed cylinder.
+//! Friction against closed forms: the capstan equation over a fixed cylinder, the critical
+//! angle of an incline, and the hanging length at which a rope slides off a table edge.
 //!
 //! Rapier has one friction coefficient (static and kinetic alike) and combines the two
 //! colliders' by their average; the tests give the rope and the obstacle the same `mu`. The
@@ -19,7 +20,7 @@ const AXIS_Z: f32 = 0.3;
 const WRAP: f32 = 0.03 + 0.004 + 0.0005;
 const G: f32 = 9.81;
 
-/// A soft 0.8 m rope draped over a horizontal cylinder (a capsule along y, radius 3 cm, axis at
+/// A soft 0.8 m rope (EI 1e-4 N m^2) draped over a horizontal cylinder (a capsule along y, radius 3 cm, axis at
 /// 0.3 m) with friction `mu` on both, held at its first end by a gripper and hanging free at
 /// the other. It starts wrapped by `wrap` radians: for pi, it rises from the gripper below the
 /// cylinder's left side, over the top and down the right; for pi / 2, the gripper is level
