@@ -231,12 +231,18 @@ fn self_collision_cost(link_counts: &[usize], rounds: usize) {
                 for (enabled, times) in [(true, &mut on), (false, &mut off)] {
                     let mut scene = scene.clone();
                     scene.physics.self_collision = enabled;
+                    // Measured once, at the end: the pairwise search is quadratic in the
+                    // links and must not weigh on the timed steps.
+                    let end =
+                        scene.duration.get() as f64 - 0.5 / scene.control_rate_hz.get() as f64;
                     let mut last = f32::NAN;
                     let s = run_scripted(&scene, &RunOptions::default(), |w| {
-                        last = w
-                            .dlo()
-                            .closest_self_approach(&w.physics.bodies)
-                            .map_or(f32::NAN, |c| c.2)
+                        if w.time() >= end {
+                            last = w
+                                .dlo()
+                                .closest_self_approach(&w.physics.bodies)
+                                .map_or(f32::NAN, |c| c.2)
+                        }
                     })
                     .expect("the scene runs");
                     times.push(s.wall_seconds);
