@@ -33,6 +33,8 @@ pub mod report;
 pub mod scripted;
 pub mod task_log;
 pub mod tasks;
+#[cfg(test)]
+mod test_scenes;
 
 pub use rapier_dlo::sim::RunOptions;
 

@@ -13,7 +13,9 @@ use super::task_log::{write_link_poses, write_log};
 use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of};
 use glam::Vec3;
 use rapier_dlo::learn::Layout;
+use rapier_dlo::scene::mesh::MeshError;
 use rapier_dlo::scene::{Obstacle, Scene, TaskKind, TaskSpec};
+use rapier_dlo::sim::{obstacle_frame, obstacle_surface};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -280,7 +282,12 @@ fn draw_path_figure(
     desired_path: &[Vec3],
 ) -> Result<PathBuf, ReportError> {
     let path = dir.join("path.png");
-    let panels = two_views(scene, |a, b| {
+    let end = runs
+        .iter()
+        .filter_map(|r| r.log.last())
+        .map(|row| row.t)
+        .fold(0.0, f64::max);
+    let panels = two_views(&path, scene, end, |a, b| {
         let desired: Vec<(f64, f64)> = desired_path
             .iter()
             .map(|p| (p[a] as f64, p[b] as f64))
@@ -298,7 +305,7 @@ fn draw_path_figure(
             series.push(Series::line(&format!("actual, {}", run_label(r)), c, pts));
         }
         series
-    });
+    })?;
     draw_grid(
         &path,
         &format!("{}: desired and actual path", task.name),
@@ -434,120 +441,176 @@ fn animation_frames(scene: &Scene, run: &TaskRun) -> Vec<Moment> {
         .collect()
 }
 
-/// A circle of radius `r` about `c` in the projection onto axes (a, b), as 3D points.
-fn circle(c: [f64; 3], r: f64, a: usize, b: usize) -> Vec<[f64; 3]> {
-    (0..=48)
-        .map(|k| {
-            let phi = std::f64::consts::TAU * k as f64 / 48.0;
-            let mut p = c;
-            p[a] += r * phi.cos();
-            p[b] += r * phi.sin();
-            p
-        })
-        .collect()
-}
-
-/// The outline of the axis-aligned box `lo..hi` projected onto axes (a, b).
-fn rectangle(lo: [f64; 3], hi: [f64; 3], a: usize, b: usize) -> Vec<[f64; 3]> {
-    [(0, 0), (1, 0), (1, 1), (0, 1), (0, 0)]
-        .iter()
-        .map(|&(i, j)| {
-            let mut p = lo;
-            p[a] = if i == 0 { lo[a] } else { hi[a] };
-            p[b] = if j == 0 { lo[b] } else { hi[b] };
-            p
-        })
-        .collect()
-}
-
-/// Outlines of every obstacle in the projection onto axes (a, b), each labelled with its kind.
-/// A table is drawn over its full size in the top view and, in side views, as its slab over
-/// `span` widened by a tenth (the horizontal extent of what else is drawn) when its size
-/// would dwarf the rope.
-fn obstacle_outlines(scene: &Scene, a: usize, b: usize, span: (f64, f64)) -> Vec<Series> {
-    let f = |v: [f32; 3]| v.map(|x| x as f64);
+/// Outlines of every obstacle at time `t` in the projection onto axes (a, b), each labelled
+/// with its kind: the silhouette of its surface (edges between triangles facing towards and
+/// away from the view, and open edges) joined into polylines. In side views a table is cut to
+/// `span` widened by a tenth (the horizontal extent of what else is drawn), so that its size
+/// does not dwarf the rope.
+///
+/// # Errors
+/// The [`MeshError`] of an obstacle mesh file that cannot be read or is refused.
+fn obstacle_outlines(
+    scene: &Scene,
+    a: usize,
+    b: usize,
+    span: (f64, f64),
+    t: f64,
+) -> Result<Vec<Series>, MeshError> {
     let mut out = Vec::new();
     for o in &scene.obstacles {
-        let (kind, outlines): (&str, Vec<Vec<[f64; 3]>>) = match *o {
-            Obstacle::Table {
-                center,
-                top,
-                size,
-                thickness,
-                ..
-            } => {
-                let half = [size[0].get() as f64 / 2.0, size[1].get() as f64 / 2.0];
-                let (c, top) = ([center[0] as f64, center[1] as f64], top as f64);
-                let mut lo = [c[0] - half[0], c[1] - half[1], top - thickness.get() as f64];
-                let mut hi = [c[0] + half[0], c[1] + half[1], top];
-                if b == 2 {
-                    let pad = 0.1 * (span.1 - span.0);
-                    lo[a] = lo[a].max(span.0 - pad);
-                    hi[a] = hi[a].min(span.1 + pad);
-                }
-                ("table", vec![rectangle(lo, hi, a, b)])
+        let surface = obstacle_surface(o)?;
+        let frame = obstacle_frame(o, t as f32);
+        let mut vertices: Vec<[f64; 3]> = surface
+            .vertices
+            .iter()
+            .map(|v| {
+                frame
+                    .transform_point(Vec3::from(*v))
+                    .to_array()
+                    .map(f64::from)
+            })
+            .collect();
+        if matches!(o, Obstacle::Table { .. }) && b == 2 {
+            let pad = 0.1 * (span.1 - span.0);
+            for v in &mut vertices {
+                v[a] = v[a].clamp(span.0 - pad, span.1 + pad);
             }
-            Obstacle::Cylinder {
-                center,
-                base,
-                radius,
-                height,
-                ..
-            } => {
-                let (r, c) = (radius.get() as f64, [center[0] as f64, center[1] as f64]);
-                let (z0, z1) = (base as f64, (base + height.get()) as f64);
-                let outline = if b == 2 {
-                    rectangle([c[0] - r, c[1] - r, z0], [c[0] + r, c[1] + r, z1], a, b)
-                } else {
-                    circle([c[0], c[1], z1], r, a, b)
-                };
-                ("cylinder", vec![outline])
-            }
-            Obstacle::Ball { center, radius, .. } => {
-                ("ball", vec![circle(f(center), radius.get() as f64, a, b)])
-            }
-            Obstacle::Cuboid {
-                center,
-                half_extents,
-                ..
-            } => {
-                let (c, h) = (f(center), half_extents.map(|h| h.get() as f64));
-                let lo = [c[0] - h[0], c[1] - h[1], c[2] - h[2]];
-                let hi = [c[0] + h[0], c[1] + h[1], c[2] + h[2]];
-                ("box", vec![rectangle(lo, hi, a, b)])
-            }
-            Obstacle::Capsule {
-                a: p, b: q, radius, ..
-            } => {
-                // The two end caps and the segment between them.
-                let (p, q, r) = (f(p), f(q), radius.get() as f64);
-                (
-                    "capsule",
-                    vec![circle(p, r, a, b), circle(q, r, a, b), vec![p, q]],
-                )
-            }
-        };
-        for (k, outline) in outlines.into_iter().enumerate() {
+        }
+        for (k, outline) in silhouette(&vertices, &surface.triangles, a, b)
+            .into_iter()
+            .enumerate()
+        {
             out.push(Series::line(
-                if k == 0 { kind } else { "" },
+                if k == 0 { o.kind() } else { "" },
                 colors::OBSTACLE,
-                outline.iter().map(|p| (p[a], p[b])).collect(),
+                outline,
             ));
         }
     }
-    out
+    Ok(out)
 }
 
-/// A panel drawing space projected onto axes (a, b), with the scene's obstacles added.
+/// The silhouette of a triangle mesh seen along the axis other than `a` and `b`, projected
+/// onto (a, b) and joined into polylines.
+fn silhouette(
+    vertices: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    a: usize,
+    b: usize,
+) -> Vec<Vec<(f64, f64)>> {
+    use std::collections::BTreeMap;
+    let view = 3 - a - b;
+    // Vertices at one place (within 1 µm) are one vertex: parry's surfaces repeat a corner for
+    // each face that meets there.
+    let mut place: BTreeMap<[i64; 3], u32> = BTreeMap::new();
+    let same_place: Vec<u32> = vertices
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            *place
+                .entry(v.map(|x| (x * 1e6).round() as i64))
+                .or_insert(i as u32)
+        })
+        .collect();
+    // The facing of each triangle along the view: +1, -1, or 0 when seen edge-on.
+    let mut faces: BTreeMap<(u32, u32), Vec<i8>> = BTreeMap::new();
+    for t in triangles {
+        let t = t.map(|i| same_place[i as usize]);
+        let [p, q, r] = t.map(|i| vertices[i as usize]);
+        let (u, w) = (
+            [0, 1, 2].map(|i| q[i] - p[i]),
+            [0, 1, 2].map(|i| r[i] - p[i]),
+        );
+        let n = [
+            u[1] * w[2] - u[2] * w[1],
+            u[2] * w[0] - u[0] * w[2],
+            u[0] * w[1] - u[1] * w[0],
+        ];
+        let length = n.iter().map(|x| x * x).sum::<f64>().sqrt();
+        // Coordinates come from f32: a face seen edge-on has a normal off by ~1e-7.
+        let facing = if n[view].abs() <= 1e-5 * length {
+            0
+        } else {
+            n[view].signum() as i8
+        };
+        for (i, j) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            faces.entry((i.min(j), i.max(j))).or_default().push(facing);
+        }
+    }
+    // Edges on the silhouette, as projected points rounded to 1 µm so that edges drawn on top
+    // of each other (a box's top and bottom seen from above) count once.
+    let key = |i: u32| {
+        let p = vertices[i as usize];
+        ((p[a] * 1e6).round() as i64, (p[b] * 1e6).round() as i64)
+    };
+    let mut segments = std::collections::BTreeSet::new();
+    for (&(i, j), facing) in &faces {
+        let same = facing.len() > 1 && facing.iter().all(|&f| f != 0 && f == facing[0]);
+        let (p, q) = (key(i), key(j));
+        if !same && p != q {
+            segments.insert((p.min(q), p.max(q)));
+        }
+    }
+    // Joined greedily into chains.
+    let mut next: BTreeMap<(i64, i64), Vec<(i64, i64)>> = BTreeMap::new();
+    for &(p, q) in &segments {
+        next.entry(p).or_default().push(q);
+        next.entry(q).or_default().push(p);
+    }
+    let mut chains = Vec::new();
+    while let Some((&start, _)) = next.iter().find(|(_, ends)| !ends.is_empty()) {
+        let mut chain = vec![start];
+        let mut at = start;
+        while let Some(to) = next.get_mut(&at).and_then(Vec::pop) {
+            if let Some(back) = next.get_mut(&to) {
+                back.retain(|&p| p != at);
+            }
+            chain.push(to);
+            at = to;
+        }
+        // A chain that turns back on itself is cut there: a thick line's join degenerates at
+        // a reversal and the plotting library then drops the stroke.
+        let mut line = vec![chain[0]];
+        for w in chain.windows(3) {
+            let (d0, d1) = (
+                (w[1].0 - w[0].0, w[1].1 - w[0].1),
+                (w[2].0 - w[1].0, w[2].1 - w[1].1),
+            );
+            let (dot, cross) = (
+                (d0.0 * d1.0 + d0.1 * d1.1) as f64,
+                (d0.0 * d1.1 - d0.1 * d1.0) as f64,
+            );
+            line.push(w[1]);
+            if dot < 0.0 && cross.abs() < 0.2 * -dot {
+                chains.push(std::mem::replace(&mut line, vec![w[1]]));
+            }
+        }
+        line.push(*chain.last().expect("a chain has a start"));
+        chains.push(line);
+    }
+    chains
+        .into_iter()
+        .filter(|line| line.len() >= 2)
+        .map(|line| {
+            line.into_iter()
+                .map(|(x, y)| (x as f64 * 1e-6, y as f64 * 1e-6))
+                .collect()
+        })
+        .collect()
+}
+
+/// A panel drawing space projected onto axes (a, b), with the scene's obstacles at time `t`
+/// added.
 fn projection_panel(
     scene: &Scene,
     title: &str,
     (a, b): (usize, usize),
     mut series: Vec<Series>,
-) -> Panel {
+    t: f64,
+) -> Result<Panel, MeshError> {
     let span = horizontal_span(&series);
-    series.extend(obstacle_outlines(scene, a, b, span));
-    Panel {
+    series.extend(obstacle_outlines(scene, a, b, span, t)?);
+    Ok(Panel {
         title: title.into(),
         x_label: ["x", "y", "z"][a].to_string() + " [m]",
         y_label: ["x", "y", "z"][b].to_string() + " [m]",
@@ -555,19 +618,32 @@ fn projection_panel(
         equal_aspect: true,
         log_x: false,
         log_y: false,
-    }
+    })
 }
 
-/// The top (x-y) and side (x-z) views of the scene, each with `series(a, b)` (the points
-/// projected onto axes a, b) and the obstacles.
-fn two_views(scene: &Scene, series: impl Fn(usize, usize) -> Vec<Series>) -> Vec<Panel> {
+/// The top (x-y) and side (x-z) views of the scene for the figure `file`, each with
+/// `series(a, b)` (the points projected onto axes a, b) and the obstacles where they are at
+/// time `t`.
+///
+/// # Errors
+/// [`PlotError`] naming `file` when an obstacle's mesh file is refused.
+fn two_views(
+    file: &Path,
+    scene: &Scene,
+    t: f64,
+    series: impl Fn(usize, usize) -> Vec<Series>,
+) -> Result<Vec<Panel>, PlotError> {
     [
         (0usize, 1usize, "top view (x-y)"),
         (0, 2, "side view (x-z)"),
     ]
     .iter()
-    .map(|&(a, b, title)| projection_panel(scene, title, (a, b), series(a, b)))
-    .collect()
+    .map(|&(a, b, title)| projection_panel(scene, title, (a, b), series(a, b), t))
+    .collect::<Result<_, _>>()
+    .map_err(|e| PlotError {
+        file: file.to_path_buf(),
+        message: e.to_string(),
+    })
 }
 
 fn horizontal_span(series: &[Series]) -> (f64, f64) {
@@ -578,7 +654,7 @@ fn horizontal_span(series: &[Series]) -> (f64, f64) {
 }
 
 fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Result<(), PlotError> {
-    let panels = two_views(scene, |a, b| {
+    let panels = two_views(path, scene, snap.t, |a, b| {
         let pick = |p: &Vec3| (p[a] as f64, p[b] as f64);
         let mut series = vec![
             Series::line(
@@ -612,7 +688,7 @@ fn draw_snapshot(path: &Path, scene: &Scene, snap: &Snapshot, name: &str) -> Res
             );
         }
         series
-    });
+    })?;
     draw_grid(
         path,
         &format!("{name}, t = {:.1} s", snap.t),
@@ -635,7 +711,8 @@ pub fn draw_shape_sequence(
     shapes: &[(f64, Vec<Vec3>)],
     gripper: &[Vec3],
 ) -> Result<(), PlotError> {
-    let panels = two_views(scene, |a, b| {
+    let end = shapes.last().map_or(0.0, |(t, _)| *t);
+    let panels = two_views(path, scene, end, |a, b| {
         let pick = |p: &Vec3| (p[a] as f64, p[b] as f64);
         let mut series: Vec<Series> = shapes
             .iter()
@@ -660,7 +737,7 @@ pub fn draw_shape_sequence(
             ));
         }
         series
-    });
+    })?;
     draw_grid(path, title, &panels, 2, (560, 520))
 }
 
@@ -671,35 +748,63 @@ mod tests {
     /// Every obstacle kind is drawn, labelled, in the top and the side view.
     #[test]
     fn every_obstacle_kind_is_outlined_in_both_views() {
-        let scene = Scene::from_ron_str(
-            "obstacles.ron",
-            "(obstacles: [
-                Table(center: (0.2, 0.0), top: 0.0, size: (1.0, 1.0), thickness: 0.05, friction: 0.5),
-                Cylinder(center: (0.2, -0.1), base: 0.0, radius: 0.03, height: 0.15, friction: 0.5),
-                Ball(center: (0.3, 0.1, 0.1), radius: 0.02, friction: 0.5),
-                Cuboid(center: (0.1, 0.1, 0.05), half_extents: (0.02, 0.03, 0.05), friction: 0.5),
-                Capsule(a: (0.3, -0.2, 0.05), b: (0.4, -0.2, 0.05), radius: 0.01, friction: 0.5),
-            ])",
-        )
-        .unwrap();
+        let scene = crate::test_scenes::every_obstacle_kind();
         for (a, b) in [(0, 1), (0, 2)] {
-            let outlines = obstacle_outlines(&scene, a, b, (0.0, 0.5));
+            let outlines = obstacle_outlines(&scene, a, b, (0.0, 0.5), 0.0).unwrap();
             let labels: Vec<&str> = outlines
                 .iter()
                 .map(|s| s.label.as_str())
                 .filter(|l| !l.is_empty())
                 .collect();
-            assert_eq!(labels, ["table", "cylinder", "ball", "box", "capsule"]);
+            let kinds: Vec<&str> = scene.obstacles.iter().map(|o| o.kind()).collect();
+            assert_eq!(labels, kinds);
             assert!(outlines.iter().all(|s| s.points.len() >= 2
                 && s.points.iter().all(|p| p.0.is_finite() && p.1.is_finite())));
         }
-        // The ball's outline is its radius around its centre in the side view.
-        let side = obstacle_outlines(&scene, 0, 2, (0.0, 0.5));
-        let ball = side.iter().find(|s| s.label == "ball").unwrap();
+    }
+
+    /// Outlines are the shapes' silhouettes: a ball's is a circle of its radius, a box turned
+    /// 45° about z shows its diagonal from above, and a moving box is drawn where it is.
+    #[test]
+    fn outlines_follow_the_pose_and_the_motion() {
+        let scene = Scene::from_ron_str(
+            "outlines.ron",
+            "(obstacles: [
+                Ball(center: (0.3, 0.0, 0.1), radius: 0.02, friction: 0.5),
+                Cuboid(center: (0, 0, 0), half_extents: (0.1, 0.1, 0.1), friction: 0.5,
+                       rotation: (axis: (0, 0, 1), degrees: 45),
+                       motion: Waypoints([(2.0, (0.0, 0.5, 0.0))])),
+            ])",
+        )
+        .unwrap();
+        let extent = |t: f64, kind: &str, axis: fn(&(f64, f64)) -> f64| {
+            let outlines = obstacle_outlines(&scene, 0, 1, (0.0, 0.5), t).unwrap();
+            let mut owner = "";
+            let mut values = Vec::new();
+            for s in &outlines {
+                if !s.label.is_empty() {
+                    owner = if s.label == kind { kind } else { "" };
+                }
+                if owner == kind {
+                    values.extend(s.points.iter().map(axis));
+                }
+            }
+            let lo = values.iter().copied().fold(f64::MAX, f64::min);
+            let hi = values.iter().copied().fold(f64::MIN, f64::max);
+            (lo, hi)
+        };
+        let (lo, hi) = extent(0.0, "ball", |p| p.0);
         assert!(
-            ball.points
-                .iter()
-                .all(|p| ((p.0 - 0.3).hypot(p.1 - 0.1) - 0.02).abs() < 1e-6)
+            (lo - 0.28).abs() < 1e-4 && (hi - 0.32).abs() < 1e-4,
+            "{lo} {hi}"
+        );
+        let half_diagonal = 0.1 * std::f64::consts::SQRT_2;
+        let (lo, hi) = extent(0.0, "box", |p| p.0);
+        assert!((hi - half_diagonal).abs() < 1e-4 && (lo + half_diagonal).abs() < 1e-4);
+        let (lo, hi) = extent(1.0, "box", |p| p.1);
+        assert!(
+            (lo + hi - 0.5).abs() < 1e-4,
+            "centred at y = 0.25 halfway: {lo} {hi}"
         );
     }
 }

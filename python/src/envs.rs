@@ -293,7 +293,9 @@ impl PyTaskEnv {
             _ => Vec::new(),
         };
         let scene = self.env.scene();
-        let pixels = py.detach(|| render_rgb(scene, &framing, &now, &path, (width, height)));
+        let pixels = py
+            .detach(|| render_rgb(scene, &framing, &now, &path, (width, height)))
+            .map_err(|e| pyo3::exceptions::PyOSError::new_err(e.to_string()))?;
         Ok(PyArray1::from_vec(py, pixels)
             .reshape([height as usize, width as usize, 3])?
             .into_any())

@@ -17,7 +17,8 @@ use glam::Vec3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rapier_dlo::scene::Scene;
-use raster::{Camera, Canvas, Rgb, obstacle_bounds, paler};
+use rapier_dlo::scene::mesh::MeshError;
+use raster::{Camera, Canvas, ObstacleSurface, Rgb, paler};
 use std::path::Path;
 
 /// The rope and its markers at one moment.
@@ -41,7 +42,12 @@ pub struct Moment {
 
 /// Frames the scene: the rope over the moments, its fixed end and the obstacles smaller
 /// than the rope, seen from the front left and above.
-fn framing(scene: &Scene, moments: &[&Moment], size: (u32, u32)) -> Camera {
+fn framing(
+    scene: &Scene,
+    surfaces: &[ObstacleSurface],
+    moments: &[&Moment],
+    size: (u32, u32),
+) -> Camera {
     let mut lo = Vec3::splat(f32::MAX);
     let mut hi = Vec3::splat(f32::MIN);
     let mut add = |p: Vec3| {
@@ -54,8 +60,8 @@ fn framing(scene: &Scene, moments: &[&Moment], size: (u32, u32)) -> Camera {
         m.centre_line.iter().copied().for_each(&mut add);
     }
     let reach = scene.dlo.length.get();
-    for o in &scene.obstacles {
-        let (a, b) = obstacle_bounds(o);
+    for o in surfaces {
+        let (a, b) = o.bounds_at(0.0);
         if (b - a).max_element() < reach {
             add(a);
             add(b);
@@ -74,16 +80,18 @@ pub const ROPE: Rgb = colors::FIRST;
 const FEATURE: Rgb = (20, 50, 140);
 const GRIPPER: Rgb = (70, 70, 70);
 
-/// Adds the scene's static parts: floor, obstacles, clamp, desired path.
-fn add_scene(canvas: &mut Canvas, scene: &Scene, path: &[Vec3]) {
+/// Adds the scene's static parts: floor, fixed obstacles, clamp, desired path.
+fn add_scene(canvas: &mut Canvas, scene: &Scene, surfaces: &[ObstacleSurface], path: &[Vec3]) {
     let fixed = Vec3::from(scene.dlo.fixed_end);
     let reach = scene.dlo.length.get();
     let (mut lo, mut hi) = (fixed - Vec3::splat(0.2 * reach), fixed + Vec3::splat(reach));
-    for o in &scene.obstacles {
-        let (a, b) = obstacle_bounds(o);
+    for o in surfaces {
+        let (a, b) = o.bounds_at(0.0);
         lo = lo.min(a);
         hi = hi.max(b);
-        canvas.obstacle(o);
+        if !o.moves() {
+            canvas.obstacle(o, 0.0, 1.0);
+        }
     }
     canvas.floor(lo, hi);
     // A held near end moves with its gripper, drawn with the rope instead.
@@ -98,8 +106,20 @@ fn add_scene(canvas: &mut Canvas, scene: &Scene, path: &[Vec3]) {
     canvas.polyline(path, colors::ORANGE, 2);
 }
 
-/// Adds the rope and its markers at one moment; `rope` is its colour.
-fn add_moment(canvas: &mut Canvas, scene: &Scene, moment: &Moment, rope: Rgb, markers: bool) {
+/// Adds the moving obstacles, the rope and its markers at one moment, all `weight` pale
+/// (1: full colour).
+fn add_moment(
+    canvas: &mut Canvas,
+    scene: &Scene,
+    surfaces: &[ObstacleSurface],
+    moment: &Moment,
+    weight: f32,
+    markers: bool,
+) {
+    for o in surfaces.iter().filter(|o| o.moves()) {
+        canvas.obstacle(o, moment.t, weight);
+    }
+    let rope = paler(ROPE, weight);
     let radius = scene.dlo.radius.get();
     canvas.rope(&moment.centre_line, radius, rope);
     let size = 0.02 * scene.dlo.length.get();
@@ -244,12 +264,13 @@ fn draw_picture(
         let root = BitMapBackend::new(file, SIZE).into_drawing_area();
         root.fill(&WHITE)?;
         let all: Vec<&Moment> = moments.iter().collect();
-        let mut canvas = Canvas::new(framing(scene, &all, SIZE), SIZE);
-        add_scene(&mut canvas, scene, path);
+        let surfaces = ObstacleSurface::of(scene)?;
+        let mut canvas = Canvas::new(framing(scene, &surfaces, &all, SIZE), SIZE);
+        add_scene(&mut canvas, scene, &surfaces, path);
         for (k, moment) in moments.iter().enumerate() {
             let w = 0.25 + 0.75 * (k + 1) as f32 / moments.len() as f32;
             let last = k + 1 == moments.len();
-            add_moment(&mut canvas, scene, moment, paler(ROPE, w), last);
+            add_moment(&mut canvas, scene, &surfaces, moment, w, last);
         }
         canvas.paint(&root)?;
         root.draw(&Text::new(
@@ -270,26 +291,30 @@ fn draw_picture(
 /// the top, without heading or legend (a gymnasium `rgb_array` frame). The camera frames
 /// `framing_moments` (`moment` itself when there are none), so frames framed on the same
 /// moments (an episode's first, say) share one camera.
+///
+/// # Errors
+/// The [`MeshError`] of an obstacle mesh file that cannot be read or is refused.
 pub fn render_rgb(
     scene: &Scene,
     framing_moments: &[&Moment],
     moment: &Moment,
     path: &[Vec3],
     size: (u32, u32),
-) -> Vec<u8> {
+) -> Result<Vec<u8>, MeshError> {
     let all: Vec<&Moment> = if framing_moments.is_empty() {
         vec![moment]
     } else {
         framing_moments.to_vec()
     };
-    let mut canvas = Canvas::new(framing(scene, &all, size), size);
-    add_scene(&mut canvas, scene, path);
-    add_moment(&mut canvas, scene, moment, ROPE, true);
-    canvas
+    let surfaces = ObstacleSurface::of(scene)?;
+    let mut canvas = Canvas::new(framing(scene, &surfaces, &all, size), size);
+    add_scene(&mut canvas, scene, &surfaces, path);
+    add_moment(&mut canvas, scene, &surfaces, moment, 1.0, true);
+    Ok(canvas
         .color
         .iter()
         .flat_map(|&(r, g, b)| [r, g, b])
-        .collect()
+        .collect())
 }
 
 /// Writes a GIF of the moments, one frame each, `frame_ms` apart, with the time shown. The
@@ -309,13 +334,14 @@ pub fn draw_animation(
     let size = (640, 480);
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
         let all: Vec<&Moment> = moments.iter().collect();
-        let camera = framing(scene, &all, size);
+        let surfaces = ObstacleSurface::of(scene)?;
+        let camera = framing(scene, &surfaces, &all, size);
         let root = BitMapBackend::gif(file, size, frame_ms)?.into_drawing_area();
         for moment in moments {
             root.fill(&WHITE)?;
             let mut canvas = Canvas::new(camera, size);
-            add_scene(&mut canvas, scene, desired_path);
-            add_moment(&mut canvas, scene, moment, ROPE, true);
+            add_scene(&mut canvas, scene, &surfaces, desired_path);
+            add_moment(&mut canvas, scene, &surfaces, moment, 1.0, true);
             canvas.paint(&root)?;
             root.draw(&Text::new(
                 format!("{title}, t = {:5.1} s", moment.t),
@@ -349,7 +375,6 @@ pub fn centre_line_from_poses(poses: &[f32], link_length: f32) -> Vec<Vec3> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rapier_dlo::scene::Obstacle;
 
     #[test]
     fn a_point_ahead_projects_to_the_centre_and_one_behind_is_dropped() {
@@ -363,58 +388,31 @@ mod tests {
         assert!(camera.project(Vec3::new(0.0, -2.0, 0.0)).is_none());
     }
 
-    /// Every obstacle kind puts its colour in the picture.
+    /// Every obstacle kind puts its colour in the picture, turned or not, and a moving one is
+    /// drawn where its script has it.
     #[test]
     fn every_obstacle_kind_is_drawn() {
-        use rapier_dlo::scene::{NonNegative, Positive};
-        let (p, f) = (
-            |v: f32| Positive::new(v).unwrap(),
-            NonNegative::new(0.5).unwrap(),
-        );
-        let obstacles = [
-            Obstacle::Table {
-                center: [0.0, 0.0],
-                top: 0.0,
-                size: [p(0.2), p(0.2)],
-                thickness: p(0.02),
-                friction: f,
-            },
-            Obstacle::Cylinder {
-                center: [0.0, 0.0],
-                base: -0.1,
-                radius: p(0.03),
-                height: p(0.2),
-                friction: f,
-            },
-            Obstacle::Ball {
-                center: [0.0; 3],
-                radius: p(0.05),
-                friction: f,
-            },
-            Obstacle::Cuboid {
-                center: [0.0; 3],
-                half_extents: [p(0.05), p(0.03), p(0.02)],
-                friction: f,
-            },
-            Obstacle::Capsule {
-                a: [-0.05, 0.0, 0.0],
-                b: [0.05, 0.0, 0.0],
-                radius: p(0.02),
-                friction: f,
-            },
-        ];
-        for o in &obstacles {
-            let size = (200, 150);
-            let camera = Camera::looking(Vec3::new(0.2, -0.5, 0.3), Vec3::ZERO, size, 40.0);
-            let mut canvas = Canvas::new(camera, size);
-            canvas.obstacle(o);
-            let drawn = canvas
-                .color
+        let scene = crate::test_scenes::every_obstacle_kind();
+        let surfaces = ObstacleSurface::of(&scene).unwrap();
+        let size = (200, 150);
+        // Each obstacle seen from the front left and above, filling about half the frame.
+        let picture = |o: &ObstacleSurface, t: f64| {
+            let (lo, hi) = o.bounds_at(0.0);
+            let (at, reach) = (0.5 * (lo + hi), (hi - lo).length().min(0.5));
+            let eye = at + 2.0 * reach * Vec3::new(0.35, -1.0, 0.6).normalize();
+            let mut canvas = Canvas::new(Camera::looking(eye, at, size, 40.0), size);
+            canvas.obstacle(o, t, 1.0);
+            canvas.color
+        };
+        for o in &surfaces {
+            let drawn = picture(o, 0.0)
                 .iter()
                 .filter(|&&c| c != (255, 255, 255))
                 .count();
-            assert!(drawn > 300, "{o:?}: {drawn} pixels");
+            assert!(drawn > 300, "{:?}: {drawn} pixels", o.obstacle);
         }
+        let moving = surfaces.iter().find(|o| o.moves()).unwrap();
+        assert_ne!(picture(moving, 0.0), picture(moving, 1.0));
     }
 
     #[test]

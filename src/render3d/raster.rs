@@ -7,7 +7,9 @@ use crate::plot::colors;
 use glam::Vec3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use rapier_dlo::scene::Obstacle;
+use rapier_dlo::scene::mesh::{MeshError, TriangleMesh};
+use rapier_dlo::scene::{Obstacle, Scene};
+use rapier_dlo::sim::{obstacle_frame, obstacle_surface};
 
 /// A pinhole camera with the world's z axis up.
 #[derive(Clone, Copy, Debug)]
@@ -49,62 +51,48 @@ impl Camera {
     }
 }
 
-/// An axis-aligned box around an obstacle.
-pub(super) fn obstacle_bounds(o: &Obstacle) -> (Vec3, Vec3) {
-    match o {
-        Obstacle::Table {
-            center,
-            top,
-            size,
-            thickness,
-            ..
-        } => (
-            Vec3::new(
-                center[0] - 0.5 * size[0].get(),
-                center[1] - 0.5 * size[1].get(),
-                top - thickness.get(),
-            ),
-            Vec3::new(
-                center[0] + 0.5 * size[0].get(),
-                center[1] + 0.5 * size[1].get(),
-                *top,
-            ),
-        ),
-        Obstacle::Cylinder {
-            center,
-            base,
-            radius,
-            height,
-            ..
-        } => (
-            Vec3::new(center[0] - radius.get(), center[1] - radius.get(), *base),
-            Vec3::new(
-                center[0] + radius.get(),
-                center[1] + radius.get(),
-                base + height.get(),
-            ),
-        ),
-        Obstacle::Ball { center, radius, .. } => (
-            Vec3::from(*center) - Vec3::splat(radius.get()),
-            Vec3::from(*center) + Vec3::splat(radius.get()),
-        ),
-        Obstacle::Cuboid {
-            center,
-            half_extents,
-            ..
-        } => {
-            let h = Vec3::new(
-                half_extents[0].get(),
-                half_extents[1].get(),
-                half_extents[2].get(),
-            );
-            (Vec3::from(*center) - h, Vec3::from(*center) + h)
-        }
-        Obstacle::Capsule { a, b, radius, .. } => {
-            let (a, b) = (Vec3::from(*a), Vec3::from(*b));
-            let r = Vec3::splat(radius.get());
-            (a.min(b) - r, a.max(b) + r)
-        }
+/// An obstacle's surface, made once for a picture and placed where the obstacle is at any
+/// time.
+pub(super) struct ObstacleSurface<'a> {
+    pub(super) obstacle: &'a Obstacle,
+    surface: TriangleMesh,
+}
+
+impl<'a> ObstacleSurface<'a> {
+    /// The surfaces of the scene's obstacles, in its order.
+    pub(super) fn of(scene: &'a Scene) -> Result<Vec<ObstacleSurface<'a>>, MeshError> {
+        scene
+            .obstacles
+            .iter()
+            .map(|obstacle| {
+                Ok(ObstacleSurface {
+                    obstacle,
+                    surface: obstacle_surface(obstacle)?,
+                })
+            })
+            .collect()
+    }
+
+    /// Whether the obstacle moves (it is then drawn at each moment rather than once).
+    pub(super) fn moves(&self) -> bool {
+        self.obstacle.motion().is_some()
+    }
+
+    fn vertices_at(&self, t: f64) -> Vec<Vec3> {
+        let frame = obstacle_frame(self.obstacle, t as f32);
+        self.surface
+            .vertices
+            .iter()
+            .map(|v| frame.transform_point(Vec3::from(*v)))
+            .collect()
+    }
+
+    /// The axis-aligned box around the obstacle at time `t`.
+    pub(super) fn bounds_at(&self, t: f64) -> (Vec3, Vec3) {
+        self.vertices_at(t).iter().fold(
+            (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
+            |(lo, hi), &v| (lo.min(v), hi.max(v)),
+        )
     }
 }
 
@@ -320,61 +308,32 @@ impl Canvas {
         }
     }
 
-    /// A cylinder of `radius` from `a` to `b`, with its end caps.
-    pub(super) fn cylinder(&mut self, a: Vec3, b: Vec3, radius: f32, color: Rgb, caps: bool) {
-        let axis = (b - a).normalize_or(Vec3::Z);
-        let helper = if axis.z.abs() < 0.9 { Vec3::Z } else { Vec3::X };
-        let u = axis.cross(helper).normalize();
-        let w = axis.cross(u);
-        let sides = 48;
-        let ring = |k: usize| {
-            let angle = std::f32::consts::TAU * k as f32 / sides as f32;
-            u * angle.cos() + w * angle.sin()
+    /// An obstacle where it is at time `t`, lit from both sides (a mesh need not be closed
+    /// nor consistently wound); a ball is ray-cast, the rest drawn from its triangles, slabs
+    /// (tables, boxes, heightfields) paler. `weight` pales it further (1: full colour).
+    pub(super) fn obstacle(&mut self, o: &ObstacleSurface, t: f64, weight: f32) {
+        let color = match o.obstacle {
+            Obstacle::Table { .. } | Obstacle::Cuboid { .. } | Obstacle::Heightfield { .. } => {
+                paler(colors::OBSTACLE, 0.6)
+            }
+            _ => colors::OBSTACLE,
         };
-        for k in 0..sides {
-            let (r0, r1) = (ring(k), ring(k + 1));
-            let corners = [
-                a + radius * r0,
-                a + radius * r1,
-                b + radius * r1,
-                b + radius * r0,
-            ];
-            self.face(&corners, r0 + r1, color);
+        let color = paler(color, weight);
+        if let Obstacle::Ball { radius, .. } = o.obstacle {
+            let centre = obstacle_frame(o.obstacle, t as f32).translation;
+            self.sphere(centre, radius.get(), 2.0, color);
+            return;
         }
-        if caps {
-            let top: Vec<Vec3> = (0..sides).map(|k| b + radius * ring(k)).collect();
-            self.face(&top, axis, color);
-            let bottom: Vec<Vec3> = (0..sides).rev().map(|k| a + radius * ring(k)).collect();
-            self.face(&bottom, -axis, color);
-        }
-    }
-
-    pub(super) fn obstacle(&mut self, o: &Obstacle) {
-        let color = colors::OBSTACLE;
-        match o {
-            Obstacle::Table { .. } | Obstacle::Cuboid { .. } => {
-                let (lo, hi) = obstacle_bounds(o);
-                self.cuboid(lo, hi, paler(color, 0.6));
-            }
-            Obstacle::Cylinder {
-                center,
-                base,
-                radius,
-                height,
-                ..
-            } => {
-                let a = Vec3::new(center[0], center[1], *base);
-                self.cylinder(a, a + height.get() * Vec3::Z, radius.get(), color, true);
-            }
-            Obstacle::Ball { center, radius, .. } => {
-                self.sphere(Vec3::from(*center), radius.get(), 2.0, color);
-            }
-            Obstacle::Capsule { a, b, radius, .. } => {
-                let (a, b) = (Vec3::from(*a), Vec3::from(*b));
-                self.cylinder(a, b, radius.get(), color, false);
-                self.sphere(a, radius.get(), 2.0, color);
-                self.sphere(b, radius.get(), 2.0, color);
-            }
+        let vertices = o.vertices_at(t);
+        for triangle in &o.surface.triangles {
+            let corners = triangle.map(|i| vertices[i as usize]);
+            let normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+            let towards_eye = if normal.dot(self.camera.eye - corners[0]) < 0.0 {
+                -normal
+            } else {
+                normal
+            };
+            self.face(&corners, towards_eye, color);
         }
     }
 

@@ -251,3 +251,96 @@ fn parse_errors_name_the_right_field_and_place() {
         assert!(err.to_string().contains(says), "{err}");
     }
 }
+
+/// A mesh file that is missing, empty, not finite, absurdly large or of an unknown format is
+/// refused when the scene is loaded, naming the obstacle's `file` field, its line, and the
+/// mesh file; a mesh path is resolved against the scene file's directory.
+#[test]
+fn bad_mesh_files_are_refused_naming_the_field_and_the_file() {
+    let dir = crate::common::tempdir("bad_meshes");
+    let triangle = "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n";
+    for (name, text) in [
+        ("good.obj", triangle),
+        ("empty.obj", "# nothing\n"),
+        ("nan.obj", "v 0 0 0\nv 0.1 0 nan\nv 0 0.1 0\nf 1 2 3\n"),
+        (
+            "huge.stl",
+            "solid h\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e7 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid h\n",
+        ),
+        (
+            "garbled.stl",
+            "solid g\nfacet normal 0 0 1\nouter loop\nvertex 0 zero 0\n",
+        ),
+        ("mesh.ply", triangle),
+    ] {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let scene_with = |mesh: &str| {
+        let path = dir.join("scene.ron");
+        let text = format!(
+            "(\n  obstacles: [\n    Mesh(file: {mesh:?}, position: (0, 0, 0), friction: 0.5),\n  ],\n)"
+        );
+        std::fs::write(&path, text).unwrap();
+        Scene::load(&path)
+    };
+    let good = scene_with("good.obj").unwrap_or_else(|e| panic!("{e}"));
+    let rapier_dlo::scene::Obstacle::Mesh { file, .. } = &good.obstacles[0] else {
+        panic!("a mesh")
+    };
+    assert_eq!(std::path::Path::new(file), dir.join("good.obj"));
+    for (mesh, says) in [
+        ("missing.obj", "cannot read mesh"),
+        ("empty.obj", "no triangles"),
+        ("nan.obj", "vertex 1 is not finite"),
+        ("huge.stl", "beyond the limit"),
+        ("garbled.stl", "not a valid STL file"),
+        ("mesh.ply", "unknown mesh format"),
+    ] {
+        let err = scene_with(mesh).expect_err(mesh);
+        let msg = err.to_string();
+        assert_eq!(err.field(), Some("obstacles[0].file"), "{msg}");
+        assert!(msg.contains("scene.ron:3:"), "{msg}");
+        assert!(msg.contains(mesh) && msg.contains(says), "{msg}");
+    }
+}
+
+/// A heightfield of one row or ragged rows, a rotation about a zero axis, and a moving
+/// obstacle whose waypoints go back in time are refused naming the field.
+#[test]
+fn bad_heightfields_rotations_and_obstacle_scripts_are_refused_by_field() {
+    for (obstacle, field, says) in [
+        (
+            "Heightfield(center: (0, 0, 0), size: (1, 1), friction: 0.5, heights: [[0, 0]])",
+            "obstacles[0].heights",
+            "at least 2 rows",
+        ),
+        (
+            "Heightfield(center: (0, 0, 0), size: (1, 1), friction: 0.5, \
+             heights: [[0, 0], [0, 0, 0]])",
+            "obstacles[0].heights",
+            "row 1 has 3 heights",
+        ),
+        (
+            "Heightfield(center: (0, 0, 0), size: (1, 1), friction: 0.5, \
+             heights: [[0, 0], [0, inf]])",
+            "obstacles[0].heights",
+            "finite",
+        ),
+        (
+            "Ball(center: (0, 0, 0), radius: 0.1, friction: 0.5, \
+             rotation: (axis: (0, 0, 0), degrees: 30))",
+            "obstacles[0].rotation",
+            "axis must not be zero",
+        ),
+        (
+            "Ball(center: (0, 0, 0), radius: 0.1, friction: 0.5, \
+             motion: Waypoints([(2, (0, 0, 0)), (1, (0, 0, 1))]))",
+            "obstacles[0].motion",
+            "increasing",
+        ),
+    ] {
+        let err = refuse(&format!("(\n  obstacles: [\n    {obstacle},\n  ],\n)"));
+        assert_names(&err, field, 3);
+        assert!(err.to_string().contains(says), "{err}");
+    }
+}

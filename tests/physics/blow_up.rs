@@ -69,9 +69,11 @@ fn a_panic_inside_the_engine_is_an_error_of_the_run() {
         size: [Positive::new(1e30).unwrap(), Positive::new(1.0).unwrap()],
         thickness: Positive::new(0.05).unwrap(),
         friction: NonNegative::new(0.4).unwrap(),
+        rotation: Default::default(),
+        motion: None,
     };
     let huge = move |sets: &mut RapierSets<'_>| {
-        sets.colliders.insert(obstacle_collider(&table));
+        sets.colliders.insert(obstacle_collider(&table).unwrap());
     };
     let err = match DloWorld::with_setup(&scene, &huge) {
         Err(e) => e,

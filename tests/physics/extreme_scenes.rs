@@ -235,6 +235,8 @@ fn random_scenes_never_end_ok_with_broken_physics() {
             ],
             radius: Positive::new(rng.range(0.01, 0.08) as f32).unwrap(),
             friction: NonNegative::new(0.5).unwrap(),
+            rotation: Default::default(),
+            motion: None,
         }];
         let mut point = || {
             [

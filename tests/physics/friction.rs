@@ -10,6 +10,7 @@ use crate::common;
 
 use rapier_dlo::scene::HeldEnd;
 use rapier_dlo::sim::DloWorld;
+use rapier3d::math::Vector;
 use std::f32::consts::PI;
 
 /// Mass per length of the test rope, kg/m.
@@ -230,27 +231,29 @@ fn a_rope_slips_over_a_cylinder_as_the_capstan_equation_says() {
     }
 }
 
-/// A rope lying straight down an incline of `degrees` with friction `mu` on both: a level table
-/// under gravity turned by that angle about y (the same physics as a tilted plane under upright
-/// gravity, in the plane's frame). Returns how far the rope's middle moved down the slope in
-/// 2 s.
+/// A rope lying straight down an incline of `degrees` with friction `mu` on both: a table
+/// turned by that angle about y, sloping down towards +x, under upright gravity. Returns how
+/// far the rope's middle moved down the slope in 2 s.
 fn slide_down(mu: f32, degrees: f32) -> f32 {
     let a = degrees.to_radians();
-    let (gx, gz) = (G * a.sin(), -G * a.cos());
+    let r = 0.005;
+    let down = Vector::new(a.cos(), 0.0, -a.sin());
+    let normal = Vector::new(a.sin(), 0.0, a.cos());
+    let start = -0.25 * down + r * normal;
     let scene = common::inline_scene(&format!(
         "(
-            physics: (gravity: ({gx}, 0, {gz})),
-            dlo: (links: 20, length: 0.5, radius: 0.005, friction: {mu}, near_end: Free,
-                  fixed_end: (-0.25, 0, 0.005), direction: (1, 0, 0), shape: Straight),
+            dlo: (links: 20, length: 0.5, radius: {r}, friction: {mu}, near_end: Free,
+                  fixed_end: ({}, 0, {}), direction: ({}, 0, {}), shape: Straight),
             gripper: None,
             obstacles: [Table(center: (0, 0), top: 0, size: (3, 1), thickness: 0.05,
-                              friction: {mu})],
+                              friction: {mu}, rotation: (axis: (0, 1, 0), degrees: {degrees}))],
             control_rate_hz: 20,
             settle_seconds: 0,
-        )"
+        )",
+        start.x, start.z, down.x, down.z
     ));
     let mut world = DloWorld::new(&scene).unwrap();
-    let middle = |w: &DloWorld| w.features()[w.features().len() / 2].x;
+    let middle = |w: &DloWorld| w.features()[w.features().len() / 2].dot(down);
     let start = middle(&world);
     for _ in 0..40 {
         world.step_command(&[]).unwrap();

@@ -18,5 +18,6 @@ mod grippers;
 mod knot;
 mod long_rope;
 mod nail;
+mod obstacle_shapes;
 mod self_collision;
 mod stability;

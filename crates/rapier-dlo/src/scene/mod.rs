@@ -24,6 +24,7 @@ mod features;
 mod gripper;
 mod invariants;
 mod learning;
+pub mod mesh;
 mod motion;
 mod obstacle;
 mod physics;
@@ -39,7 +40,7 @@ pub use gripper::{GripperKind, GripperSpec, LockedAxes};
 pub use invariants::InvariantSpec;
 pub use learning::{CollectSpec, InputRepresentation, PriorKind, TrainSpec};
 pub use motion::Motion;
-pub use obstacle::Obstacle;
+pub use obstacle::{Obstacle, Orientation};
 pub use physics::{DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, multibody_pieces};
 pub use provenance::Provenance;
 pub use task::{ControllerSpec, TaskKind, TaskSpec, UpdateLawSpec};
@@ -76,7 +77,7 @@ pub struct Scene {
     /// (the default) or free. Its command components come first.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub near_gripper: Option<GripperSpec>,
-    /// Static obstacles.
+    /// Obstacles: fixed, or moving on their scripts.
     pub obstacles: Vec<Obstacle>,
     /// Feature points.
     pub features: FeatureSpec,
@@ -141,8 +142,9 @@ impl Scene {
             && crate::common::gripper_kinds::is_papers(&self.gripper_kinds())
     }
 
-    /// Reads and validates a scene file. Relative paths in it (`task.model`,
-    /// `task.model_from`) are resolved against the file's directory.
+    /// Reads and validates a scene file, and the mesh files its obstacles name. Relative paths
+    /// in it (`task.model`, `task.model_from`, obstacle mesh files) are resolved against the
+    /// file's directory.
     ///
     /// # Errors
     /// [`SceneError::Io`] when the file cannot be read, [`SceneError::Parse`] and
@@ -155,11 +157,26 @@ impl Scene {
         })?;
         let mut scene = Scene::from_ron_str(path, &text)?;
         scene.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        scene
+            .check_files()
+            .map_err(|failure| invalid(path, &text, failure))?;
         Ok(scene)
     }
 
-    /// Makes the relative paths of the scene (`task.model`, `task.model_from`) relative to
-    /// `dir` instead. [`Scene::load`] does this with the scene file's directory; scenes parsed
+    /// Reads every file the scene refers to for its geometry (obstacle meshes) and checks it,
+    /// as [`Scene::load`] does; returns the dotted field and the reason of the first refusal.
+    fn check_files(&self) -> Result<(), (String, String)> {
+        for (i, o) in self.obstacles.iter().enumerate() {
+            if let Obstacle::Mesh { file, scale, .. } = o {
+                mesh::load_mesh(Path::new(file), scale.get())
+                    .map_err(|e| (format!("obstacles[{i}].file"), e.to_string()))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Makes the relative paths of the scene (`task.model`, `task.model_from`, obstacle mesh
+    /// files) relative to `dir` instead. [`Scene::load`] does this with the scene file's directory; scenes parsed
     /// from text keep their paths relative to the working directory.
     pub fn resolve_paths(&mut self, dir: &Path) {
         let resolve = |p: &mut String| {
@@ -167,6 +184,11 @@ impl Scene {
                 *p = dir.join(p.as_str()).to_string_lossy().into_owned();
             }
         };
+        for o in &mut self.obstacles {
+            if let Obstacle::Mesh { file, .. } = o {
+                resolve(file);
+            }
+        }
         if let Some(task) = &mut self.task {
             resolve(&mut task.model);
             if let Some(from) = &mut task.model_from {
@@ -193,16 +215,9 @@ impl Scene {
                 message: e.code.to_string(),
             }
         })?;
-        scene.check().map_err(|(field, message)| {
-            let (line, column) = locate_field(text, &field).unwrap_or((0, 0));
-            SceneError::Invalid {
-                file: file.to_path_buf(),
-                line,
-                column,
-                field,
-                message,
-            }
-        })?;
+        scene
+            .check()
+            .map_err(|failure| invalid(file, text, failure))?;
         Ok(scene)
     }
 
@@ -215,6 +230,19 @@ impl Scene {
     /// The control period in seconds (a whole number of physics steps).
     pub fn control_period(&self) -> f32 {
         self.steps_per_control() as f32 * self.physics.dt.get()
+    }
+}
+
+/// A failed check as the error of scene text: the field located in `text`, line and column 0
+/// when the field was left out and took its default.
+fn invalid(file: &Path, text: &str, (field, message): (String, String)) -> SceneError {
+    let (line, column) = locate_field(text, &field).unwrap_or((0, 0));
+    SceneError::Invalid {
+        file: file.to_path_buf(),
+        line,
+        column,
+        field,
+        message,
     }
 }
 

@@ -142,19 +142,96 @@ impl Scene {
                 "min must not exceed max on any axis".into(),
             );
         }
-        if let Some(Motion::Waypoints(w)) = &self.motion {
-            if w.is_empty() {
-                return bad("motion", "Waypoints needs at least one waypoint".into());
-            }
-            if w[0].0 < 0.0 || w.windows(2).any(|p| p[1].0 <= p[0].0) {
-                return bad(
-                    "motion",
-                    "waypoint times must be >= 0 and increasing".into(),
-                );
-            }
+        if let Some(motion) = &self.motion {
+            check_motion("motion", motion)?;
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            check_obstacle(i, o)?;
         }
         Ok(())
     }
+}
+
+/// List items are named by index, as the parse errors name them.
+fn items(prefix: &str, values: Vec<Vec<f32>>) -> Vec<(String, Vec<f32>)> {
+    values
+        .into_iter()
+        .enumerate()
+        .map(|(k, v)| (format!("{prefix}[{k}]"), v))
+        .collect()
+}
+
+/// The numbers of a script, item by item, for the finiteness and coordinate checks.
+fn motion_values(field: &str, motion: Option<&Motion>) -> Vec<(String, Vec<f32>)> {
+    match motion {
+        Some(Motion::Waypoints(w)) => items(
+            field,
+            w.iter().map(|(t, p)| vec![*t, p[0], p[1], p[2]]).collect(),
+        ),
+        Some(Motion::Velocities(v)) => items(field, v.iter().map(|(_, u)| u.to_vec()).collect()),
+        None => Vec::new(),
+    }
+}
+
+/// A waypoint script needs waypoints, at times from 0 on, increasing.
+fn check_motion(field: &str, motion: &Motion) -> Result<(), (String, String)> {
+    if let Motion::Waypoints(w) = motion {
+        if w.is_empty() {
+            return Err((field.into(), "Waypoints needs at least one waypoint".into()));
+        }
+        if w[0].0 < 0.0 || w.windows(2).any(|p| p[1].0 <= p[0].0) {
+            return Err((
+                field.into(),
+                "waypoint times must be >= 0 and increasing".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// An obstacle's rotation has an axis, its motion is a valid script and a heightfield is a
+/// full grid of bounded size (finiteness and sizes are checked with every other number).
+fn check_obstacle(i: usize, o: &super::Obstacle) -> Result<(), (String, String)> {
+    let at = |f: &str| format!("obstacles[{i}].{f}");
+    let rotation = o.rotation();
+    if !rotation.is_identity() && norm(rotation.axis) < 1e-6 {
+        return Err((at("rotation"), "the rotation axis must not be zero".into()));
+    }
+    if let Some(motion) = o.motion() {
+        check_motion(&at("motion"), motion)?;
+    }
+    if let super::Obstacle::Heightfield { heights, .. } = o {
+        let columns = heights.first().map_or(0, Vec::len);
+        if heights.len() < 2 || columns < 2 {
+            return Err((
+                at("heights"),
+                format!(
+                    "a heightfield needs at least 2 rows of 2 heights, got {} rows",
+                    heights.len()
+                ),
+            ));
+        }
+        if let Some(row) = heights.iter().position(|r| r.len() != columns) {
+            return Err((
+                at("heights"),
+                format!(
+                    "row {row} has {} heights where row 0 has {columns}",
+                    heights[row].len()
+                ),
+            ));
+        }
+        let cells = heights.len() * columns;
+        if cells > bounds::MAX_HEIGHTFIELD_CELLS {
+            return Err((
+                at("heights"),
+                format!(
+                    "{cells} heights exceed the limit of {}",
+                    bounds::MAX_HEIGHTFIELD_CELLS
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The largest scene the library accepts: beyond these a run would exhaust memory or never
@@ -193,6 +270,10 @@ pub mod bounds {
     pub const MAX_SIZE: f32 = 1e3;
     /// Smallest size (rope radius, obstacle dimensions), m.
     pub const MIN_SIZE: f32 = 1e-6;
+    /// Triangles of an obstacle mesh.
+    pub const MAX_MESH_TRIANGLES: usize = 1_000_000;
+    /// Cells of an obstacle heightfield.
+    pub const MAX_HEIGHTFIELD_CELLS: usize = 1_000_000;
     /// Points of a polyline initial shape.
     pub const MAX_POLYLINE_POINTS: usize = 100_000;
 }
@@ -243,26 +324,22 @@ impl Scene {
                     named.push((at("a"), a.to_vec()));
                     named.push((at("b"), b.to_vec()));
                 }
+                O::Mesh { position, .. } => named.push((at("position"), position.to_vec())),
+                O::Heightfield {
+                    center, heights, ..
+                } => {
+                    named.push((at("center"), center.to_vec()));
+                    named.push((at("heights"), heights.concat()));
+                }
             }
+            let rotation = o.rotation();
+            named.push((
+                at("rotation"),
+                [&rotation.axis[..], &[rotation.degrees]].concat(),
+            ));
+            named.extend(motion_values(&at("motion"), o.motion()));
         }
-        // List items are named by index, as the parse errors name them.
-        let items = |prefix: &str, values: Vec<Vec<f32>>| {
-            values
-                .into_iter()
-                .enumerate()
-                .map(|(k, v)| (format!("{prefix}[{k}]"), v))
-                .collect::<Vec<_>>()
-        };
-        match &self.motion {
-            Some(Motion::Waypoints(w)) => named.extend(items(
-                "motion",
-                w.iter().map(|(t, p)| vec![*t, p[0], p[1], p[2]]).collect(),
-            )),
-            Some(Motion::Velocities(v)) => {
-                named.extend(items("motion", v.iter().map(|(_, u)| u.to_vec()).collect()))
-            }
-            None => {}
-        }
+        named.extend(motion_values("motion", self.motion.as_ref()));
         if let Some(task) = &self.task {
             match &task.kind {
                 TaskKind::FixedTarget { position, .. } => {
@@ -331,6 +408,11 @@ impl Scene {
                 O::Cuboid { half_extents, .. } => {
                     sizes.extend(half_extents.iter().map(|v| (at("half_extents"), v.get())))
                 }
+                O::Heightfield { size, .. } => {
+                    sizes.extend(size.iter().map(|v| (at("size"), v.get())))
+                }
+                // A mesh's extent is checked when its file is read.
+                O::Mesh { .. } => {}
             }
         }
         let (min, max) = (bounds::MIN_SIZE, bounds::MAX_SIZE);

@@ -79,6 +79,9 @@ pub enum SimError {
     /// The scene is invalid (it was built or changed in code).
     #[error(transparent)]
     Scene(#[from] Box<SceneError>),
+    /// An obstacle could not be built (its mesh file was refused).
+    #[error(transparent)]
+    Obstacle(#[from] super::ObstacleError),
 }
 
 impl SimError {

@@ -5,7 +5,8 @@
 //! in is a gripper velocity (a twist for a rotating gripper).
 //!
 //! - [`Dlo`] ([`rod`]): the rod's bodies and joints inside *your* sets; nails.
-//! - [`add_obstacle`]: scene obstacles as parry colliders in any world.
+//! - [`add_obstacle`], [`SceneObstacles`]: scene obstacles as parry colliders in any world,
+//!   fixed or on kinematic bodies driven along their scripts.
 //! - [`FeatureTracker`]: feature arc lengths, positions, finite-difference velocities.
 //! - [`CommandLimits`]: speed limits, workspace box and locked axes of a gripper's command.
 //! - [`grippers`]: the controlled grippers, and the flat command and pose vectors.
@@ -30,7 +31,10 @@ pub use features::{FeatureTracker, feature_arc_lengths};
 pub use grippers::{ControlledGripper, scene_grippers};
 pub use invariants::{InvariantMonitor, InvariantReading};
 pub use limits::CommandLimits;
-pub use obstacles::{add_obstacle, obstacle_collider};
+pub use obstacles::{
+    ObstacleError, ObstacleHandle, SceneObstacles, add_obstacle, obstacle_collider, obstacle_frame,
+    obstacle_shape, obstacle_surface, rotation_of,
+};
 pub use rod::{DEFAULT_DLO_GROUP, Dlo, DloBuilder, DloError, NailId, RapierSets, RodConstants};
 pub use script::Script;
 pub use stepper::DloStepper;

@@ -40,6 +40,23 @@ impl Script {
         Some(prev.1)
     }
 
+    /// Where the script has taken its point by time `t`: along the waypoints, or the
+    /// velocities integrated from `start` (at rest after the last segment).
+    pub fn scripted_position(&self, t: f32) -> Vector {
+        match &self.motion {
+            Motion::Waypoints(_) => self.position_at(t).expect("waypoint script"),
+            Motion::Velocities(segments) => {
+                let (mut position, mut begin) = (self.start, 0.0);
+                for &(duration, vel) in segments {
+                    let held = (t - begin).clamp(0.0, duration.get());
+                    position += v(vel) * held;
+                    begin += duration.get();
+                }
+                position
+            }
+        }
+    }
+
     /// The velocity to command at time `t` for one control period `period`, with the gripper
     /// at `r`. Waypoint scripts aim at where the path is at `t + period`, which also corrects any
     /// drift of the gripper from the path.
@@ -81,5 +98,17 @@ mod tests {
         assert_eq!(s.position_at(5.0), Some(Vector::new(1.0, 0.0, 0.0)));
         let u = s.command(0.0, Vector::ZERO, 0.1);
         assert!((u.x - 0.5).abs() < 1e-5);
+    }
+
+    #[test]
+    fn velocities_integrate_to_positions() {
+        let segments = vec![
+            (crate::scene::Positive::new(2.0).unwrap(), [0.1, 0.0, 0.0]),
+            (crate::scene::Positive::new(1.0).unwrap(), [0.0, -0.2, 0.0]),
+        ];
+        let s = Script::new(Motion::Velocities(segments), Vector::new(0.0, 0.0, 1.0));
+        assert_eq!(s.scripted_position(-1.0), Vector::new(0.0, 0.0, 1.0));
+        assert!((s.scripted_position(1.0) - Vector::new(0.1, 0.0, 1.0)).length() < 1e-6);
+        assert!((s.scripted_position(9.0) - Vector::new(0.2, -0.2, 1.0)).length() < 1e-6);
     }
 }

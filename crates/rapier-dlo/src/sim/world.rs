@@ -9,8 +9,8 @@
 //! bodies in a headless run add them with a [`WorldSetup`].
 
 use super::{
-    ControlledGripper, Dlo, DloStepper, InvariantMonitor, NailId, RapierSets, SimError,
-    add_obstacle, scene_grippers,
+    ControlledGripper, Dlo, DloStepper, InvariantMonitor, NailId, RapierSets, SceneObstacles,
+    SimError, scene_grippers,
 };
 use crate::common::Feature;
 use crate::common::progress::ProgressFn;
@@ -102,6 +102,7 @@ pub struct DloWorld {
     /// bodies of your own; the DLO's bodies and joints are stepped and checked by this world.
     pub physics: PhysicsWorld,
     stepper: DloStepper,
+    obstacles: SceneObstacles,
 }
 
 impl DloWorld {
@@ -139,9 +140,7 @@ impl DloWorld {
             .multibody_solver(scene.physics.multibody_solver)
             .self_collision(scene.physics.self_collision)
             .build(sets.reborrow())?;
-        for obstacle in &scene.obstacles {
-            add_obstacle(sets.colliders, obstacle);
-        }
+        let obstacles = SceneObstacles::add(sets.bodies, sets.colliders, &scene.obstacles)?;
         setup.add_to(&mut sets);
         let params = integration_parameters(scene);
         let stepper = DloStepper::new(
@@ -163,6 +162,7 @@ impl DloWorld {
                 ..PhysicsWorld::default()
             },
             stepper,
+            obstacles,
         };
         let settle_steps = (scene.settle_seconds.get() / scene.physics.dt.get()).round() as i64;
         world.stepper.reset_clock(-settle_steps);
@@ -185,6 +185,9 @@ impl DloWorld {
     pub fn step_physics(&mut self) -> Result<(), SimError> {
         self.stepper
             .prepare_step(&mut self.physics.multibody_joints);
+        // The stepper's clock now reads the step's end, where moving obstacles must arrive.
+        self.obstacles
+            .drive(&mut self.physics.bodies, self.stepper.time() as f32);
         // A panic inside the engine (e.g. a degenerate contact query) becomes an error of this
         // run rather than taking the caller's process down; the world is then unusable.
         let stepped =
@@ -265,7 +268,13 @@ impl DloWorld {
                 collision_pipeline: CollisionPipeline::new(),
             },
             stepper: self.stepper.clone(),
+            obstacles: self.obstacles.clone(),
         }
+    }
+
+    /// The scene's obstacles in this world, in the scene's order.
+    pub fn obstacles(&self) -> &SceneObstacles {
+        &self.obstacles
     }
 
     /// The integration parameters the world steps with.
