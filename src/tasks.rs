@@ -12,7 +12,8 @@ use rapier_dlo::control::{
     AdaptiveController, AdaptiveParams, ControlError, Controller, Goal, Observation, ShapeGoal,
 };
 use rapier_dlo::learn::rbfn::Rbfn;
-use rapier_dlo::scene::{Scene, TaskKind, TaskSpec, Vec3 as SceneVec3};
+use rapier_dlo::scene::curve::pass_by;
+use rapier_dlo::scene::{Obstacle, RouteSpec, Scene, Side, TaskKind, TaskSpec, Vec3 as SceneVec3};
 use rapier_dlo::sim::RunOptions;
 use rapier_dlo::sim::{DloWorld, InvariantReading, SimError};
 use serde::Serialize;
@@ -175,6 +176,75 @@ pub struct TaskRunSummary {
     /// How the model's training data differ from the rope it drove, when that was allowed
     /// explicitly (see [`super::model_cache::load_model`]).
     pub model_mismatch: Option<String>,
+    /// Each peg of a routing task at the end of the run, in the task's order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub route: Vec<PegCheck>,
+    /// Whether the rope ended routed around every peg (routing tasks only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub routed: Option<bool>,
+}
+
+impl TaskRunSummary {
+    /// Whether the run did its task: no physics failure, and the rope routed around every peg
+    /// (a routing task) or the target within `tolerance` at the end (any other).
+    pub fn succeeded(&self, tolerance: f64) -> bool {
+        self.blow_up.is_none() && self.routed.unwrap_or(self.final_error_m <= tolerance)
+    }
+}
+
+/// Where the rope ended against one peg of a routing task ([`rapier_dlo::scene::RouteSpec`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PegCheck {
+    /// The peg's index among the scene's obstacles.
+    pub obstacle: usize,
+    /// The side of the rope the peg had to be on.
+    pub wanted: Side,
+    /// The side it is on.
+    pub side: Side,
+    /// The gap between the rope's surface and the peg's, seen from above, m (negative: the
+    /// rope presses into the peg's outline, e.g. where it is on top of it).
+    pub standoff_m: f64,
+    /// On the wanted side, and no farther off than the task's `slack`.
+    pub routed: bool,
+}
+
+/// A peg of the scene's routing task: its axis (x, y), what the rope's centre line may stand
+/// off its axis and still touch it (peg radius plus rope radius), the slack and the side.
+#[derive(Clone, Copy, Debug)]
+struct Peg {
+    obstacle: usize,
+    axis: [f32; 2],
+    contact: f32,
+    slack: f32,
+    side: Side,
+}
+
+impl Peg {
+    fn of(scene: &Scene, route: &RouteSpec) -> Option<Peg> {
+        let Some(Obstacle::Cylinder { center, radius, .. }) = scene.obstacles.get(route.obstacle)
+        else {
+            return None;
+        };
+        Some(Peg {
+            obstacle: route.obstacle,
+            axis: *center,
+            contact: radius.get() + scene.dlo.radius.get(),
+            slack: route.slack.get(),
+            side: route.side,
+        })
+    }
+
+    fn check(&self, centre_line: &[Vec3]) -> Option<PegCheck> {
+        let (distance, side) = pass_by(centre_line, self.axis)?;
+        let standoff = distance - self.contact;
+        Some(PegCheck {
+            obstacle: self.obstacle,
+            wanted: self.side,
+            side,
+            standoff_m: standoff as f64,
+            routed: side == self.side && standoff <= self.slack,
+        })
+    }
 }
 
 /// A finished run: its log, snapshots and summary.
@@ -234,6 +304,7 @@ pub fn run_task(
 /// debugger); [`run_task`] is `new`, `step` until it returns `false`, then `finish`.
 pub struct TaskRunner {
     kind: TaskKind,
+    pegs: Vec<Peg>,
     steps: usize,
     tolerance: f64,
     period: f64,
@@ -299,6 +370,12 @@ impl TaskRunner {
         let steps = (task.duration.get() as f64 / period).round() as usize;
         Ok(TaskRunner {
             kind: task.kind.clone(),
+            // Validation has made sure every peg is a cylinder.
+            pegs: task
+                .route
+                .iter()
+                .filter_map(|r| Peg::of(scene, r))
+                .collect(),
             steps,
             tolerance: task.tolerance.get() as f64,
             period,
@@ -522,6 +599,11 @@ impl TaskRunner {
                 .push(snapshot(world, goal, &self.nail_points));
         }
         let summary = &mut self.summary;
+        if !self.pegs.is_empty() {
+            let line = centre_line(world);
+            summary.route = self.pegs.iter().filter_map(|p| p.check(&line)).collect();
+            summary.routed = Some(summary.route.iter().all(|p| p.routed));
+        }
         summary.sim_seconds = world.time();
         summary.invariants = world.invariants().run_maxima();
         summary.wall_seconds = self.clock.elapsed().as_secs_f64();

@@ -32,7 +32,7 @@ use pyo3::prelude::*;
 
 /// The scenes this repository ships (`scenes/*.ron`), compiled in so an installed package has
 /// them: name, RON text.
-const BUILTIN_SCENES: [(&str, &str); 10] = [
+const BUILTIN_SCENES: [(&str, &str); 11] = [
     ("coil", include_str!("../../scenes/coil.ron")),
     (
         "dual_arm_shape",
@@ -60,6 +60,10 @@ const BUILTIN_SCENES: [(&str, &str); 10] = [
     (
         "task3_u_shape",
         include_str!("../../scenes/task3_u_shape.ron"),
+    ),
+    (
+        "task_routing",
+        include_str!("../../scenes/task_routing.ron"),
     ),
 ];
 

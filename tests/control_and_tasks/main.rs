@@ -13,4 +13,5 @@ mod singular_jacobian;
 mod task_cylinder_path;
 mod task_dual_arm_shape;
 mod task_fixed_target;
+mod task_routing;
 mod task_u_shape;

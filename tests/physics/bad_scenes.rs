@@ -344,3 +344,22 @@ fn bad_heightfields_rotations_and_obstacle_scripts_are_refused_by_field() {
         assert!(err.to_string().contains(says), "{err}");
     }
 }
+
+/// A routing task's peg must be a cylinder of the scene: another obstacle or an index past
+/// the list is refused naming `task.route[k].obstacle`.
+#[test]
+fn a_route_around_something_other_than_a_cylinder_is_refused() {
+    let scene = std::fs::read_to_string(crate::common::scene_path("task_routing.ron")).unwrap();
+    for (peg, says) in [
+        ("obstacle: 0", "not a Cylinder"),
+        ("obstacle: 7", "3 obstacles"),
+    ] {
+        let text = scene.replace(
+            "(obstacle: 2, side: Right)",
+            &format!("({peg}, side: Right)"),
+        );
+        let err = refuse(&text);
+        assert_eq!(err.field(), Some("task.route[1].obstacle"), "{err}");
+        assert!(err.to_string().contains(says), "{err}");
+    }
+}

@@ -1,10 +1,11 @@
-//! Initial shapes given as space curves: where each joint of the rope starts.
+//! Initial shapes given as space curves: where each joint of the rope starts; and which side
+//! of a rope's centre line a peg lies on (routing tasks).
 //!
 //! Pure geometry on the scene's description (no physics): [`joint_points`] walks the curve of
 //! an [`InitialShape`] in chords of one link, so the simulation can place its links on it and
 //! validation can refuse a shape that passes through itself before anything is built.
 
-use super::{DloSpec, InitialShape};
+use super::{DloSpec, InitialShape, Side};
 use glam::Vec3;
 
 /// Curve samples per link length: the chords are found on a polyline this fine, so a link's
@@ -157,6 +158,40 @@ pub fn segment_distance((p0, p1): (Vec3, Vec3), (q0, q1): (Vec3, Vec3)) -> f32 {
         s = ((b - c) / a).clamp(0.0, 1.0);
     }
     ((p0 + d1 * s) - (q0 + d2 * t)).length()
+}
+
+/// How a polyline passes a vertical axis through `axis` (x, y), seen from above: the distance
+/// from the axis to the closest point of the line (in x-y), and the side of the line the axis
+/// lies on, walking along the line from its first point. `None` for fewer than two points.
+///
+/// ```
+/// use glam::Vec3;
+/// use rapier_dlo::scene::{Side, curve::pass_by};
+/// // A line along +x at y = 0 has a peg at y = 0.1 on its left.
+/// let line = [Vec3::ZERO, Vec3::new(1.0, 0.0, 0.0)];
+/// let (distance, side) = pass_by(&line, [0.5, 0.1]).unwrap();
+/// assert!((distance - 0.1).abs() < 1e-6 && side == Side::Left);
+/// ```
+pub fn pass_by(line: &[Vec3], axis: [f32; 2]) -> Option<(f32, Side)> {
+    let p = glam::Vec2::from(axis);
+    line.windows(2)
+        .map(|w| {
+            let (a, b) = (w[0].truncate(), w[1].truncate());
+            let d = b - a;
+            let t = if d.length_squared() > 0.0 {
+                ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let closest = a + d * t;
+            let side = if d.perp_dot(p - closest) >= 0.0 {
+                Side::Left
+            } else {
+                Side::Right
+            };
+            (p.distance(closest), side)
+        })
+        .min_by(|x, y| x.0.total_cmp(&y.0))
 }
 
 #[cfg(test)]

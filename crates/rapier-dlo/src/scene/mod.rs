@@ -43,7 +43,7 @@ pub use motion::Motion;
 pub use obstacle::{Obstacle, Orientation};
 pub use physics::{DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, multibody_pieces};
 pub use provenance::Provenance;
-pub use task::{ControllerSpec, TaskKind, TaskSpec, UpdateLawSpec};
+pub use task::{ControllerSpec, RouteSpec, Side, TaskKind, TaskSpec, UpdateLawSpec};
 pub use validate::bounds;
 pub use values::{Aabb, Count, NonNegative, Positive, ValueError, Vec3};
 

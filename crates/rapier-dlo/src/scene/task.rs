@@ -117,6 +117,39 @@ pub struct TaskSpec {
     /// Times (s) at which to draw snapshots of the scene.
     #[serde(default)]
     pub snapshots: Vec<f32>,
+    /// Pegs the rope must end up routed around (a routing task): each a `Cylinder` of the
+    /// scene's obstacles and the side of the rope it must lie on. Empty: no routing.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub route: Vec<RouteSpec>,
+}
+
+/// Which side of the rope a peg lies on, seen from above, walking along the rope from its
+/// first (clamped) end.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+pub enum Side {
+    /// The peg is on the rope's left: the rope turns around it anticlockwise seen from above.
+    Left,
+    /// The peg is on the rope's right: the rope turns around it clockwise seen from above.
+    Right,
+}
+
+/// One peg of a routing task: the rope counts as routed around it when, at the end of the
+/// run, the rope's centre line passes the peg's axis (seen from above) within the peg's
+/// radius, the rope's radius and `slack`, with the peg on `side`.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RouteSpec {
+    /// Index of a `Cylinder` in the scene's `obstacles` (from 0).
+    pub obstacle: usize,
+    /// The side of the rope the peg must be on.
+    pub side: Side,
+    /// How far the rope may stand off the peg and still count as routed around it, m.
+    #[serde(default = "default_slack")]
+    pub slack: NonNegative,
+}
+
+fn default_slack() -> NonNegative {
+    NonNegative::lit(0.01)
 }
 
 fn default_model_minutes() -> Positive {

@@ -134,6 +134,21 @@ impl Scene {
             if self.gripper.is_none() && self.near_gripper.is_none() {
                 return bad("task", "a task needs a controlled gripper".into());
             }
+            for (k, peg) in task.route.iter().enumerate() {
+                if !matches!(
+                    self.obstacles.get(peg.obstacle),
+                    Some(super::Obstacle::Cylinder { .. })
+                ) {
+                    return bad(
+                        &format!("task.route[{k}].obstacle"),
+                        format!(
+                            "obstacle {} is not a Cylinder of the scene's {} obstacles",
+                            peg.obstacle,
+                            self.obstacles.len()
+                        ),
+                    );
+                }
+            }
         }
         let ws = &self.collect.workspace;
         if (0..3).any(|i| ws.min[i] > ws.max[i]) {
