@@ -117,10 +117,18 @@ pub fn rotation_of(orientation: Orientation) -> Rotation {
 /// The obstacle's reference frame at time `t` (s; before 0 it is where it starts): its
 /// reference point moved along its motion, turned by its rotation.
 pub fn obstacle_frame(obstacle: &Obstacle, t: f32) -> Pose {
+    frame_at(obstacle, script_of(obstacle).as_ref(), t)
+}
+
+fn script_of(obstacle: &Obstacle) -> Option<Script> {
     let start = Vector::from(obstacle.reference_point());
-    let position = match obstacle.motion() {
-        Some(motion) => Script::new(motion.clone(), start).scripted_position(t.max(0.0)),
-        None => start,
+    obstacle.motion().map(|m| Script::new(m.clone(), start))
+}
+
+fn frame_at(obstacle: &Obstacle, script: Option<&Script>, t: f32) -> Pose {
+    let position = match script {
+        Some(script) => script.scripted_position(t.max(0.0)),
+        None => Vector::from(obstacle.reference_point()),
     };
     Pose::from_parts(position, rotation_of(obstacle.rotation()))
 }
@@ -173,6 +181,8 @@ pub struct ObstacleHandle {
     /// The kinematic body carrying the collider of a moving obstacle.
     pub body: Option<RigidBodyHandle>,
     obstacle: Obstacle,
+    /// The moving obstacle's script, made once.
+    script: Option<Script>,
 }
 
 /// Adds an obstacle to a Rapier world: a fixed collider, or for an obstacle with a motion a
@@ -204,6 +214,7 @@ pub fn add_obstacle(
         collider,
         body,
         obstacle: obstacle.clone(),
+        script: script_of(obstacle),
     })
 }
 
@@ -263,7 +274,8 @@ impl SceneObstacles {
     pub fn drive(&self, bodies: &mut RigidBodySet, t: f32) {
         for handle in &self.handles {
             if let Some(body) = handle.body.and_then(|b| bodies.get_mut(b)) {
-                body.set_next_kinematic_position(obstacle_frame(&handle.obstacle, t));
+                let frame = frame_at(&handle.obstacle, handle.script.as_ref(), t);
+                body.set_next_kinematic_position(frame);
             }
         }
     }
