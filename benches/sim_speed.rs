@@ -12,6 +12,14 @@
 //! dropped onto itself on a table), and prints the ratio of their wall times
 //! (`-- --self-collision` runs only that part).
 //!
+//! Last, the beam tests at several time steps (`-- --beam` runs only that part): the stiff
+//! cantilever's static tip drop against the elastica, and the weightless one released from a
+//! bend, its first frequency against Euler-Bernoulli and the amplitude it keeps per cycle
+//! without physical damping (the integrator's numerical damping); for each, the cheapest
+//! setting within 1% of the reference and its wall time per simulated second. With
+//! `--pyelastica PYTHON` (a Python with `pyelastica`) the same two experiments run in
+//! PyElastica's Cosserat rod (`benches/reference/pyelastica_beam.py`) in the same run.
+//!
 //! `cargo bench --bench sim_speed` (about 10 minutes; `-- --quick` for 20 and 50 links in
 //! about a minute). Options: `--out DIR` (default `out/sim_speed`), `--json FILE`, and
 //! `--mujoco PYTHON` (a Python with `mujoco<4`) to run MuJoCo's cable
@@ -28,6 +36,7 @@
 use rapier_dlo::Scene;
 use rapier_dlo::scene::{Count, MultibodySolver, NonNegative, Positive};
 use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::beam::{self, BeamSetting};
 use rapier_dlo_experiments::intervals::median;
 use rapier_dlo_experiments::plot::{Mark, Panel, Series, colors, draw_grid};
 use rapier_dlo_experiments::scripted::{feature_rms_distance, run_scripted};
@@ -271,10 +280,290 @@ fn self_collision_cost(link_counts: &[usize], rounds: usize) {
     }
 }
 
+/// One engine's result for one beam experiment at one time step: a row of the JSON's `beam`.
+#[derive(Clone, Debug, Serialize)]
+struct BeamRow {
+    engine: String,
+    /// `static` (the tip drop after settling) or `vibration` (the released rod).
+    case: &'static str,
+    /// Links (rapier-dlo) or elements (PyElastica).
+    elements: usize,
+    dt: f64,
+    /// The tip drop (m) or the first frequency (Hz).
+    value: f64,
+    /// Its reference: the elastica's drop or Euler-Bernoulli's frequency.
+    reference: f64,
+    /// Amplitude kept per cycle without physical damping (vibration only).
+    kept_per_cycle: Option<f64>,
+    wall_per_simulated_second: f64,
+    /// What ended the run, if anything.
+    failed: Option<String>,
+}
+
+impl BeamRow {
+    fn error(&self) -> f64 {
+        (self.value - self.reference).abs() / self.reference
+    }
+}
+
+/// Seconds the cantilever settles and the released rod vibrates, in both engines.
+const SETTLE_SECONDS: f64 = 3.0;
+const VIBRATION_SECONDS: f64 = 4.0;
+
+/// rapier-dlo's beam experiments (`BeamSetting::stiff`, one articulated multibody of 20
+/// links, one substep) at step `dt`.
+fn rapier_beam(case: &'static str, dt: f64) -> BeamRow {
+    let setting = BeamSetting {
+        dt,
+        ..BeamSetting::stiff()
+    };
+    let started = std::time::Instant::now();
+    let (seconds, result) = match case {
+        "static" => (
+            SETTLE_SECONDS,
+            setting.tip_drop(SETTLE_SECONDS).map(|d| (d, None)),
+        ),
+        _ => (
+            VIBRATION_SECONDS,
+            setting.released_tip(0.0, VIBRATION_SECONDS).map(|tip| {
+                match beam::period_and_decay(&tip) {
+                    Some((period, kept)) => (1.0 / period, Some(kept)),
+                    None => (f64::NAN, None),
+                }
+            }),
+        ),
+    };
+    let wall = started.elapsed().as_secs_f64();
+    beam_row(
+        "rapier-dlo".into(),
+        case,
+        setting.links,
+        dt,
+        wall / seconds,
+        result.map_err(|e| e.to_string()),
+    )
+}
+
+/// PyElastica's beam experiments with `elements` elements at step `dt` (`None` when the script
+/// cannot run at all).
+fn pyelastica_beam(python: &str, case: &'static str, elements: usize, dt: f64) -> Option<BeamRow> {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/reference/pyelastica_beam.py");
+    let (which, seconds) = match case {
+        "static" => ("cantilever", SETTLE_SECONDS),
+        _ => ("vibration", VIBRATION_SECONDS),
+    };
+    let out = std::process::Command::new(python)
+        .arg(&script)
+        .args(["--case", which, "--dt", &dt.to_string()])
+        .args(["--seconds", &seconds.to_string()])
+        .args(["--elements", &elements.to_string()])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())?;
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).ok()?;
+    let engine = format!("PyElastica {}", v["pyelastica"].as_str().unwrap_or("?"));
+    let result = if v["nan"].as_bool().unwrap_or(true) {
+        Err("non-finite state".to_string())
+    } else if case == "static" {
+        Ok((v["tip_drop_m"].as_f64()?, None))
+    } else {
+        let tip: Vec<(f64, f64)> = serde_json::from_value(v["tip"].clone()).ok()?;
+        let mean = tip.iter().map(|(_, z)| z).sum::<f64>() / tip.len() as f64;
+        let about_mean: Vec<(f64, f64)> = tip.iter().map(|&(t, z)| (t, z - mean)).collect();
+        Ok(match beam::period_and_decay(&about_mean) {
+            Some((period, kept)) => (1.0 / period, Some(kept)),
+            None => (f64::NAN, None),
+        })
+    };
+    Some(beam_row(
+        engine,
+        case,
+        elements,
+        dt,
+        v["wall_per_simulated_second"].as_f64()?,
+        result,
+    ))
+}
+
+fn beam_row(
+    engine: String,
+    case: &'static str,
+    elements: usize,
+    dt: f64,
+    wall_per_simulated_second: f64,
+    result: Result<(f64, Option<f64>), String>,
+) -> BeamRow {
+    let reference = match case {
+        "static" => beam::elastica_tip_deflection(
+            beam::LENGTH,
+            beam::MASS * 9.81 / beam::LENGTH,
+            beam::STIFF_BENDING,
+        ),
+        _ => beam::euler_bernoulli_first_hz(beam::LENGTH, beam::MASS, beam::STIFF_BENDING),
+    };
+    let (value, kept_per_cycle, failed) = match result {
+        Ok((value, kept)) => (value, kept, None),
+        Err(e) => (f64::NAN, None, Some(e)),
+    };
+    BeamRow {
+        engine,
+        case,
+        elements,
+        dt,
+        value,
+        reference,
+        kept_per_cycle,
+        wall_per_simulated_second,
+        failed,
+    }
+}
+
+/// The beam experiments in rapier-dlo and, given a Python with it, PyElastica, at each engine's
+/// ladder of time steps (PyElastica's explicit integrator is unstable above about 1.5e-5 s for
+/// this rod); prints every row and each engine's cheapest setting within 1% of the reference.
+fn beam_comparison(python: Option<&str>) -> Vec<BeamRow> {
+    let mut rows = Vec::new();
+    println!(
+        "\nthe stiff cantilever (0.5 m, EI {} N m^2): static tip drop after \
+         {SETTLE_SECONDS} s, first frequency and amplitude kept per cycle over {VIBRATION_SECONDS} s\n\
+         {:<18} {:<10} {:>8} {:>10} {:>10} {:>10} {:>8} {:>8} {:>12}",
+        beam::STIFF_BENDING,
+        "engine",
+        "case",
+        "elements",
+        "dt",
+        "value",
+        "reference",
+        "error %",
+        "kept",
+        "wall s / s"
+    );
+    let print = |r: &BeamRow| {
+        let unit = if r.case == "static" { 1e3 } else { 1.0 };
+        println!(
+            "{:<18} {:<10} {:>8} {:>10.2e} {:>10.4} {:>10.4} {:>8.2} {:>8} {:>12.4}{}",
+            r.engine,
+            r.case,
+            r.elements,
+            r.dt,
+            r.value * unit,
+            r.reference * unit,
+            100.0 * r.error(),
+            r.kept_per_cycle.map_or("-".into(), |k| format!("{k:.3}")),
+            r.wall_per_simulated_second,
+            r.failed
+                .as_deref()
+                .map_or(String::new(), |f| format!("  ({f})"))
+        );
+    };
+    for case in ["static", "vibration"] {
+        let steps: &[f64] = match case {
+            "static" => &[1.0 / 30.0, 1.0 / 60.0, 1.0 / 120.0, 1.0 / 240.0],
+            _ => &[
+                1.0 / 60.0,
+                1.0 / 240.0,
+                1.0 / 1000.0,
+                1.0 / 2000.0,
+                1.0 / 4000.0,
+            ],
+        };
+        for &dt in steps {
+            let row = rapier_beam(case, dt);
+            print(&row);
+            rows.push(row);
+        }
+        if let Some(python) = python {
+            // Its clamp holds the first element rigid, which shortens the beam by about half
+            // an element: the error falls with the elements, and the step with them (the
+            // explicit integrator's limit is proportional to an element's length). Refined
+            // until a run is within 1%: every finer one costs more.
+            let ladder = [
+                (20, 1e-5),
+                (20, 5e-6),
+                (40, 5e-6),
+                (80, 2.5e-6),
+                (160, 1.25e-6),
+                (320, 6.25e-7),
+            ];
+            for (elements, dt) in ladder {
+                match pyelastica_beam(python, case, elements, dt) {
+                    Some(row) => {
+                        print(&row);
+                        let within = row.error() <= 0.01;
+                        rows.push(row);
+                        if within {
+                            break;
+                        }
+                    }
+                    None => {
+                        println!("PyElastica did not run ({case}, {elements} elements, dt {dt})")
+                    }
+                }
+            }
+        }
+    }
+    println!("(static values in mm, vibration in Hz)\n\ncheapest within 1% of the reference");
+    for case in ["static", "vibration"] {
+        let engines: Vec<String> = rows.iter().fold(Vec::new(), |mut seen, r| {
+            if !seen.contains(&r.engine) {
+                seen.push(r.engine.clone());
+            }
+            seen
+        });
+        // rapier-dlo's cheapest row of this case, the baseline of the ratios.
+        let mut baseline = None;
+        for engine in engines {
+            let best = rows
+                .iter()
+                .filter(|r| r.engine == engine && r.case == case && r.error() <= 0.01)
+                .min_by(|a, b| {
+                    a.wall_per_simulated_second
+                        .total_cmp(&b.wall_per_simulated_second)
+                });
+            match best {
+                Some(r) => println!(
+                    "  {case:<10} {engine:<18} {} elements, dt {:.2e}: {:.4} wall s per simulated s \
+                     ({:.2}% off{})",
+                    r.elements,
+                    r.dt,
+                    r.wall_per_simulated_second,
+                    100.0 * r.error(),
+                    r.kept_per_cycle
+                        .map_or(String::new(), |k| format!(", keeps {k:.3} per cycle"))
+                ),
+                None => println!("  {case:<10} {engine:<18} none of the steps tried"),
+            }
+            if engine == "rapier-dlo" {
+                baseline = best.map(|r| r.wall_per_simulated_second);
+            }
+            if let (Some(r), Some(base)) = (best, &baseline)
+                && engine != "rapier-dlo"
+            {
+                println!(
+                    "  {case:<10} {engine} / rapier-dlo at their cheapest: {:.0}x the wall time",
+                    r.wall_per_simulated_second / base
+                );
+            }
+        }
+    }
+    rows
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.iter().any(|a| a == "--self-collision") {
         self_collision_cost(&[20, 50, 100], 5);
+        return;
+    }
+    let pyelastica = arg(&args, "--pyelastica");
+    if args.iter().any(|a| a == "--beam") {
+        let rows = beam_comparison(pyelastica.as_deref());
+        if let Some(json) = arg(&args, "--json") {
+            let text = serde_json::to_string_pretty(&serde_json::json!({ "beam": rows }))
+                .expect("rows serialise");
+            std::fs::write(&json, text).expect("the JSON file is writable");
+            println!("wrote {json}");
+        }
         return;
     }
     let quick = args.iter().any(|a| a == "--quick");
@@ -445,14 +734,16 @@ fn main() {
         ..Panel::default()
     };
     self_collision_cost(&[20, 50, 100], if quick { 1 } else { 5 });
+    let beam_rows = beam_comparison(pyelastica.as_deref());
     let png = out.join("cost_per_step.png");
     match draw_grid(&png, "free motion", &[panel], 1, (760, 520)) {
         Ok(()) => println!("\nwrote {}", png.display()),
         Err(e) => println!("\nno figure: {e}"),
     }
     if let Some(json) = arg(&args, "--json") {
-        let text = serde_json::to_string_pretty(&serde_json::json!({ "rows": rows }))
-            .expect("rows serialise");
+        let text =
+            serde_json::to_string_pretty(&serde_json::json!({ "rows": rows, "beam": beam_rows }))
+                .expect("rows serialise");
         std::fs::write(&json, text).expect("the JSON file is writable");
         println!("wrote {json}");
     }

@@ -6,6 +6,7 @@
 //! is another crate), and nothing in the library imports it; an app that embeds the rope does
 //! not compile it.
 //!
+//! - [`beam`]: the clamped rod against beam theory (static drop, first frequency, damping).
 //! - [`benchmark`]: the paper's controller against the classic Jacobian estimators on ropes
 //!   the model has not seen.
 //! - [`generalisation`]: training across ropes, scored on held-out ropes near and far from
@@ -23,6 +24,7 @@
 //! ([`rapier_dlo::collect`]).
 #![warn(missing_docs)]
 
+pub mod beam;
 pub mod benchmark;
 pub mod generalisation;
 pub mod intervals;

@@ -1,75 +1,32 @@
 //! The rod's dynamics: a released cantilever vibrates at the first bending frequency of an
 //! Euler-Bernoulli beam, and the default step's numerical damping is what the README states.
 
-use crate::common;
+use rapier_dlo_experiments::beam::{self, BeamSetting};
 
-use rapier_dlo::sim::DloWorld;
-
-const LENGTH: f64 = 0.5;
-const MASS: f64 = 0.047;
-const BENDING: f64 = 0.29;
-
-/// First bending frequency of a clamped-free Euler-Bernoulli beam, Hz:
-/// `(1.8751^2 / 2 pi) sqrt(EI / (rho A L^4))`.
 fn euler_bernoulli_first_hz() -> f64 {
-    let beta = 1.875_104_07_f64;
-    beta * beta / (2.0 * std::f64::consts::PI) * (BENDING / (MASS / LENGTH * LENGTH.powi(4))).sqrt()
+    beam::euler_bernoulli_first_hz(beam::LENGTH, beam::MASS, beam::STIFF_BENDING)
 }
 
-/// Releases a weightless cantilever from a slight uniform bend and records its tip's
-/// deflection at every control step of 1 ms for `seconds`, with the given `multibody_solver`.
+/// The stiff rod released from a slight bend: its tip's height every 1 ms (or `dt`) for
+/// `seconds`, with the given `multibody_solver`.
 fn released_tip(
     dt: f64,
     substeps: usize,
     damping_time: f64,
     seconds: f64,
-    solver: &str,
+    solver: &'static str,
 ) -> Vec<(f64, f64)> {
-    let rate = (1.0 / dt).round().min(1000.0);
-    let scene = common::inline_scene(&format!(
-        "(
-            physics: (dt: {dt}, substeps: {substeps}, gravity: (0, 0, 0),
-                      multibody_solver: {solver}),
-            dlo: (links: 20, length: {LENGTH}, radius: 0.005, mass: Total({MASS}),
-                  stiffness: Rigidities(bending: {BENDING}, twisting: {BENDING}),
-                  damping_time: {damping_time}, fixed_end: (0, 0, 1), direction: (1, 0, 0),
-                  shape: Arc(bend_deg: 10.0, bulge: (0, 0, -1))),
-            gripper: None,
-            control_rate_hz: {rate},
-            settle_seconds: 0,
-        )"
-    ));
-    let mut world = DloWorld::new(&scene).unwrap();
-    let mut tip = Vec::new();
-    while world.time() < seconds {
-        tip.push((world.time(), world.features().last().unwrap().z as f64));
-        world.step_command(&[]).unwrap(); // no gripper: nothing to command
-    }
-    // About the mean: the straight rod the springs rest at leaves the clamp at the arc's angle.
-    let mean = tip.iter().map(|(_, z)| z).sum::<f64>() / tip.len() as f64;
-    tip.iter().map(|&(t, z)| (t, z - mean)).collect()
+    let setting = BeamSetting {
+        dt,
+        substeps,
+        solver,
+        ..BeamSetting::stiff()
+    };
+    setting.released_tip(damping_time, seconds).unwrap()
 }
 
-/// Mean period from the upward zero crossings (linearly interpolated), and the ratio of
-/// successive negative peaks.
 fn period_and_decay(tip: &[(f64, f64)]) -> (f64, f64) {
-    let crossings: Vec<f64> = tip
-        .windows(2)
-        .filter(|w| w[0].1 < 0.0 && w[1].1 >= 0.0)
-        .map(|w| w[0].0 + (w[1].0 - w[0].0) * -w[0].1 / (w[1].1 - w[0].1))
-        .collect();
-    let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
-    let mut peaks = Vec::new();
-    for pair in crossings.windows(2) {
-        // The deepest point in the period before each upward crossing.
-        let trough = tip
-            .iter()
-            .filter(|(t, _)| *t > pair[0] - period && *t < pair[0])
-            .fold(0.0f64, |a, (_, z)| a.min(*z));
-        peaks.push(trough);
-    }
-    let decay = (peaks[peaks.len() - 1] / peaks[0]).powf(1.0 / (peaks.len() - 1) as f64);
-    (period, decay)
+    beam::period_and_decay(tip).expect("the tip vibrates")
 }
 
 #[test]
@@ -79,7 +36,7 @@ fn first_bending_frequency_matches_euler_bernoulli_at_a_fine_step() {
     }
 }
 
-fn assert_euler_bernoulli_frequency(solver: &str) {
+fn assert_euler_bernoulli_frequency(solver: &'static str) {
     let (period, decay) = period_and_decay(&released_tip(0.00025, 1, 0.0, 4.0, solver));
     let (simulated, reference) = (1.0 / period, euler_bernoulli_first_hz());
     let err = (simulated - reference).abs() / reference;
@@ -105,7 +62,7 @@ fn the_default_step_damps_vibration_as_documented() {
     }
 }
 
-fn assert_default_step_damping(solver: &str) {
+fn assert_default_step_damping(solver: &'static str) {
     let reference = euler_bernoulli_first_hz();
     let run =
         |dt: f64, substeps: usize| period_and_decay(&released_tip(dt, substeps, 0.0, 4.0, solver));
