@@ -7,15 +7,14 @@
 
 use super::plot::{Mark, Panel, PlotError, Series, colors, draw_grid};
 use super::render3d::{
-    self, ANIMATION_FRAME_MS, ANIMATION_FRAME_SECONDS, Moment, centre_line_from_poses,
+    self, ANIMATION_FRAME_MS, ANIMATION_FRAME_SECONDS, Moment, ObstacleSurface,
+    centre_line_from_poses,
 };
 use super::task_log::{write_link_poses, write_log};
 use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of};
 use glam::Vec3;
 use rapier_dlo::learn::Layout;
-use rapier_dlo::scene::mesh::MeshError;
 use rapier_dlo::scene::{Obstacle, Scene, TaskKind, TaskSpec};
-use rapier_dlo::sim::{obstacle_frame, obstacle_surface};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -446,29 +445,20 @@ fn animation_frames(scene: &Scene, run: &TaskRun) -> Vec<Moment> {
 /// away from the view, and open edges) joined into polylines. In side views a table is cut to
 /// `span` widened by a tenth (the horizontal extent of what else is drawn), so that its size
 /// does not dwarf the rope.
-///
-/// # Errors
-/// The [`MeshError`] of an obstacle mesh file that cannot be read or is refused.
 fn obstacle_outlines(
-    scene: &Scene,
+    surfaces: &[ObstacleSurface],
     a: usize,
     b: usize,
     span: (f64, f64),
     t: f64,
-) -> Result<Vec<Series>, MeshError> {
+) -> Vec<Series> {
     let mut out = Vec::new();
-    for o in &scene.obstacles {
-        let surface = obstacle_surface(o)?;
-        let frame = obstacle_frame(o, t as f32);
-        let mut vertices: Vec<[f64; 3]> = surface
-            .vertices
+    for s in surfaces {
+        let o = s.obstacle;
+        let mut vertices: Vec<[f64; 3]> = s
+            .vertices_at(t)
             .iter()
-            .map(|v| {
-                frame
-                    .transform_point(Vec3::from(*v))
-                    .to_array()
-                    .map(f64::from)
-            })
+            .map(|v| v.to_array().map(f64::from))
             .collect();
         if matches!(o, Obstacle::Table { .. }) && b == 2 {
             let pad = 0.1 * (span.1 - span.0);
@@ -476,7 +466,7 @@ fn obstacle_outlines(
                 v[a] = v[a].clamp(span.0 - pad, span.1 + pad);
             }
         }
-        for (k, outline) in silhouette(&vertices, &surface.triangles, a, b)
+        for (k, outline) in silhouette(&vertices, &s.surface.triangles, a, b)
             .into_iter()
             .enumerate()
         {
@@ -487,7 +477,7 @@ fn obstacle_outlines(
             ));
         }
     }
-    Ok(out)
+    out
 }
 
 /// The silhouette of a triangle mesh seen along the axis other than `a` and `b`, projected
@@ -602,15 +592,15 @@ fn silhouette(
 /// A panel drawing space projected onto axes (a, b), with the scene's obstacles at time `t`
 /// added.
 fn projection_panel(
-    scene: &Scene,
+    surfaces: &[ObstacleSurface],
     title: &str,
     (a, b): (usize, usize),
     mut series: Vec<Series>,
     t: f64,
-) -> Result<Panel, MeshError> {
+) -> Panel {
     let span = horizontal_span(&series);
-    series.extend(obstacle_outlines(scene, a, b, span, t)?);
-    Ok(Panel {
+    series.extend(obstacle_outlines(surfaces, a, b, span, t));
+    Panel {
         title: title.into(),
         x_label: ["x", "y", "z"][a].to_string() + " [m]",
         y_label: ["x", "y", "z"][b].to_string() + " [m]",
@@ -618,7 +608,7 @@ fn projection_panel(
         equal_aspect: true,
         log_x: false,
         log_y: false,
-    })
+    }
 }
 
 /// The top (x-y) and side (x-z) views of the scene for the figure `file`, each with
@@ -633,17 +623,18 @@ fn two_views(
     t: f64,
     series: impl Fn(usize, usize) -> Vec<Series>,
 ) -> Result<Vec<Panel>, PlotError> {
-    [
+    // Each mesh file is read once for both views.
+    let surfaces = ObstacleSurface::of(scene).map_err(|e| PlotError {
+        file: file.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    Ok([
         (0usize, 1usize, "top view (x-y)"),
         (0, 2, "side view (x-z)"),
     ]
     .iter()
-    .map(|&(a, b, title)| projection_panel(scene, title, (a, b), series(a, b), t))
-    .collect::<Result<_, _>>()
-    .map_err(|e| PlotError {
-        file: file.to_path_buf(),
-        message: e.to_string(),
-    })
+    .map(|&(a, b, title)| projection_panel(&surfaces, title, (a, b), series(a, b), t))
+    .collect())
 }
 
 fn horizontal_span(series: &[Series]) -> (f64, f64) {
@@ -750,7 +741,8 @@ mod tests {
     fn every_obstacle_kind_is_outlined_in_both_views() {
         let scene = crate::test_scenes::every_obstacle_kind();
         for (a, b) in [(0, 1), (0, 2)] {
-            let outlines = obstacle_outlines(&scene, a, b, (0.0, 0.5), 0.0).unwrap();
+            let surfaces = ObstacleSurface::of(&scene).unwrap();
+            let outlines = obstacle_outlines(&surfaces, a, b, (0.0, 0.5), 0.0);
             let labels: Vec<&str> = outlines
                 .iter()
                 .map(|s| s.label.as_str())
@@ -778,7 +770,8 @@ mod tests {
         )
         .unwrap();
         let extent = |t: f64, kind: &str, axis: fn(&(f64, f64)) -> f64| {
-            let outlines = obstacle_outlines(&scene, 0, 1, (0.0, 0.5), t).unwrap();
+            let surfaces = ObstacleSurface::of(&scene).unwrap();
+            let outlines = obstacle_outlines(&surfaces, 0, 1, (0.0, 0.5), t);
             let mut owner = "";
             let mut values = Vec::new();
             for s in &outlines {

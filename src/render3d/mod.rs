@@ -12,13 +12,15 @@
 
 mod raster;
 
+pub(crate) use raster::ObstacleSurface;
+
 use super::plot::{PlotError, colors, register_font};
 use glam::Vec3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rapier_dlo::scene::Scene;
 use rapier_dlo::scene::mesh::MeshError;
-use raster::{Camera, Canvas, ObstacleSurface, Rgb, paler};
+use raster::{Camera, Canvas, Rgb, paler};
 use std::path::Path;
 
 /// The rope and its markers at one moment.

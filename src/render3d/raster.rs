@@ -53,14 +53,14 @@ impl Camera {
 
 /// An obstacle's surface, made once for a picture and placed where the obstacle is at any
 /// time.
-pub(super) struct ObstacleSurface<'a> {
-    pub(super) obstacle: &'a Obstacle,
-    surface: TriangleMesh,
+pub(crate) struct ObstacleSurface<'a> {
+    pub(crate) obstacle: &'a Obstacle,
+    pub(crate) surface: TriangleMesh,
 }
 
 impl<'a> ObstacleSurface<'a> {
     /// The surfaces of the scene's obstacles, in its order.
-    pub(super) fn of(scene: &'a Scene) -> Result<Vec<ObstacleSurface<'a>>, MeshError> {
+    pub(crate) fn of(scene: &'a Scene) -> Result<Vec<ObstacleSurface<'a>>, MeshError> {
         scene
             .obstacles
             .iter()
@@ -78,7 +78,8 @@ impl<'a> ObstacleSurface<'a> {
         self.obstacle.motion().is_some()
     }
 
-    fn vertices_at(&self, t: f64) -> Vec<Vec3> {
+    /// The surface's vertices where the obstacle is at time `t`.
+    pub(crate) fn vertices_at(&self, t: f64) -> Vec<Vec3> {
         let frame = obstacle_frame(self.obstacle, t as f32);
         self.surface
             .vertices
