@@ -53,6 +53,7 @@ fn main() {
                     last_command: &[0.01, 0.0, -0.01],
                     gripper_poses: &[0.0; 3],
                     locked: &[false; 3],
+                    gripper_wrenches: &[],
                 };
                 controller
                     .command(&obs, &goal, &mut command)

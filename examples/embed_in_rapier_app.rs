@@ -94,7 +94,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         if step == settle_steps {
             plugin.set_goal(Goal::point(feature, Vector::from(position)));
         }
-        plugin.pre_step(&mut bodies, &mut multibody_joints)?;
+        plugin.pre_step(&mut bodies, &impulse_joints, &mut multibody_joints)?;
         pipeline.step(
             gravity,
             &params,

@@ -92,6 +92,7 @@ fn main() -> anyhow::Result<()> {
                 last_command: &last.to_array(),
                 gripper_poses: &poses,
                 locked: &world.locked(),
+                gripper_wrenches: &world.gripper_wrenches(),
             };
             controller.command(&obs, &goal, &mut u)?;
             let estimate = controller.estimate(world.flat_features(), &poses, feature);

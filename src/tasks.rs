@@ -536,6 +536,7 @@ impl TaskRunner {
             last_command: &self.last_command,
             gripper_poses: &poses,
             locked: &self.locked,
+            gripper_wrenches: &world.gripper_wrenches(),
         };
         let call = std::time::Instant::now();
         match &self.shape {

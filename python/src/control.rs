@@ -59,6 +59,7 @@ struct ObservationArrays {
     last_command: Vec<f32>,
     gripper_poses: Vec<f32>,
     locked: Vec<bool>,
+    gripper_wrenches: Vec<f32>,
     time: f64,
     period: f64,
 }
@@ -105,6 +106,18 @@ impl ObservationArrays {
                 "observation[\"period\"]: must be positive seconds",
             ));
         }
+        // Optional: six values per gripper (force, torque), as World.observation() gives.
+        let gripper_wrenches = match obs.get_item("gripper_wrenches")? {
+            Some(w) => {
+                float_array(
+                    &w,
+                    "observation[\"gripper_wrenches\"]",
+                    &[Dim::Any, Dim::Is(6)],
+                )?
+                .0
+            }
+            None => Vec::new(),
+        };
         let time: f64 = match obs.get_item("time")? {
             Some(t) => t
                 .extract()
@@ -117,6 +130,7 @@ impl ObservationArrays {
             last_command,
             gripper_poses,
             locked,
+            gripper_wrenches,
             time,
             period,
         })
@@ -131,6 +145,7 @@ impl ObservationArrays {
             last_command: &self.last_command,
             gripper_poses: &self.gripper_poses,
             locked: &self.locked,
+            gripper_wrenches: &self.gripper_wrenches,
         }
     }
 }

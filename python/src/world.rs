@@ -157,6 +157,13 @@ fn command_array<'py>(py: Python<'py>, world: &DloWorld) -> PyResult<Bound<'py, 
     to_array(py, world.command().to_vec(), &[n])
 }
 
+/// Each gripper's wrench on the rope in the last physics step, (g, 6): force (N), torque (N m).
+fn wrenches_array<'py>(py: Python<'py>, world: &DloWorld) -> PyResult<Bound<'py, PyAny>> {
+    let wrenches = world.gripper_wrenches();
+    let g = wrenches.len() / 6;
+    to_array(py, wrenches, &[g, 6])
+}
+
 /// What a controller sees of `world` now (see `World.observation`).
 pub(crate) fn observation_dict<'py>(
     py: Python<'py>,
@@ -168,6 +175,7 @@ pub(crate) fn observation_dict<'py>(
     obs.set_item("last_command", command_array(py, world)?)?;
     obs.set_item("gripper_poses", gripper_poses_array(py, world)?)?;
     obs.set_item("locked", world.locked())?;
+    obs.set_item("gripper_wrenches", wrenches_array(py, world)?)?;
     obs.set_item("time", world.time())?;
     obs.set_item("period", world.control_period() as f64)?;
     Ok(obs)
@@ -296,6 +304,52 @@ impl PyWorld {
     #[getter]
     fn command<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         command_array(py, &self.world)
+    }
+
+    /// The grippers' motion over the last control period, (n,), laid out as `command`: less
+    /// than the command where a gripper stalled at its force limit.
+    #[getter]
+    fn achieved_command<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let achieved = self.world.achieved_command().to_vec();
+        let n = achieved.len();
+        to_array(py, achieved, &[n])
+    }
+
+    /// Each gripper's wrench on the rope in the last physics step, (g, 6) in command order:
+    /// the force (N) then the torque (N m), world axes.
+    #[getter]
+    fn gripper_wrenches<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        wrenches_array(py, &self.world)
+    }
+
+    /// The rope's tension where each gripper holds it, (g,) in N: the norm of its force.
+    #[getter]
+    fn tension<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let tension: Vec<f32> = self
+            .world
+            .gripper_loads()
+            .iter()
+            .map(|l| l.force.length())
+            .collect();
+        let g = tension.len();
+        to_array(py, tension, &[g])
+    }
+
+    /// Whether each gripper stalled in the last step (at its force or torque limit, or its
+    /// grasp slipping).
+    #[getter]
+    fn stalled(&self) -> Vec<bool> {
+        self.world
+            .gripper_loads()
+            .iter()
+            .map(|l| l.stalled)
+            .collect()
+    }
+
+    /// Seconds each gripper spent stalled since time 0.
+    #[getter]
+    fn time_at_limit(&self) -> Vec<f64> {
+        self.world.time_at_limit()
     }
 
     /// The features' arc lengths from the fixed end, shape (m,), m.

@@ -387,6 +387,7 @@ pub fn run_one(
             last_command: &last_command,
             gripper_poses: &poses,
             locked: &locked,
+            gripper_wrenches: &world.gripper_wrenches(),
         };
         let goal = Goal {
             feature,

@@ -104,7 +104,11 @@ fn plugin_reaches_the_goal_in_a_foreign_world() {
             plugin.set_goal(Goal::point(feature, Vector::from(position)));
         }
         if let Some(u) = plugin
-            .pre_step(&mut app.bodies, &mut app.multibody_joints)
+            .pre_step(
+                &mut app.bodies,
+                &app.impulse_joints,
+                &mut app.multibody_joints,
+            )
             .unwrap()
         {
             commands.push(u);
@@ -225,7 +229,11 @@ fn run_still_plugin(
         {
             meddle(&mut app, plugin.dlo());
         }
-        outcome = plugin.pre_step(&mut app.bodies, &mut app.multibody_joints);
+        outcome = plugin.pre_step(
+            &mut app.bodies,
+            &app.impulse_joints,
+            &mut app.multibody_joints,
+        );
         if outcome.is_err() {
             break;
         }
@@ -299,7 +307,11 @@ fn a_dual_arm_plugin_brings_the_rope_to_a_shape_in_a_foreign_world() {
             plugin.set_shape_goal(goal.clone());
         }
         if let Some(u) = plugin
-            .pre_step(&mut app.bodies, &mut app.multibody_joints)
+            .pre_step(
+                &mut app.bodies,
+                &app.impulse_joints,
+                &mut app.multibody_joints,
+            )
             .unwrap()
         {
             commands.push(u);

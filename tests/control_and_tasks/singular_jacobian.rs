@@ -67,6 +67,7 @@ fn zero_and_rank_one_jacobians_give_finite_bounded_commands() {
                     last_command: &[0.02, -0.01, 0.0],
                     gripper_poses: &[0.0; 3],
                     locked: &[false; 3],
+                    gripper_wrenches: &[],
                 };
                 let mut u = [0.0f32; 3];
                 controller.command(&obs, &goal, &mut u).unwrap();
@@ -110,6 +111,7 @@ fn straight_taut_rope_keeps_commands_bounded_and_simulation_finite() {
             last_command: &last.to_array(),
             gripper_poses: &[0.0; 3],
             locked: &[false; 3],
+            gripper_wrenches: &[],
         };
         let mut u = [0.0f32; 3];
         controller.command(&obs, &goal, &mut u).unwrap();

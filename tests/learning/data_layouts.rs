@@ -285,6 +285,7 @@ fn a_model_fed_observations_of_other_dimensions_grippers_or_representation_is_re
         last_command: &[0.0; 3],
         gripper_poses: &[0.0; 3],
         locked: &[false; 3],
+        gripper_wrenches: &[],
     };
     let err = controller
         .command(&obs, &Goal::point(target, glam::Vec3::ZERO), &mut [0.0; 3])

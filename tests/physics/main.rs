@@ -21,3 +21,5 @@ mod nail;
 mod obstacle_shapes;
 mod self_collision;
 mod stability;
+mod stretch;
+mod taut_rope;

@@ -42,7 +42,7 @@
 //! let (mut broad_phase, mut narrow_phase) = (BroadPhaseBvh::new(), NarrowPhase::new());
 //! let (mut soft_bodies, mut ccd) = (SoftBodySet::new(), CCDSolver::new());
 //! for _ in 0..12 {
-//!     plugin.pre_step(&mut bodies, &mut multibody_joints)?;
+//!     plugin.pre_step(&mut bodies, &impulse_joints, &mut multibody_joints)?;
 //!     pipeline.step(
 //!         Vector::new(0.0, 0.0, -9.81), &params, &mut islands, &mut broad_phase,
 //!         &mut narrow_phase, &mut bodies, &mut colliders, &mut impulse_joints,
@@ -60,7 +60,7 @@ use crate::sim::{
     CommandLimits, ControlledGripper, Dlo, DloStepper, InvariantMonitor, SimError, scene_grippers,
 };
 use rapier3d::math::Vector;
-use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
+use rapier3d::prelude::{ImpulseJointSet, IntegrationParameters, MultibodyJointSet, RigidBodySet};
 
 /// An error of a plugin step.
 #[derive(Debug, thiserror::Error)]
@@ -208,8 +208,9 @@ impl<C: Controller> DloPlugin<C> {
         }
     }
 
-    /// Call before every physics step. On control steps returns the command it applied (`n`
-    /// values, see [`crate::sim::grippers`]).
+    /// Call before every physics step. Every step it reads the wrench on each gripper from
+    /// its weld in `impulse_joints` and holds the grippers to their force limits; on control
+    /// steps it returns the command it applied (`n` values, see [`crate::sim::grippers`]).
     ///
     /// # Errors
     /// [`PluginError::Sim`] when the DLO blew up (a body quarantined by Rapier or a
@@ -218,17 +219,22 @@ impl<C: Controller> DloPlugin<C> {
     pub fn pre_step(
         &mut self,
         bodies: &mut RigidBodySet,
+        impulse_joints: &ImpulseJointSet,
         multibody_joints: &mut MultibodyJointSet,
     ) -> Result<Option<Vec<f32>>, PluginError> {
-        let Some(time) = self.stepper.prepare_step(multibody_joints) else {
+        let Some(time) = self
+            .stepper
+            .prepare_step(bodies, impulse_joints, multibody_joints)
+        else {
             return Ok(None);
         };
         self.stepper.read_features(bodies)?;
         let mut u = vec![0.0f32; self.stepper.command().len()];
         if let Some(goal) = &self.goal {
             let tracker = self.stepper.features();
-            let mut poses = Vec::new();
+            let (mut poses, mut wrenches) = (Vec::new(), Vec::new());
             self.stepper.gripper_poses(bodies, &mut poses);
+            self.stepper.wrenches(&mut wrenches);
             let obs = Observation {
                 time,
                 period: self.stepper.control_period() as f64,
@@ -237,6 +243,7 @@ impl<C: Controller> DloPlugin<C> {
                 last_command: self.stepper.command(),
                 gripper_poses: &poses,
                 locked: &self.stepper.locked(),
+                gripper_wrenches: &wrenches,
             };
             match goal {
                 PluginGoal::Point(goal) => self.controller.command(&obs, goal, &mut u)?,

@@ -761,6 +761,7 @@ mod tests {
             last_command: &zeros,
             gripper_poses: &zeros,
             locked: &[false; 3],
+            gripper_wrenches: &[],
         };
         let goal = Goal::point(feature(2), glam::Vec3::X);
         let mut u = [0.0f32; 3];

@@ -60,6 +60,10 @@ pub struct Observation<'a> {
     /// Which of the `n` command components are locked at zero (they are zeroed after the
     /// controller in any case).
     pub locked: &'a [bool],
+    /// What each gripper's weld transmitted to the rope in the last physics step: six values
+    /// per gripper in command order, the force (N) then the torque (N m), world axes; the
+    /// rope's tension where it is held. Empty where the source measures none.
+    pub gripper_wrenches: &'a [f32],
 }
 
 impl Observation<'_> {

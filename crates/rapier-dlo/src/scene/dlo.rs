@@ -34,6 +34,36 @@ pub enum Stiffness {
     },
 }
 
+/// How the DLO stretches along its axis.
+///
+/// An inextensible rod is a chain of links of fixed length: pulled past its length by a
+/// kinematic gripper it cannot give, and its weld to the gripper opens. An extensible rod's
+/// joints each have a free axial coordinate with an implicit spring of stiffness `E A / span`
+/// (the span a joint stands for, as for bending), so its tension is `E A` times its strain.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum Stretch {
+    /// Links of fixed length joined end to end (the paper's chain).
+    #[default]
+    Inextensible,
+    /// The axial rigidity of a solid round section of the stiffness's material: `E A` with
+    /// `E` from `Stiffness::Moduli`, or `E = EI / I` from `Stiffness::Rigidities` (`A = pi
+    /// r^2`, `I = pi r^4 / 4`, so `E A = 4 EI / r^2`). A real cable of strands or with a soft
+    /// jacket bends more easily than a solid rod of the same axial rigidity, so this is the
+    /// least axial rigidity consistent with its bending: a stretchier cable than most.
+    Section,
+    /// The axial rigidity `E A` directly, in N (e.g. a copper-cored cable's, tens of kN).
+    AxialRigidity(Positive),
+}
+
+impl Stretch {
+    /// Whether this is the default, [`Stretch::Inextensible`] (an inextensible rope's
+    /// description, and its provenance fingerprint, leave the field out).
+    pub fn is_inextensible(&self) -> bool {
+        *self == Stretch::Inextensible
+    }
+}
+
 /// The DLO's shape at the start, before it settles.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -106,6 +136,9 @@ pub struct DloSpec {
     pub mass: Mass,
     /// Bending and twisting stiffness.
     pub stiffness: Stiffness,
+    /// Axial stiffness: inextensible (the default) or stretching with an axial rigidity.
+    #[serde(skip_serializing_if = "Stretch::is_inextensible")]
+    pub stretch: Stretch,
     /// Kelvin-Voigt relaxation time in s: each joint's damping is this times its stiffness,
     /// so damping scales with the material, not with the discretisation.
     pub damping_time: NonNegative,
@@ -134,6 +167,7 @@ impl Default for DloSpec {
                 bending: Positive::lit(0.01),
                 twisting: Positive::lit(0.008),
             },
+            stretch: Stretch::Inextensible,
             damping_time: NonNegative::lit(0.02),
             friction: NonNegative::lit(0.5),
             fixed_end: [0.0, 0.0, 0.3],

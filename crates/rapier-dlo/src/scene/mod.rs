@@ -33,10 +33,12 @@ mod task;
 mod validate;
 mod values;
 
-pub use dlo::{DloSpec, InitialShape, Mass, NearEnd, Stiffness};
+pub use dlo::{DloSpec, InitialShape, Mass, NearEnd, Stiffness, Stretch};
 pub use error::SceneError;
 pub use features::FeatureSpec;
-pub use gripper::{GripperKind, GripperSpec, LockedAxes};
+pub use gripper::{
+    DEFAULT_MAX_FORCE, DEFAULT_MAX_TORQUE, GripperKind, GripperSpec, LockedAxes, TautGuardSpec,
+};
 pub use invariants::InvariantSpec;
 pub use learning::{CollectSpec, InputRepresentation, PriorKind, TrainSpec};
 pub use motion::Motion;

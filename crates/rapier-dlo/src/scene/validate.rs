@@ -66,6 +66,14 @@ impl Scene {
                     "min must be below max on every axis".into(),
                 );
             }
+            if let Some(guard) = &g.taut_guard
+                && guard.straightness_margin.get() >= 1.0
+            {
+                return bad(
+                    &format!("{name}.taut_guard.straightness_margin"),
+                    "must be below 1 (a fraction of the rope's length)".into(),
+                );
+            }
             let locks_rotation = g.locked_axes.rx || g.locked_axes.ry || g.locked_axes.rz;
             if g.kind == super::GripperKind::Translating
                 && (locks_rotation || g.angular_speed_limit.is_some())

@@ -4,9 +4,10 @@
 //! kinematic gripper bodies, and from their poses back to the flat pose vector the controller
 //! and the data sets see. Command order: the near end's gripper first, then the far end's;
 //! each gripper's linear velocity (m/s), then, for a rotating one, its angular velocity (rad/s,
-//! world frame). Touches only the gripper bodies of its [`Dlo`].
+//! world frame). Touches only the gripper bodies of its [`Dlo`]. What each gripper felt in a
+//! step is a [`GripperLoad`].
 
-use super::{CommandLimits, Dlo};
+use super::{CommandLimits, Dlo, TautState};
 use crate::common::GripperKind;
 use crate::scene::{HeldEnd, Scene};
 use rapier3d::math::Vector;
@@ -66,40 +67,60 @@ pub fn pose_dim(grippers: &[ControlledGripper]) -> usize {
     grippers.iter().map(|g| g.kind.pose_dim()).sum()
 }
 
-/// Applies `command` (`n` values) through each gripper's limits, over a period of `horizon`
-/// seconds, to the grippers of `dlo`; writes what was applied into `applied`.
-pub(crate) fn apply(
+/// What one gripper felt in a physics step: the wrench its weld transmitted to the rope, and
+/// whether it stalled (at its force or torque limit, or with its grasp slipping).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GripperLoad {
+    /// Force on the rope, N, world axes: the rope's tension where the gripper holds it.
+    pub force: Vector,
+    /// Torque on the rope about the gripper's origin, N m, world axes.
+    pub torque: Vector,
+    /// Whether the gripper stalled: its force or torque at the limit, or its grasp slipping
+    /// past half the weld's tolerance (see [`crate::sim::stall`]).
+    pub stalled: bool,
+}
+
+/// Limits `command` (`n` values) with each gripper's [`CommandLimits`] over a period of
+/// `horizon` seconds, the taut-rope guard seeing the grippers' last `loads`; writes what
+/// the grippers are to follow into `limited`.
+pub(crate) fn limit(
     grippers: &[ControlledGripper],
     dlo: &Dlo,
-    bodies: &mut RigidBodySet,
+    bodies: &RigidBodySet,
+    loads: &[GripperLoad],
     command: &[f32],
     horizon: f32,
-    applied: &mut Vec<f32>,
+    limited: &mut Vec<f32>,
 ) {
-    applied.clear();
+    limited.clear();
     let mut at = 0;
-    for g in grippers {
+    for (g, load) in grippers.iter().zip(loads) {
         let position = dlo
             .gripper_pose(bodies, g.end)
             .map_or(Vector::ZERO, |p| p.translation);
-        let linear = g.limits.apply(
+        let mut linear = g.limits.apply(
             position,
             Vector::new(command[at], command[at + 1], command[at + 2]),
             horizon,
         );
-        applied.extend(linear.to_array());
-        let angular = if g.kind == GripperKind::SixDof {
+        if let Some(guard) = &g.limits.taut_guard {
+            let held = dlo.nearest_held(g.end).map(|s| dlo.point_at(bodies, s));
+            let state = TautState {
+                force: load.force,
+                chord: held.map_or(Vector::ZERO, |h| position - h),
+                span: dlo.free_span(g.end),
+            };
+            linear = guard.apply(linear, &state);
+        }
+        limited.extend(linear.to_array());
+        if g.kind == GripperKind::SixDof {
             let w = g.limits.apply_angular(Vector::new(
                 command[at + 3],
                 command[at + 4],
                 command[at + 5],
             ));
-            applied.extend(w.to_array());
-            w
-        } else {
-            Vector::ZERO
-        };
-        dlo.set_gripper_twist(bodies, g.end, linear, angular);
+            limited.extend(w.to_array());
+        }
         at += g.kind.command_dim();
     }
 }

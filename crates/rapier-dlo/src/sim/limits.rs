@@ -1,9 +1,29 @@
-//! Limits on a gripper's command: speed limits, workspace box, locked axes.
+//! Limits on a gripper's command: speed limits, workspace box, locked axes, the arm's force
+//! and torque limits, and the taut-rope guard.
 //!
-//! Pure functions of the command and the gripper position; the last stage of the data flow
-//! before the command reaches the kinematic body.
+//! Pure functions of the command, the gripper position and the load the gripper feels; the
+//! last stage of the data flow before the command reaches the kinematic body.
+//!
+//! # Force limits
+//! The gripper is a kinematic body: it goes where its velocity takes it, whatever holds it
+//! back. A real arm stalls at its force limit. [`stall`] makes the kinematic gripper do the
+//! same, once every physics step, from the wrench its weld transmitted in the step before:
+//! reaching the limit, the part of the command that would push the load further (along the
+//! force the gripper exerts) stops; stalled, the gripper's speed along the load is regulated so
+//! the load settles at the limit (it yields while over it), at a rate set by how the rope's
+//! free span resists motion in one step (its axial stiffness and Kelvin-Voigt damping,
+//! `EA / span (dt + damping_time)`, see [`crate::sim::Dlo::free_span`]). Below the limit the
+//! command is untouched, so a run that never reaches the limit is the same, bit for bit, as
+//! without one. The limit lags one physics step: the load can pass it by what one step's
+//! motion adds.
+//!
+//! Rapier's weld between the kinematic gripper and the rope is solved iteratively, and under a
+//! load its iterations cannot balance it creeps: the grasp slips. [`slip_stall`] stalls a
+//! gripper whose grasp has slipped past half the weld tolerance of the invariants and lets it
+//! follow the slip, as a cable slides through a gripper's fingers, so the weld-gap invariant
+//! only fires for a weld that truly gives way.
 
-use crate::scene::{GripperSpec, Vec3};
+use crate::scene::{GripperSpec, TautGuardSpec, Vec3};
 use rapier3d::math::Vector;
 
 /// Bounds applied to every command of one gripper.
@@ -19,6 +39,158 @@ pub struct CommandLimits {
     pub angular_speed_limit: Option<f32>,
     /// World axes whose angular command is forced to zero.
     pub locked_angular: [bool; 3],
+    /// Largest force the gripper exerts on the rope, N; beyond it the gripper stalls
+    /// ([`stall`]). `None`: unlimited.
+    pub max_force: Option<f32>,
+    /// Largest torque a rotating gripper exerts on the rope, N m; beyond it its rotation
+    /// stalls. `None`: unlimited. A translating gripper cannot turn, so cannot yield to a
+    /// torque.
+    pub max_torque: Option<f32>,
+    /// The taut-rope guard: pulling removed from the command while the rope is taut.
+    pub taut_guard: Option<TautGuard>,
+}
+
+/// The taut-rope guard, a limit any controller can run under: the command's pulling component
+/// (along the force the gripper exerts on the rope, and along the chord from the nearest held
+/// point to the gripper) is removed while the rope is taut, so the gripper never leans on a
+/// straight rope or on its own force limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TautGuard {
+    /// Tension above which the pull along the gripper's force is removed, N.
+    pub tension: f32,
+    /// The rope counts as straight when the chord from the nearest held point to the gripper
+    /// is longer than `(1 - margin)` of the rope between them; then the pull along the chord
+    /// is removed.
+    pub straightness_margin: f32,
+}
+
+impl From<&TautGuardSpec> for TautGuard {
+    fn from(g: &TautGuardSpec) -> Self {
+        TautGuard {
+            tension: g.tension.get(),
+            straightness_margin: g.straightness_margin.get(),
+        }
+    }
+}
+
+/// What the taut-rope guard sees of the rope at one gripper: the force the gripper exerts on
+/// it, N, and the chord from the nearest held point to the gripper with the length of rope
+/// between them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TautState {
+    /// Force the gripper exerts on the rope, N, world axes.
+    pub force: Vector,
+    /// From the nearest point held in place along the rope to the gripper, m.
+    pub chord: Vector,
+    /// Rope between them, m.
+    pub span: f32,
+}
+
+impl TautGuard {
+    /// `u` without the components that pull a taut rope in `state`.
+    ///
+    /// ```
+    /// use rapier_dlo::sim::{TautGuard, TautState};
+    /// use rapier3d::math::Vector;
+    /// let guard = TautGuard { tension: 5.0, straightness_margin: 0.02 };
+    /// // 0.495 m of chord on 0.5 m of rope: straight; moving away along it is removed.
+    /// let state = TautState { force: Vector::ZERO, chord: Vector::new(0.495, 0.0, 0.0), span: 0.5 };
+    /// let u = guard.apply(Vector::new(0.05, 0.02, 0.0), &state);
+    /// assert_eq!(u, Vector::new(0.0, 0.02, 0.0));
+    /// ```
+    pub fn apply(&self, u: Vector, state: &TautState) -> Vector {
+        let mut u = u;
+        if state.force.length() > self.tension {
+            u = without_push(u, state.force.normalize());
+        }
+        let chord = state.chord.length();
+        if chord > (1.0 - self.straightness_margin) * state.span && chord > 0.0 {
+            u = without_push(u, state.chord / chord);
+        }
+        u
+    }
+}
+
+/// `u` without its component along the unit `direction`, if that component is positive.
+fn without_push(u: Vector, direction: Vector) -> Vector {
+    u - direction * u.dot(direction).max(0.0)
+}
+
+/// How far below its limit the load of a stalled gripper on an inextensible rope must fall
+/// before it pulls again, as a fraction of the limit (an extensible rope's stall regulates the
+/// load instead, see [`stall`]).
+pub const STALL_HYSTERESIS: f32 = 0.25;
+
+/// The velocity a force-limited gripper moves at for the command `u`, and its stall, when it
+/// exerted `load` (a force or a torque) in the last physics step; see the module docs.
+///
+/// `stalled` is the stall so far: `None` while the gripper follows its command, else the
+/// speed it may move at along the load. Reaching `limit` stops the pull (speed 0); while
+/// stalled, the speed moves by `yield_rate` (m/s per N, or rad/s per N m) times how far the
+/// load is below the limit, negative over it, so the gripper settles where its load is the
+/// limit; `yield_rate` is half the inverse of how much the load changes per unit of speed in
+/// one step (0 for an inextensible rope: it then stalls until the load falls
+/// [`STALL_HYSTERESIS`] below the limit). The stall ends when the command asks no more than
+/// that speed and the load is below the limit.
+///
+/// ```
+/// use rapier_dlo::sim::stall;
+/// use rapier3d::math::Vector;
+/// let (u, load, limit, rate) = (Vector::new(0.1, 0.05, 0.0), Vector::new(31.0, 0.0, 0.0), 30.0, 0.01);
+/// // Reaching 30 N: the pull stops, the sideways motion goes on.
+/// let (v, stalled) = stall(u, load, limit, rate, None);
+/// assert_eq!((v, stalled), (Vector::new(0.0, 0.05, 0.0), Some(0.0)));
+/// // Still 1 N over: it yields back at 0.01 m/s.
+/// let (v, stalled) = stall(u, load, limit, rate, stalled);
+/// assert!((v.x + 0.01).abs() < 1e-6 && stalled.is_some());
+/// // Below the limit with a command it can follow: the stall ends.
+/// let (v, stalled) = stall(Vector::new(-0.02, 0.0, 0.0), Vector::new(20.0, 0.0, 0.0), limit, rate, stalled);
+/// assert_eq!((v, stalled), (Vector::new(-0.02, 0.0, 0.0), None));
+/// ```
+pub fn stall(
+    u: Vector,
+    load: Vector,
+    limit: f32,
+    yield_rate: f32,
+    stalled: Option<f32>,
+) -> (Vector, Option<f32>) {
+    let magnitude = load.length();
+    // A non-finite load (a weld that blew up) never moves the gripper: the monitor reports it.
+    if !magnitude.is_finite() || (stalled.is_none() && magnitude < limit) {
+        return (u, None);
+    }
+    let direction = if magnitude > 0.0 {
+        load / magnitude
+    } else {
+        Vector::ZERO
+    };
+    let along = u.dot(direction);
+    let Some(speed) = stalled else {
+        return (u - direction * along.max(0.0), Some(0.0));
+    };
+    let speed = speed + yield_rate * (limit - magnitude);
+    let released = if yield_rate > 0.0 {
+        magnitude < limit && along <= speed
+    } else {
+        along <= 0.0 || magnitude < (1.0 - STALL_HYSTERESIS) * limit
+    };
+    if released {
+        return (u, None);
+    }
+    let speed = speed.min(along);
+    (u + direction * (speed - along), Some(speed))
+}
+
+/// `u` stalled against a grasp that slipped by `slip` (m, or rad for a turn) past `limit`:
+/// the part of `u` that would widen the slip removed, and the gripper following the slip
+/// back by half the excess a step of `dt`. `None`: not slipping, `u` as it is.
+pub fn slip_stall(u: Vector, slip: Vector, limit: f32, dt: f32) -> Option<Vector> {
+    let magnitude = slip.length();
+    if !(magnitude >= limit) {
+        return None;
+    }
+    let direction = slip / magnitude;
+    Some(without_push(u, direction) - direction * (0.5 * (magnitude - limit) / dt))
 }
 
 impl From<&GripperSpec> for CommandLimits {
@@ -30,6 +202,9 @@ impl From<&GripperSpec> for CommandLimits {
             locked: [a.x, a.y, a.z],
             angular_speed_limit: g.angular_speed_limit.map(|s| s.get()),
             locked_angular: [a.rx, a.ry, a.rz],
+            max_force: g.max_force.map(|f| f.get()),
+            max_torque: g.max_torque.map(|t| t.get()),
+            taut_guard: g.taut_guard.as_ref().map(TautGuard::from),
         }
     }
 }
@@ -141,6 +316,87 @@ mod tests {
         };
         let u = limits.apply(Vector::new(1.5, 0.5, 0.5), Vector::ZERO, 0.1);
         assert!(u.x < 0.0 && u.length() <= 0.1 + 1e-6, "{u}");
+    }
+
+    #[test]
+    fn below_the_limit_the_command_is_untouched_bit_for_bit() {
+        let u = Vector::new(0.0123, -0.0456, 0.0789);
+        let (v, stalled) = stall(u, Vector::new(29.9, 0.0, 0.0), 30.0, 1e-3, None);
+        assert_eq!(stalled, None);
+        assert_eq!(
+            v.to_array().map(f32::to_bits),
+            u.to_array().map(f32::to_bits)
+        );
+        assert_eq!(
+            slip_stall(u, Vector::new(0.0, 0.004, 0.0), 0.005, 0.01),
+            None
+        );
+    }
+
+    #[test]
+    fn a_stall_settles_where_the_load_is_the_limit() {
+        // A rope whose load is 20 N plus 100 N per m/s of pull: stalled, the gripper settles
+        // at the 0.1 m/s that gives 30 N, below its 0.3 m/s command.
+        let u = Vector::new(0.3, 0.0, 0.0);
+        let (mut v, mut stalled) = (u, None);
+        for _ in 0..60 {
+            let load = Vector::new(20.0 + 100.0 * v.x, 0.0, 0.0);
+            (v, stalled) = stall(u, load, 30.0, 0.5 / 100.0, stalled);
+        }
+        assert!((v.x - 0.1).abs() < 1e-4, "{v}");
+        assert!(stalled.is_some());
+    }
+
+    #[test]
+    fn an_inextensible_stall_holds_until_the_load_eases() {
+        let u = Vector::new(0.0, 0.0, 0.1);
+        let (v, stalled) = stall(u, Vector::new(0.0, 0.0, 60.0), 30.0, 0.0, None);
+        assert_eq!((v, stalled), (Vector::ZERO, Some(0.0)));
+        // 24 N is under the limit but within the band: still stalled.
+        let (v, stalled) = stall(u, Vector::new(0.0, 0.0, 24.0), 30.0, 0.0, stalled);
+        assert_eq!((v, stalled), (Vector::ZERO, Some(0.0)));
+        // Under 22.5 N: it pulls again.
+        assert_eq!(
+            stall(u, Vector::new(0.0, 0.0, 22.0), 30.0, 0.0, stalled),
+            (u, None)
+        );
+        // A non-finite load never makes the gripper move.
+        assert_eq!(
+            stall(u, Vector::splat(f32::NAN), 30.0, 0.0, stalled),
+            (u, None)
+        );
+    }
+
+    #[test]
+    fn a_slipping_grasp_follows_the_slip() {
+        let v = slip_stall(
+            Vector::new(0.1, 0.02, 0.0),
+            Vector::new(0.006, 0.0, 0.0),
+            0.005,
+            0.01,
+        );
+        // Half the 1 mm excess in 0.01 s: 0.05 m/s back; the sideways motion kept.
+        assert!((v.unwrap() - Vector::new(-0.05, 0.02, 0.0)).length() < 1e-6);
+    }
+
+    #[test]
+    fn the_guard_removes_the_pull_of_a_tense_rope() {
+        let guard = TautGuard {
+            tension: 5.0,
+            straightness_margin: 0.02,
+        };
+        let slack = TautState {
+            force: Vector::new(6.0, 0.0, 0.0),
+            chord: Vector::new(0.3, 0.0, 0.0),
+            span: 0.5,
+        };
+        let u = Vector::new(0.05, 0.0, 0.01);
+        assert_eq!(guard.apply(u, &slack), Vector::new(0.0, 0.0, 0.01));
+        let relaxed = TautState {
+            force: Vector::new(4.0, 0.0, 0.0),
+            ..slack
+        };
+        assert_eq!(guard.apply(u, &relaxed), u);
     }
 
     #[test]

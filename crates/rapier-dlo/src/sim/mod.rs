@@ -8,7 +8,8 @@
 //! - [`add_obstacle`], [`SceneObstacles`]: scene obstacles as parry colliders in any world,
 //!   fixed or on kinematic bodies driven along their scripts.
 //! - [`FeatureTracker`]: feature arc lengths, positions, finite-difference velocities.
-//! - [`CommandLimits`]: speed limits, workspace box and locked axes of a gripper's command.
+//! - [`CommandLimits`]: speed limits, workspace box and locked axes of a gripper's command,
+//!   its force and torque limits ([`stall`]) and the taut-rope guard ([`TautGuard`]).
 //! - [`grippers`]: the controlled grippers, and the flat command and pose vectors.
 //! - [`DloStepper`]: the one stepping core (springs, features, limits, gripper velocity).
 //! - [`InvariantMonitor`]: joint and weld gaps, weld angle, nail drift, link speeds.
@@ -28,9 +29,9 @@ mod world;
 
 pub use error::SimError;
 pub use features::{FeatureTracker, feature_arc_lengths};
-pub use grippers::{ControlledGripper, scene_grippers};
+pub use grippers::{ControlledGripper, GripperLoad, scene_grippers};
 pub use invariants::{InvariantMonitor, InvariantReading};
-pub use limits::CommandLimits;
+pub use limits::{CommandLimits, STALL_HYSTERESIS, TautGuard, TautState, slip_stall, stall};
 pub use obstacles::{
     ObstacleError, ObstacleHandle, SceneObstacles, add_obstacle, obstacle_collider, obstacle_frame,
     obstacle_shape, obstacle_surface, rotation_of,

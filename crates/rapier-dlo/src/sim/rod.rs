@@ -42,7 +42,7 @@
 
 use crate::scene::{
     DEFAULT_MULTIBODY_LINKS, DloSpec, HeldEnd, InitialShape, Mass, MultibodySolver, SceneError,
-    Stiffness, Vec3, multibody_pieces,
+    Stiffness, Stretch, Vec3, multibody_pieces,
 };
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
@@ -102,6 +102,8 @@ pub struct RodConstants {
     pub bending_rigidity: f32,
     /// Twisting rigidity GJ, N m^2.
     pub twisting_rigidity: f32,
+    /// Axial rigidity EA, N; `None` for an inextensible rod.
+    pub axial_rigidity: Option<f32>,
     /// Kelvin-Voigt relaxation time, s.
     pub damping_time: f32,
 }
@@ -135,6 +137,12 @@ impl RodConstants {
                 (young.get() * i, shear.get() * 2.0 * i)
             }
         };
+        let axial_rigidity = match spec.stretch {
+            Stretch::Inextensible => None,
+            // E A = E I (A / I) with A / I = 4 / r^2 for a solid round section.
+            Stretch::Section => Some(4.0 * bending_rigidity / (radius * radius)),
+            Stretch::AxialRigidity(ea) => Some(ea.get()),
+        };
         RodConstants {
             links,
             link_length: length / links as f32,
@@ -143,6 +151,7 @@ impl RodConstants {
             link_mass: total_mass / links as f32,
             bending_rigidity,
             twisting_rigidity,
+            axial_rigidity,
             damping_time: spec.damping_time.get(),
         }
     }
@@ -150,8 +159,27 @@ impl RodConstants {
     /// Angular spring stiffness of joint `j` (0 = the clamp at the fixed end) as
     /// `(twist, bend)` in N m / rad.
     pub fn joint_stiffness(&self, j: usize) -> (f32, f32) {
-        let span = if j == 0 { 0.5 } else { 1.0 } * self.link_length;
+        let span = self.joint_span(j);
         (self.twisting_rigidity / span, self.bending_rigidity / span)
+    }
+
+    /// Axial spring stiffness of joint `j` in N/m, `EA / span` with the span of
+    /// [`RodConstants::joint_stiffness`]: each joint stretches for the rod between the two
+    /// lumped masses it joins, so a rod hanging under its own weight stretches exactly
+    /// `W L / 2 EA`. `None` for an inextensible rod.
+    pub fn joint_axial_stiffness(&self, j: usize) -> Option<f32> {
+        self.axial_rigidity.map(|ea| ea / self.joint_span(j))
+    }
+
+    /// Whether the rod's joints stretch.
+    pub fn is_extensible(&self) -> bool {
+        self.axial_rigidity.is_some()
+    }
+
+    /// The length of rod joint `j` stands for: a link between two link centres, half a link
+    /// from the clamp (the fixed end) to the first centre.
+    fn joint_span(&self, j: usize) -> f32 {
+        (if j == 0 { 0.5 } else { 1.0 }) * self.link_length
     }
 }
 
@@ -313,6 +341,8 @@ pub struct Dlo {
     near_gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
     /// The fixed body nails attach to, made on the first nail.
     nail_base: Option<RigidBodyHandle>,
+    /// Whether the anchor is a fixed body (the clamp), not a free root.
+    anchor_is_fixed: bool,
     nails: Vec<Option<Nail>>,
     /// First link of each multibody, from the fixed end; the first is 0.
     segment_starts: Vec<usize>,
@@ -377,6 +407,7 @@ impl Dlo {
             gripper: None,
             near_gripper: None,
             nail_base: None,
+            anchor_is_fixed: !free_root,
             nails: Vec::new(),
             segment_starts,
         };
@@ -450,11 +481,12 @@ impl Dlo {
                 let link = mb
                     .link_mut(j - range.start + first_id)
                     .expect("one multibody link per DLO link");
-                link.joint.apply_displacement(&joint_turns[j].to_array());
-                let (k_twist, k_bend) = c.joint_stiffness(j);
-                link.joint.set_spring(3, k_twist, 0.0);
-                link.joint.set_spring(4, k_bend, 0.0);
-                link.joint.set_spring(5, k_bend, 0.0);
+                // An extensible joint's free coordinates are its stretch, then its turn.
+                let turn = joint_turns[j].to_array();
+                let displacement = [0.0, turn[0], turn[1], turn[2]];
+                let axial = usize::from(!c.is_extensible());
+                link.joint.apply_displacement(&displacement[axial..]);
+                set_joint_springs(&mut link.joint, &c, j, [0.0; 3]);
             }
             mb.forward_kinematics(bodies, true);
             mb.update_rigid_bodies(bodies, true);
@@ -470,6 +502,11 @@ impl Dlo {
             }
             for (j, &id) in jointed.zip(&ids) {
                 let (k_twist, k_bend) = c.joint_stiffness(j);
+                let mut id = id;
+                if let Some(k_axial) = c.joint_axial_stiffness(j) {
+                    damping[id] = c.damping_time * k_axial;
+                    id += 1;
+                }
                 damping[id] = c.damping_time * k_twist;
                 damping[id + 1] = c.damping_time * k_bend;
                 damping[id + 2] = c.damping_time * k_bend;
@@ -509,10 +546,8 @@ impl Dlo {
                 renormalise_joint_rotation(&mut link.joint);
                 let q = link.joint.coords();
                 let log = link.joint.joint_rot().to_scaled_axis();
-                let (k_twist, k_bend) = c.joint_stiffness(j);
-                link.joint.set_spring(3, k_twist, q[3] - log.x);
-                link.joint.set_spring(4, k_bend, q[4] - log.y);
-                link.joint.set_spring(5, k_bend, q[5] - log.z);
+                let rest = [q[3] - log.x, q[4] - log.y, q[5] - log.z];
+                set_joint_springs(&mut link.joint, &c, j, rest);
             }
         }
     }
@@ -578,16 +613,67 @@ impl Dlo {
         end: HeldEnd,
         params: &IntegrationParameters,
     ) -> Option<Vector> {
+        let substep = params.dt / params.num_solver_iterations.max(1) as f32;
+        self.gripper_wrench(bodies, impulse_joints, end, substep)
+            .map(|(force, _)| force)
+    }
+
+    /// The wrench the gripper holding `end` exerted on the rope through its weld in the last
+    /// physics step, each substep `substep` seconds long (`None` without that gripper): the
+    /// force in N and the torque about the gripper's origin in N m, world axes. What a
+    /// force-torque sensor between the gripper and the rope reads; see
+    /// [`Dlo::gripper_force`].
+    pub fn gripper_wrench(
+        &self,
+        bodies: &RigidBodySet,
+        impulse_joints: &ImpulseJointSet,
+        end: HeldEnd,
+        substep: f32,
+    ) -> Option<(Vector, Vector)> {
         let (gripper, weld) = match end {
             HeldEnd::Near => self.near_gripper?,
             HeldEnd::Far => self.gripper?,
         };
         let impulses = impulse_joints.get(weld)?.impulses;
-        let substep = params.dt / params.num_solver_iterations.max(1) as f32;
-        // The weld's frame on the gripper is the gripper's own; its impulse acts on the gripper
-        // (the first body), the rope gets the opposite.
+        let rotation = bodies[gripper].rotation();
         let linear = Vector::new(impulses[0], impulses[1], impulses[2]);
-        Some(-(bodies[gripper].rotation() * linear) / substep)
+        let angular = Vector::new(impulses[3], impulses[4], impulses[5]);
+        Some((
+            -(rotation * linear) / substep,
+            -(rotation * angular) / substep,
+        ))
+    }
+
+    /// The arc length of the nearest point held in place along the rope from `end` (a nail,
+    /// the clamp, the other end's gripper), m; `None` when nothing else holds it.
+    pub fn nearest_held(&self, end: HeldEnd) -> Option<f32> {
+        let c = &self.constants;
+        let nails = self
+            .nails
+            .iter()
+            .flatten()
+            .map(|n| (n.link as f32 + 0.5) * c.link_length + n.local.x);
+        match end {
+            HeldEnd::Far => {
+                let near_held = self.near_gripper.is_some() || self.anchor_is_fixed;
+                nails.chain(near_held.then_some(0.0)).reduce(f32::max)
+            }
+            HeldEnd::Near => nails
+                .chain(self.gripper.is_some().then_some(c.length))
+                .reduce(f32::min),
+        }
+    }
+
+    /// The length of rope between `end` and [`Dlo::nearest_held`], m; the whole rope when
+    /// nothing else holds it. The span whose stiffness resists the gripper at `end` when the
+    /// rope is pulled taut.
+    pub fn free_span(&self, end: HeldEnd) -> f32 {
+        let length = self.constants.length;
+        match (end, self.nearest_held(end)) {
+            (_, None) => length,
+            (HeldEnd::Far, Some(s)) => length - s,
+            (HeldEnd::Near, Some(s)) => s,
+        }
     }
 
     /// Every link's pose, from the fixed end, appended to `out` as 7 numbers per link: the
@@ -640,6 +726,27 @@ impl Dlo {
         far.max(near)
     }
 
+    /// How far the grasp of the gripper holding `end` has given (`None` without that gripper):
+    /// from the point of the rope it holds to the gripper, m, and the rotation vector from
+    /// the held body's orientation to the gripper's, rad, world axes. Zero for a weld that
+    /// holds exactly; Rapier's iterative solve leaves a residual that grows with the load.
+    pub fn grip_offset(&self, bodies: &RigidBodySet, end: HeldEnd) -> Option<(Vector, Vector)> {
+        let (gripper, held, held_point) = match end {
+            HeldEnd::Near => {
+                let (g, _) = self.near_gripper?;
+                (g, self.anchor, bodies[self.anchor].translation())
+            }
+            HeldEnd::Far => {
+                let (g, _) = self.gripper?;
+                let last = *self.links.last().expect("at least one link");
+                (g, last, self.point_at(bodies, self.constants.length))
+            }
+        };
+        let gripper = &bodies[gripper];
+        let turn = (*gripper.rotation() * bodies[held].rotation().inverse()).normalize();
+        Some((gripper.translation() - held_point, turn.to_scaled_axis()))
+    }
+
     /// Rotation between a gripper and the body it holds, radians, the larger of the two with
     /// two grippers (0 without a gripper). Each weld was made with both at the same
     /// orientation, so any angle is the weld giving way.
@@ -657,18 +764,50 @@ impl Dlo {
         far.max(near)
     }
 
-    /// Largest distance between the end of a link and the start of the next one.
+    /// Largest distance between the end of a link and the start of the next one that the rod
+    /// does not model: the whole gap for an inextensible rod; for an extensible one, the part
+    /// across the previous link's axis (its stretch runs along that axis, see
+    /// [`Dlo::elongation`]).
     pub fn max_joint_gap(&self, bodies: &RigidBodySet) -> f32 {
-        let h = 0.5 * self.constants.link_length;
+        let extensible = self.constants.is_extensible();
         let mut gap: f32 = 0.0;
+        self.for_each_joint_gap(bodies, |gap_vector, axis| {
+            let unmodelled = if extensible {
+                gap_vector - axis * gap_vector.dot(axis)
+            } else {
+                gap_vector
+            };
+            gap = gap.max(unmodelled.length());
+        });
+        gap
+    }
+
+    /// How much longer the rod is than at rest, m: the sum of its joints' stretch along the
+    /// links (0 for an inextensible rod, up to the joint gaps Rapier leaves open).
+    pub fn elongation(&self, bodies: &RigidBodySet) -> f32 {
+        let mut stretch = 0.0;
+        self.for_each_joint_gap(bodies, |gap_vector, axis| {
+            stretch += gap_vector.dot(axis);
+        });
+        stretch
+    }
+
+    /// Calls `f(gap, axis)` for each joint, from the fixed end: the vector from the end of the
+    /// body before it (the anchor for the first) to the start of the link after it, and the
+    /// unit axis of the body before it.
+    fn for_each_joint_gap(&self, bodies: &RigidBodySet, mut f: impl FnMut(Vector, Vector)) {
+        let h = 0.5 * self.constants.link_length;
+        let start_of = |link: RigidBodyHandle| *bodies[link].position() * Vector::new(-h, 0.0, 0.0);
+        let anchor = bodies[self.anchor].position();
+        f(
+            start_of(self.links[0]) - anchor.translation,
+            anchor.rotation * Vector::X,
+        );
         for pair in self.links.windows(2) {
-            let a = *bodies[pair[0]].position() * Vector::new(h, 0.0, 0.0);
-            let b = *bodies[pair[1]].position() * Vector::new(-h, 0.0, 0.0);
-            gap = gap.max((a - b).length());
+            let before = bodies[pair[0]].position();
+            let end = *before * Vector::new(h, 0.0, 0.0);
+            f(start_of(pair[1]) - end, before.rotation * Vector::X);
         }
-        let root = bodies[self.anchor].translation();
-        let first = *bodies[self.links[0]].position() * Vector::new(-h, 0.0, 0.0);
-        gap.max((root - first).length())
     }
 
     /// The closest approach of two links that are not neighbours: the pair `(i, j)`, `i + 1 <
@@ -816,6 +955,19 @@ impl Dlo {
 /// from the normalised rotation (its accumulated coordinates restart at `log R`, which the
 /// springs are re-centred on anyway). Velocities live in the multibody, not the joint, and are
 /// untouched.
+/// Sets rod joint `j`'s springs: bending and twisting about `rest` (the spring coordinates of
+/// a straight rod, see [`Dlo::prepare_step`]), and an extensible rod's axial spring at zero
+/// stretch.
+fn set_joint_springs(joint: &mut MultibodyJoint, c: &RodConstants, j: usize, rest: [f32; 3]) {
+    let (k_twist, k_bend) = c.joint_stiffness(j);
+    joint.set_spring(3, k_twist, rest[0]);
+    joint.set_spring(4, k_bend, rest[1]);
+    joint.set_spring(5, k_bend, rest[2]);
+    if let Some(k_axial) = c.joint_axial_stiffness(j) {
+        joint.set_spring(0, k_axial, 0.0);
+    }
+}
+
 fn renormalise_joint_rotation(joint: &mut MultibodyJoint) {
     let rotation = joint.joint_rot();
     if (rotation.length_squared() - 1.0).abs() <= 1e-6 {
@@ -934,7 +1086,13 @@ fn insert_links(
         } else {
             Vector::new(h, 0.0, 0.0)
         };
-        let joint = SphericalJointBuilder::new()
+        // Spherical, and sliding along the parent's axis where the rod stretches.
+        let locked = if c.is_extensible() {
+            JointAxesMask::LIN_Y | JointAxesMask::LIN_Z
+        } else {
+            JointAxesMask::LIN_AXES
+        };
+        let joint = GenericJointBuilder::new(locked)
             .local_anchor1(anchor1)
             .local_anchor2(Vector::new(-h, 0.0, 0.0))
             .contacts_enabled(false);
@@ -978,7 +1136,7 @@ fn ignore_close_neighbours(sets: &mut RapierSets<'_>, links: &[RigidBodyHandle],
 /// twice the stiffness gives the rod's torque `k * angle`. A piece is a multibody unless it is
 /// one link after the first piece.
 fn junction_between_pieces(
-    joint: SphericalJointBuilder,
+    joint: GenericJointBuilder,
     c: &RodConstants,
     segment_starts: &[usize],
     piece: usize,
@@ -1004,7 +1162,12 @@ fn junction_between_pieces(
             .set_motor_model(axis, MotorModel::ForceBased)
             .set_motor_position(axis, 0.0, k, c.damping_time * k / scale);
     }
-    junction.into()
+    if let Some(k_axial) = c.joint_axial_stiffness(i) {
+        junction
+            .set_motor_model(JointAxis::LinX, MotorModel::ForceBased)
+            .set_motor_position(JointAxis::LinX, 0.0, k_axial, c.damping_time * k_axial);
+    }
+    junction
 }
 
 /// A kinematic gripper at `pose`, welded to `held` at `held_anchor` along the link's axis.

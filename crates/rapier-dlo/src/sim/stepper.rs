@@ -3,17 +3,19 @@
 //!
 //! [`DloStepper`] owns a [`Dlo`], its [`FeatureTracker`] and [`CommandLimits`], and the control
 //! clock (physics steps per control period, read from the world's integration parameters).
-//! Before every physics step it re-centres the rod's springs; once per control period it checks
-//! the physical invariants ([`InvariantMonitor`]), reads the features and applies a command
-//! (limited) to the gripper. [`super::DloWorld`] (a headless world stepped at the control rate)
+//! Before every physics step it re-centres the rod's springs, reads the wrench each gripper's
+//! weld transmitted and holds each gripper to its force and torque limits ([`super::stall`]);
+//! once per control period it checks the physical invariants ([`InvariantMonitor`]), reads the
+//! features and the grippers' achieved motion, and applies a command (limited) to the grippers. [`super::DloWorld`] (a headless world stepped at the control rate)
 //! and [`crate::plugin::DloPlugin`] (a DLO inside someone else's world) are both thin loops
 //! around it, so the two cannot drift apart.
 
-use super::grippers::{self, ControlledGripper};
+use super::grippers::{self, ControlledGripper, GripperLoad};
 use super::{Dlo, FeatureTracker, InvariantMonitor, SimError, feature_arc_lengths};
-use crate::common::steps_per_control;
+use crate::common::{GripperKind, steps_per_control};
 use crate::scene::{FeatureSpec, InvariantSpec};
-use rapier3d::prelude::{IntegrationParameters, MultibodyJointSet, RigidBodySet};
+use rapier3d::math::{Pose, Vector};
+use rapier3d::prelude::{ImpulseJointSet, IntegrationParameters, MultibodyJointSet, RigidBodySet};
 
 /// A DLO, its features, its controlled grippers and their limits, and its control clock.
 #[derive(Clone, Debug)]
@@ -22,11 +24,26 @@ pub struct DloStepper {
     tracker: FeatureTracker,
     grippers: Vec<ControlledGripper>,
     monitor: InvariantMonitor,
+    /// A grasp slipping past these (m, rad) stalls its gripper: half the invariants' weld
+    /// gap and angle.
+    slip_limits: (f32, f32),
     steps_per_control: usize,
     dt: f32,
+    /// Length of one of the world's substeps, s (the weld's impulse is per substep).
+    substep: f32,
     /// Physics steps prepared since the clock was last reset.
     steps: i64,
     command: Vec<f32>,
+    /// Each gripper's load in the last physics step.
+    loads: Vec<GripperLoad>,
+    /// Each gripper's physics steps stalled since time 0.
+    steps_at_limit: Vec<u64>,
+    /// Each gripper's force and torque stalls ([`super::stall`]).
+    stalls: Vec<Stalls>,
+    /// The grippers' poses at the start of the control period, and the motion they made in
+    /// the last one (`n` values, as the command).
+    period_start: Vec<Pose>,
+    achieved: Vec<f32>,
 }
 
 impl DloStepper {
@@ -51,29 +68,62 @@ impl DloStepper {
             return Err(SimError::NotHeld { end: g.end });
         }
         let arc = feature_arc_lengths(features, dlo.constants().length);
+        let n = grippers::command_dim(&grippers);
         Ok(DloStepper {
             tracker: FeatureTracker::new(arc, features.smoothing.get()),
             dlo,
-            command: vec![0.0; grippers::command_dim(&grippers)],
+            command: vec![0.0; n],
+            loads: vec![GripperLoad::default(); grippers.len()],
+            steps_at_limit: vec![0; grippers.len()],
+            stalls: vec![Stalls::default(); grippers.len()],
+            period_start: Vec::new(),
+            achieved: vec![0.0; n],
             grippers,
             monitor: InvariantMonitor::default(),
+            slip_limits: slip_limits(&InvariantSpec::default()),
             steps_per_control,
             dt: params.dt,
+            substep: params.dt / params.num_solver_iterations.max(1) as f32,
             steps: 0,
         })
     }
 
     /// The same core checking the invariants against `tolerances`.
     pub fn with_invariants(mut self, tolerances: InvariantSpec) -> Self {
+        self.slip_limits = slip_limits(&tolerances);
         self.monitor = InvariantMonitor::new(tolerances);
         self
     }
 
-    /// Call before every physics step: re-centres the springs and counts the step. Returns the
-    /// time (s since the clock's reset) when this step opens a control period, then the caller
-    /// reads the features and sets the next command.
-    pub fn prepare_step(&mut self, multibody_joints: &mut MultibodyJointSet) -> Option<f64> {
+    /// Call before every physics step: re-centres the springs, reads the load each gripper's
+    /// weld transmitted in the last step (from `impulse_joints`) and holds the grippers to
+    /// their force limits, and counts the step. Returns the time (s since the clock's reset)
+    /// when this step opens a control period, then the caller reads the features and sets the
+    /// next command.
+    pub fn prepare_step(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        impulse_joints: &ImpulseJointSet,
+        multibody_joints: &mut MultibodyJointSet,
+    ) -> Option<f64> {
         self.dlo.prepare_step(multibody_joints);
+        for (load, g) in self.loads.iter_mut().zip(&self.grippers) {
+            let (force, torque) = self
+                .dlo
+                .gripper_wrench(bodies, impulse_joints, g.end, self.substep)
+                .unwrap_or_default();
+            *load = GripperLoad {
+                force,
+                torque,
+                stalled: false,
+            };
+        }
+        self.drive_grippers(bodies);
+        if self.steps >= 0 {
+            for (count, load) in self.steps_at_limit.iter_mut().zip(&self.loads) {
+                *count += u64::from(load.stalled);
+            }
+        }
         let opens = self.steps.rem_euclid(self.steps_per_control as i64) == 0;
         let time = self.time();
         self.steps += 1;
@@ -93,6 +143,7 @@ impl DloStepper {
         let period = self.control_period();
         self.tracker
             .update(period, |s, out| dlo.points_at(bodies, s, out));
+        self.measure_achieved(bodies);
         if self.tracker.flat_positions().iter().any(|v| !v.is_finite()) {
             return Err(self.non_finite("feature position"));
         }
@@ -117,15 +168,122 @@ impl DloStepper {
             });
         }
         let horizon = self.control_period();
-        grippers::apply(
+        grippers::limit(
             &self.grippers,
             &self.dlo,
             bodies,
+            &self.loads,
             command,
             horizon,
             &mut self.command,
         );
+        self.drive_grippers(bodies);
         Ok(&self.command)
+    }
+
+    /// Sets each gripper's velocity: the command, stalled ([`super::stall`]) at the
+    /// gripper's force and torque limits under the last step's loads, and where its grasp
+    /// slips past half the weld's tolerances ([`super::slip_stall`]).
+    fn drive_grippers(&mut self, bodies: &mut RigidBodySet) {
+        let c = *self.dlo.constants();
+        let dt = self.dt;
+        // How much the load changes per unit of speed in one step, against `stiffness`.
+        let per_speed = |stiffness: f32| stiffness * (dt + c.damping_time);
+        let (slip_gap, slip_angle) = self.slip_limits;
+        let mut at = 0;
+        let gripper_state = self.grippers.iter().zip(&mut self.loads);
+        for ((g, load), stall) in gripper_state.zip(&mut self.stalls) {
+            let span = self.dlo.free_span(g.end);
+            let (offset, turn) = self.dlo.grip_offset(bodies, g.end).unwrap_or_default();
+            let u = &self.command[at..at + g.kind.command_dim()];
+            let mut linear = Vector::new(u[0], u[1], u[2]);
+            if let Some(limit) = g.limits.max_force {
+                let rate = c
+                    .axial_rigidity
+                    .map_or(0.0, |ea| 0.5 / per_speed(ea / span));
+                (linear, stall.force) = super::stall(linear, load.force, limit, rate, stall.force);
+            }
+            let slipping = super::slip_stall(linear, offset, slip_gap, dt);
+            linear = slipping.unwrap_or(linear);
+            let mut angular = Vector::ZERO;
+            let mut turning = None;
+            if g.kind == GripperKind::SixDof {
+                angular = Vector::new(u[3], u[4], u[5]);
+                if let Some(limit) = g.limits.max_torque {
+                    let stiffness = c.bending_rigidity.max(c.twisting_rigidity) / span;
+                    let rate = 0.5 / per_speed(stiffness);
+                    (angular, stall.torque) =
+                        super::stall(angular, load.torque, limit, rate, stall.torque);
+                }
+                turning = super::slip_stall(angular, turn, slip_angle, dt);
+                angular = turning.unwrap_or(angular);
+            }
+            load.stalled = stall.force.is_some()
+                || stall.torque.is_some()
+                || slipping.is_some()
+                || turning.is_some();
+            self.dlo.set_gripper_twist(bodies, g.end, linear, angular);
+            at += g.kind.command_dim();
+        }
+    }
+
+    /// The grippers' motion over the control period just ended, from their poses.
+    fn measure_achieved(&mut self, bodies: &RigidBodySet) {
+        let period = self.control_period();
+        let poses = self
+            .grippers
+            .iter()
+            .map(|g| self.dlo.gripper_pose(bodies, g.end).unwrap_or_default());
+        let first = self.period_start.is_empty();
+        let mut at = 0;
+        for (i, (g, now)) in self.grippers.iter().zip(poses).enumerate() {
+            if first {
+                self.period_start.push(now);
+                at += g.kind.command_dim();
+                continue;
+            }
+            let start = self.period_start[i];
+            let linear = (now.translation - start.translation) / period;
+            self.achieved[at..at + 3].copy_from_slice(&linear.to_array());
+            if g.kind == GripperKind::SixDof {
+                let turn = (now.rotation * start.rotation.inverse()).normalize();
+                let angular = turn.to_scaled_axis() / period;
+                self.achieved[at + 3..at + 6].copy_from_slice(&angular.to_array());
+            }
+            self.period_start[i] = now;
+            at += g.kind.command_dim();
+        }
+    }
+
+    /// Each gripper's load in the last physics step, in command order: the wrench its weld
+    /// transmitted to the rope (the rope's tension where it is held, and its torque there),
+    /// and whether it stalled.
+    pub fn loads(&self) -> &[GripperLoad] {
+        &self.loads
+    }
+
+    /// Appends the grippers' wrenches to `out`: six values per gripper in command order, the
+    /// force on the rope (N) then the torque (N m), world axes.
+    pub fn wrenches(&self, out: &mut Vec<f32>) {
+        for load in &self.loads {
+            out.extend(load.force.to_array());
+            out.extend(load.torque.to_array());
+        }
+    }
+
+    /// Seconds each gripper, in command order, spent stalled (at its force or torque limit,
+    /// or with its grasp slipping) since time 0.
+    pub fn time_at_limit(&self) -> Vec<f64> {
+        self.steps_at_limit
+            .iter()
+            .map(|&steps| steps as f64 * self.dt as f64)
+            .collect()
+    }
+
+    /// The grippers' motion over the last control period (`n` values, as the command): what
+    /// the command achieved, less than it where a gripper stalled or a weld gave.
+    pub fn achieved(&self) -> &[f32] {
+        &self.achieved
     }
 
     /// Appends the grippers' poses (see [`super::grippers`]) to `out`.
@@ -245,4 +403,20 @@ impl DloStepper {
     pub fn locked(&self) -> Vec<bool> {
         self.grippers.iter().flat_map(|g| g.locked()).collect()
     }
+}
+
+/// One gripper's force and torque stalls: the speed each allows along its load while stalled.
+#[derive(Clone, Copy, Debug, Default)]
+struct Stalls {
+    force: Option<f32>,
+    torque: Option<f32>,
+}
+
+/// The slip at which a gripper stalls: half the weld gap (m) and angle (rad) the invariants
+/// allow, leaving the other half for a weld that truly gives way.
+fn slip_limits(tolerances: &InvariantSpec) -> (f32, f32) {
+    (
+        0.5 * tolerances.weld_gap.get(),
+        0.5 * tolerances.weld_angle_deg.get().to_radians(),
+    )
 }

@@ -9,8 +9,8 @@
 //! bodies in a headless run add them with a [`WorldSetup`].
 
 use super::{
-    ControlledGripper, Dlo, DloStepper, InvariantMonitor, NailId, RapierSets, SceneObstacles,
-    SimError, scene_grippers,
+    ControlledGripper, Dlo, DloStepper, GripperLoad, InvariantMonitor, NailId, RapierSets,
+    SceneObstacles, SimError, scene_grippers,
 };
 use crate::common::Feature;
 use crate::common::progress::ProgressFn;
@@ -183,8 +183,11 @@ impl DloWorld {
     /// [`SimError::NonFinite`] when the DLO's state went non-finite in this step,
     /// [`SimError::Engine`] when Rapier or parry panicked (the world must not be stepped again).
     pub fn step_physics(&mut self) -> Result<(), SimError> {
-        self.stepper
-            .prepare_step(&mut self.physics.multibody_joints);
+        self.stepper.prepare_step(
+            &mut self.physics.bodies,
+            &self.physics.impulse_joints,
+            &mut self.physics.multibody_joints,
+        );
         // The stepper's clock now reads the step's end, where moving obstacles must arrive.
         self.obstacles
             .drive(&mut self.physics.bodies, self.stepper.time() as f32);
@@ -243,6 +246,30 @@ impl DloWorld {
         }
         self.stepper.read_features(&self.physics.bodies)?;
         Ok(self.stepper.command())
+    }
+
+    /// Each gripper's load in the last physics step, in command order: the wrench on the rope
+    /// and whether the gripper was at its force or torque limit.
+    pub fn gripper_loads(&self) -> &[GripperLoad] {
+        self.stepper.loads()
+    }
+
+    /// The grippers' wrenches on the rope as six values per gripper (force in N, torque in
+    /// N m, world axes), in command order: the [`crate::control::Observation`] layout.
+    pub fn gripper_wrenches(&self) -> Vec<f32> {
+        let mut out = Vec::new();
+        self.stepper.wrenches(&mut out);
+        out
+    }
+
+    /// Seconds each gripper spent at its force or torque limit since time 0.
+    pub fn time_at_limit(&self) -> Vec<f64> {
+        self.stepper.time_at_limit()
+    }
+
+    /// The grippers' motion over the last control period (`n` values, as the command).
+    pub fn achieved_command(&self) -> &[f32] {
+        self.stepper.achieved()
     }
 
     /// An independent copy of the world in its current state, to try a command on without

@@ -1,0 +1,149 @@
+//! An extensible rod against closed forms: a rod hanging under its own weight stretches
+//! `W L / 2 EA`, one pulled at its tip `F L / EA`, and released it vibrates along its axis at
+//! the fixed-free rod's first longitudinal frequency `sqrt(EA / mu) / 4 L`.
+
+use crate::common;
+
+use rapier_dlo::Scene;
+use rapier_dlo::scene::{Count, MultibodySolver, Stretch};
+use rapier_dlo::sim::DloWorld;
+use rapier3d::math::Vector;
+
+const LENGTH: f32 = 0.5;
+const MASS: f32 = 0.047;
+/// Soft enough that the stretch is a millimetre or more, where f32 positions resolve it.
+const AXIAL_RIGIDITY: f32 = 100.0;
+
+/// A rod clamped at (0, 0, 0.8) hanging straight down, no gripper, gravity `g` along -z.
+fn hanging_rod(links: usize, damping_time: f32, g: f32) -> Scene {
+    let mut scene = common::inline_scene(&format!(
+        "(
+            physics: (dt: 0.016666668, gravity: (0.0, 0.0, {})),
+            dlo: (
+                links: {links}, length: {LENGTH}, radius: 0.002, mass: Total({MASS}),
+                stiffness: Rigidities(bending: 0.01, twisting: 0.008),
+                stretch: AxialRigidity({AXIAL_RIGIDITY}),
+                damping_time: {damping_time},
+                fixed_end: (0.0, 0.0, 0.8), direction: (0.0, 0.0, -1.0), shape: Straight,
+            ),
+            gripper: None,
+            settle_seconds: 3.0,
+            duration: 0.0,
+        )",
+        -g
+    ));
+    scene.dlo.links = Count::new(links).unwrap();
+    scene
+}
+
+fn tip(world: &DloWorld) -> Vector {
+    world.dlo().point_at(&world.physics.bodies, LENGTH)
+}
+
+/// How far below its rest length the tip of the settled rod hangs, m.
+fn settled_stretch(world: &DloWorld) -> f32 {
+    (0.8 - LENGTH) - tip(world).z
+}
+
+#[test]
+fn a_hanging_rod_stretches_by_its_weight_over_twice_its_axial_rigidity() {
+    let expected = MASS * 9.81 * LENGTH / (2.0 * AXIAL_RIGIDITY);
+    for (links, solver) in [
+        (20, MultibodySolver::Articulated),
+        (20, MultibodySolver::Dense),
+        (50, MultibodySolver::Articulated),
+    ] {
+        let mut scene = hanging_rod(links, 0.02, 9.81);
+        scene.physics.multibody_solver = solver;
+        let world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+        let stretch = settled_stretch(&world);
+        let err = (stretch - expected).abs() / expected;
+        println!(
+            "{links} links, {solver:?}: {:.4} mm, W L / 2 EA = {:.4} mm ({:+.3}%); joints' sum {:.4} mm",
+            1e3 * stretch,
+            1e3 * expected,
+            100.0 * (stretch / expected - 1.0),
+            1e3 * world.dlo().elongation(&world.physics.bodies)
+        );
+        assert!(err < 0.01, "{stretch} m against {expected} m");
+        // The stretch is modelled: the joints' lateral gaps stay closed.
+        assert!(world.max_joint_gap() < 1e-6, "{}", world.max_joint_gap());
+    }
+}
+
+#[test]
+fn a_tip_load_stretches_the_rod_by_f_l_over_ea() {
+    // No gravity; a 2 N pull on the last link along the rod. The last half link is rigid, so a
+    // rod of N links stretches F (L - l/2) / EA: 0.5% short of the continuum at 100 links.
+    let force = 2.0;
+    let expected = force * LENGTH / AXIAL_RIGIDITY;
+    let mut world = DloWorld::new(&hanging_rod(100, 0.02, 0.0)).unwrap_or_else(|e| panic!("{e}"));
+    let last = *world.dlo().links().last().unwrap();
+    world.physics.bodies[last].add_force(Vector::new(0.0, 0.0, -force), true);
+    for _ in 0..180 {
+        world.step_physics().unwrap();
+    }
+    let stretch = settled_stretch(&world);
+    let err = (stretch - expected).abs() / expected;
+    println!(
+        "tip load {force} N: {:.4} mm, F L / EA = {:.4} mm ({:+.3}%)",
+        1e3 * stretch,
+        1e3 * expected,
+        100.0 * (stretch / expected - 1.0)
+    );
+    assert!(err < 0.01, "{stretch} m against {expected} m");
+}
+
+#[test]
+fn a_released_rod_vibrates_at_the_first_longitudinal_frequency() {
+    // Stretched by its weight at the default step, then released without gravity or
+    // damping at a fine step: the tip oscillates about the rest length.
+    let mut world = DloWorld::new(&hanging_rod(20, 0.0, 9.81)).unwrap_or_else(|e| panic!("{e}"));
+    let dt = 1e-4;
+    world.physics.gravity = Vector::ZERO;
+    world.physics.integration_parameters.dt = dt;
+    let rest = 0.8 - LENGTH;
+    let mut upward_crossings = Vec::new();
+    let mut below = tip(&world).z - rest;
+    for step in 1..=3000 {
+        world.step_physics().unwrap();
+        let offset = tip(&world).z - rest;
+        if below < 0.0 && offset >= 0.0 {
+            // Linear interpolation between the two samples.
+            let t = (step as f32 - offset / (offset - below)) * dt;
+            upward_crossings.push(t);
+        }
+        below = offset;
+    }
+    assert!(upward_crossings.len() >= 3, "{upward_crossings:?}");
+    let periods = upward_crossings.len() - 1;
+    let period = (upward_crossings[periods] - upward_crossings[0]) / periods as f32;
+    let mu = MASS / LENGTH;
+    let expected = (AXIAL_RIGIDITY / mu).sqrt() / (4.0 * LENGTH);
+    let err = (1.0 / period - expected).abs() / expected;
+    println!(
+        "axial vibration: {:.3} Hz, sqrt(EA / mu) / 4L = {expected:.3} Hz ({:+.2}%) over {periods} periods",
+        1.0 / period,
+        100.0 * (1.0 / period / expected - 1.0)
+    );
+    assert!(err < 0.02, "{} Hz against {expected} Hz", 1.0 / period);
+}
+
+#[test]
+fn a_section_rope_stretches_as_a_solid_rod_of_its_bending_material() {
+    // E A = 4 EI / r^2: 0.01 N m^2 over a 2 mm radius is 10 kN.
+    let mut scene = hanging_rod(20, 0.02, 9.81);
+    scene.dlo.stretch = Stretch::Section;
+    let world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let c = world.dlo().constants();
+    assert!((c.axial_rigidity.unwrap() - 1.0e4).abs() < 1.0);
+    let expected = MASS * 9.81 * LENGTH / (2.0 * 1.0e4);
+    let stretch = world.dlo().elongation(&world.physics.bodies);
+    println!(
+        "section rope: {:.3} um, W L / 2 EA = {:.3} um",
+        1e6 * stretch,
+        1e6 * expected
+    );
+    // Micrometres at 0.3-0.8 m are a few f32 steps per joint: 10%, not 1%.
+    assert!((stretch - expected).abs() < 0.1 * expected, "{stretch}");
+}

@@ -1,0 +1,112 @@
+//! A taut rope is a state, not a failure: a gripper pulled past the rope's length stalls at its
+//! force limit or where its grasp slips, and follows its command again once it eases off; the
+//! wrench it reads is the load it holds.
+
+use crate::common;
+
+use rapier_dlo::Scene;
+use rapier_dlo::scene::{Count, InvariantSpec, Positive, Stretch};
+use rapier_dlo::sim::DloWorld;
+
+/// Task 1's rope with the workspace removed, so nothing but the rope stops the gripper.
+fn unbounded_task1(stretch: Stretch) -> Scene {
+    let mut scene = common::shipped_scene("task1_fixed_target.ron");
+    scene.dlo.stretch = stretch;
+    scene.gripper.as_mut().unwrap().workspace = None;
+    scene
+}
+
+#[test]
+fn pulled_past_its_length_the_gripper_stalls_instead_of_breaking_the_rope() {
+    let weld_tolerance = InvariantSpec::default().weld_gap.get();
+    for stretch in [Stretch::Inextensible, Stretch::Section] {
+        let mut world = DloWorld::new(&unbounded_task1(stretch)).unwrap_or_else(|e| panic!("{e}"));
+        // 4 s away from the clamp at full speed: 40 cm past a rope whose chord is 2 cm short.
+        let mut widest: f32 = 0.0;
+        for k in 0..40 {
+            world
+                .step_command(&[0.1, 0.0, 0.0])
+                .unwrap_or_else(|e| panic!("{stretch:?}, control step {k}: {e}"));
+            widest = widest.max(world.gripper_gap());
+        }
+        let stalled = world.time_at_limit()[0];
+        let achieved = world.achieved_command()[0];
+        println!(
+            "{stretch:?}: stalled {stalled:.2} s of 4, weld gap at most {:.2} mm, tension {:.1} N, achieved {achieved:.3} m/s",
+            1e3 * widest,
+            world.gripper_loads()[0].force.length()
+        );
+        assert!(stalled > 3.0, "{stretch:?}: stalled only {stalled} s");
+        assert!(widest < weld_tolerance, "{stretch:?}: {widest} m");
+        // The pull is not followed: the gripper holds or gives way.
+        assert!(
+            achieved <= 0.0,
+            "{stretch:?}: still pulling at {achieved} m/s"
+        );
+        assert!(world.gripper_loads()[0].stalled);
+
+        // Eased off, it follows its command again, exactly.
+        for _ in 0..20 {
+            world.step_command(&[-0.05, 0.02, 0.0]).unwrap();
+        }
+        assert!(!world.gripper_loads()[0].stalled);
+        let achieved = world.achieved_command();
+        assert!((achieved[0] + 0.05).abs() < 1e-4 && (achieved[1] - 0.02).abs() < 1e-4);
+    }
+}
+
+#[test]
+fn the_force_limit_holds_the_tension_of_a_stretching_rope() {
+    // A stretchy rope (E A = 200 N) held by a weld solved to convergence (64 iterations), so
+    // the arm's 3 N limit, not the grasp, is what stops it.
+    let limit = 3.0;
+    let mut scene = unbounded_task1(Stretch::AxialRigidity(Positive::new(200.0).unwrap()));
+    scene.physics.joint_iterations = Count::new(64).unwrap();
+    scene.gripper.as_mut().unwrap().max_force = Some(Positive::new(limit).unwrap());
+    let mut world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let mut tensions = Vec::new();
+    for _ in 0..30 {
+        world.step_command(&[0.1, 0.0, 0.0]).unwrap();
+        tensions.push(world.gripper_loads()[0].force.length());
+    }
+    let peak = tensions.iter().copied().fold(0.0, f32::max);
+    let last = *tensions.last().unwrap();
+    let stretch = world.dlo().elongation(&world.physics.bodies);
+    println!(
+        "limit {limit} N: tension peaks at {peak:.2} N, ends at {last:.2} N, the rope {:.1} mm longer, weld gap {:.2} mm",
+        1e3 * stretch,
+        1e3 * world.gripper_gap()
+    );
+    assert!((last - limit).abs() < 0.1 * limit, "{last} N");
+    // One physics step of overshoot at most: E A / L times the speed times dt is 0.7 N.
+    assert!(peak < limit + 1.0, "{peak} N");
+    // The stretch carries the load, the grasp does not slip.
+    assert!(world.gripper_gap() < 0.5 * InvariantSpec::default().weld_gap.get());
+    assert!(stretch > 0.5 * limit * 0.5 / 200.0, "{stretch} m");
+}
+
+#[test]
+fn the_gripper_reads_the_weight_it_holds() {
+    // A rope hanging from the gripper, its lower end free: the tension at the gripper is the
+    // rope's weight, pointing up (the gripper pulls the rope up). A free end carries the
+    // multibody's root, one more link's mass: 21 links' worth.
+    let scene = common::inline_scene(
+        "(
+            dlo: (
+                links: 20, length: 0.5, radius: 0.005, mass: Total(0.047), near_end: Free,
+                fixed_end: (0.0, 0.0, 0.1), direction: (0.0, 0.0, 1.0), shape: Straight,
+            ),
+            gripper: (),
+            settle_seconds: 3.0,
+        )",
+    );
+    let world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let weight = 0.047 * 21.0 / 20.0 * 9.81;
+    let force = world.gripper_loads()[0].force;
+    let wrench = world.gripper_wrenches();
+    println!("hanging rope: gripper force {force:?} N, weight {weight:.4} N");
+    assert!((force.z - weight).abs() < 0.02 * weight, "{force:?}");
+    assert!(force.x.abs() < 1e-3 && force.y.abs() < 1e-3, "{force:?}");
+    assert_eq!(wrench[..3], force.to_array()[..]);
+    assert!(!world.gripper_loads()[0].stalled);
+}
