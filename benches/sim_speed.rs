@@ -20,6 +20,12 @@
 //! `--pyelastica PYTHON` (a Python with `pyelastica`) the same two experiments run in
 //! PyElastica's Cosserat rod (`benches/reference/pyelastica_beam.py`) in the same run.
 //!
+//! Then an extensible rod's cost (`-- --stretch` runs only that part): the free-motion scene at
+//! 20, 50 and 100 links with the rod inextensible, `Section` (E A = 4 EI / r^2) and a stiff
+//! cable's E A = 1e5 N, interleaved in this process; it prints each one's wall-time ratio to
+//! the inextensible rod's, its features' RMS distance from the inextensible run, and the stiff
+//! cantilever's static tip drop against the elastica with each stretch.
+//!
 //! `cargo bench --bench sim_speed` (about 10 minutes; `-- --quick` for 20 and 50 links in
 //! about a minute). Options: `--out DIR` (default `out/sim_speed`), `--json FILE`, and
 //! `--mujoco PYTHON` (a Python with `mujoco<4`) to run MuJoCo's cable
@@ -277,6 +283,78 @@ fn self_collision_cost(link_counts: &[usize], rounds: usize) {
                 2e3 * scene.dlo.radius.get()
             );
         }
+    }
+}
+
+/// The stretch settings [`stretch_cost`] compares, as scene text and as scene values.
+const STRETCHES: [(&str, &str); 3] = [
+    ("inextensible", "Inextensible"),
+    ("section", "Section"),
+    ("EA 1e5 N", "AxialRigidity(100000)"),
+];
+
+/// Wall seconds of the free-motion scene with each of [`STRETCHES`], `rounds` times each,
+/// interleaved; prints the medians, their ratio to the inextensible rod and the features' RMS
+/// distance from the inextensible run; then the stiff cantilever's tip drop with each.
+fn stretch_cost(link_counts: &[usize], rounds: usize) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let base = Scene::load(dir.join("free_motion.ron")).expect("shipped scene");
+    println!(
+        "
+stretch: 10 s of free motion, {rounds} rounds interleaved
+{:<14} {:>5} {:>9} {:>13} {:>16}",
+        "rod", "links", "wall, s", "/ inextensible", "RMS from it, mm"
+    );
+    for &links in link_counts {
+        let scene = scene(&base, links, 10.0);
+        let mut times = vec![Vec::new(); STRETCHES.len()];
+        let mut features = vec![Vec::new(); STRETCHES.len()];
+        for _ in 0..rounds {
+            for (k, (_, text)) in STRETCHES.iter().enumerate() {
+                let mut scene = scene.clone();
+                scene.dlo.stretch = ron::from_str(text).expect("a stretch");
+                let mut run = Vec::new();
+                let s = run_scripted(&scene, &RunOptions::default(), |w| {
+                    run.push(w.flat_features().to_vec())
+                })
+                .expect("the scene runs");
+                assert!(s.blow_up.is_none(), "{text}: {:?}", s.blow_up);
+                times[k].push(s.wall_seconds);
+                features[k] = run;
+            }
+        }
+        let medians: Vec<f64> = times.iter_mut().map(|t| median(t)).collect();
+        for (k, (name, _)) in STRETCHES.iter().enumerate() {
+            let rms = feature_rms_distance(&features[k], &features[0]).expect("same periods");
+            println!(
+                "{name:<14} {links:>5} {:>9.3} {:>13.2} {:>16.3}",
+                medians[k],
+                medians[k] / medians[0],
+                1e3 * rms
+            );
+        }
+    }
+    let reference = beam::elastica_tip_deflection(
+        beam::LENGTH,
+        beam::MASS * 9.81 / beam::LENGTH,
+        beam::STIFF_BENDING,
+    );
+    println!(
+        "
+stiff cantilever, 20 links, dt 1/60: static tip drop against the elastica's {:.3} mm",
+        1e3 * reference
+    );
+    for (name, text) in STRETCHES {
+        let setting = BeamSetting {
+            stretch: text,
+            ..BeamSetting::stiff()
+        };
+        let drop = setting.tip_drop(20.0).expect("the cantilever settles");
+        println!(
+            "{name:<14} {:>9.3} mm ({:+.2}%)",
+            1e3 * drop,
+            100.0 * (drop / reference - 1.0)
+        );
     }
 }
 
@@ -555,6 +633,10 @@ fn main() {
         self_collision_cost(&[20, 50, 100], 5);
         return;
     }
+    if args.iter().any(|a| a == "--stretch") {
+        stretch_cost(&[20, 50, 100], 5);
+        return;
+    }
     let pyelastica = arg(&args, "--pyelastica");
     if args.iter().any(|a| a == "--beam") {
         let rows = beam_comparison(pyelastica.as_deref());
@@ -734,6 +816,7 @@ fn main() {
         ..Panel::default()
     };
     self_collision_cost(&[20, 50, 100], if quick { 1 } else { 5 });
+    stretch_cost(&[20, 50, 100], if quick { 1 } else { 5 });
     let beam_rows = beam_comparison(pyelastica.as_deref());
     let png = out.join("cost_per_step.png");
     match draw_grid(&png, "free motion", &[panel], 1, (760, 520)) {

@@ -122,6 +122,8 @@ pub struct BeamSetting {
     pub dt: f64,
     /// Solver substeps.
     pub substeps: usize,
+    /// `dlo.stretch` as written in a scene: `Inextensible`, `Section`, `AxialRigidity(EA)`.
+    pub stretch: &'static str,
 }
 
 impl BeamSetting {
@@ -135,6 +137,7 @@ impl BeamSetting {
             mass: MASS,
             dt: 1.0 / 60.0,
             substeps: 1,
+            stretch: "Inextensible",
         }
     }
 
@@ -147,6 +150,7 @@ impl BeamSetting {
             mass,
             dt,
             substeps,
+            stretch,
         } = *self;
         // A link must stay longer than the rope is thick.
         let radius = (0.4 * LENGTH / links as f64).min(0.005);
@@ -158,7 +162,7 @@ impl BeamSetting {
                               multibody_solver: {solver}, gravity: (0, 0, {})),
                     dlo: (links: {links}, length: {LENGTH}, radius: {radius}, mass: Total({mass}),
                           stiffness: Rigidities(bending: {bending}, twisting: {bending}),
-                          fixed_end: (0, 0, 1), direction: (1, 0, 0), {body}),
+                          stretch: {stretch}, fixed_end: (0, 0, 1), direction: (1, 0, 0), {body}),
                     gripper: None,
                     {rest}
                 )",

@@ -7,19 +7,24 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// Header of a run's CSV log for the features and grippers of `layout` (numbered from 1, as
-/// everywhere): the paper's one translating gripper logs `u_x, u_y, u_z, r_x, r_y, r_z`, other
-/// grippers their command and pose columns as in data sets (`u1_vx, .., g1_x, ..`).
+/// everywhere): the paper's one translating gripper logs `u_x, u_y, u_z, r_x, r_y, r_z`, the
+/// motion it achieved `a_x, a_y, a_z` and the rope's tension there `tension` (N); other
+/// grippers their command and pose columns as in data sets (`u1_vx, .., g1_x, ..`), the
+/// achieved motion as the command's columns with `a` for `u` (`a1_vx, ..`) and `tension1, ..`.
 pub fn log_header(layout: &Layout) -> String {
     let mut h = String::from("t,target,yd_x,yd_y,yd_z,dy_x,dy_y,dy_z,dy_norm");
     if rapier_dlo::common::gripper_kinds::is_papers(&layout.grippers) {
-        h.push_str(",u_x,u_y,u_z,r_x,r_y,r_z");
+        h.push_str(",u_x,u_y,u_z,r_x,r_y,r_z,a_x,a_y,a_z,tension");
     } else {
-        for name in layout
-            .command_columns()
-            .iter()
-            .chain(&layout.pose_columns())
-        {
+        let commands = layout.command_columns();
+        for name in commands.iter().chain(&layout.pose_columns()) {
             let _ = write!(h, ",{name}");
+        }
+        for name in &commands {
+            let _ = write!(h, ",a{}", name.strip_prefix('u').unwrap_or(name));
+        }
+        for g in 1..=layout.grippers.len() {
+            let _ = write!(h, ",tension{g}");
         }
     }
     for i in 1..=layout.m {
@@ -74,7 +79,10 @@ pub fn write_log(path: &Path, run: &TaskRun, layout: &Layout) -> Result<(), Writ
             let _ = write!(text, ",{v}");
         }
         let _ = write!(text, ",{}", r.dy.as_dvec3().length());
-        for v in r.command.iter().chain(&r.grippers) {
+        for v in r.command.iter().chain(&r.grippers).chain(&r.achieved) {
+            let _ = write!(text, ",{v}");
+        }
+        for v in &r.tension {
             let _ = write!(text, ",{v}");
         }
         for v in &r.features {

@@ -102,6 +102,11 @@ pub struct LogRow {
     pub command: Vec<f32>,
     /// The grippers' poses (see [`rapier_dlo::sim::DloWorld::gripper_poses`]).
     pub grippers: Vec<f32>,
+    /// The motion the grippers achieved over the period, laid out as `command`: less than it
+    /// where a gripper stalled on a taut rope.
+    pub achieved: Vec<f32>,
+    /// The rope's tension at each gripper at the end of the period, N.
+    pub tension: Vec<f32>,
     /// Feature positions, `3 m` values.
     pub features: Vec<f32>,
     /// Every link's pose, 7 values per link (see [`rapier_dlo::sim::Dlo::link_poses`]).
@@ -157,6 +162,17 @@ pub struct TaskRunSummary {
     pub max_nail_drift_m: f64,
     /// Largest norm of a gripper's linear command, m/s.
     pub max_command_m_s: f64,
+    /// How far the grippers were commanded to travel, summed over grippers and control steps,
+    /// m: the linear commands' norms times the control period.
+    pub commanded_travel_m: f64,
+    /// How far the grippers travelled, m, counted as `commanded_travel_m`: less than it where a
+    /// gripper stalled.
+    pub achieved_travel_m: f64,
+    /// Seconds each gripper spent stalled (at its force limit, or its grasp slipping on a
+    /// taut rope), in command order.
+    pub time_at_limit_s: Vec<f64>,
+    /// The rope's largest tension at a gripper over the run, N.
+    pub max_tension_n: f64,
     /// RMS of `||e_w||` over the run, m/s.
     pub rms_model_error_m_s: f64,
     /// Simulated seconds.
@@ -563,10 +579,22 @@ impl TaskRunner {
             }
             Err(e) => return Err(e.into()),
         };
+        let achieved = world.achieved_command().to_vec();
+        let period = self.period;
         for &at in &self.linear_blocks {
             let v = Vec3::from_slice(&self.last_command[at..at + 3]);
             self.summary.max_command_m_s = self.summary.max_command_m_s.max(v.length() as f64);
+            self.summary.commanded_travel_m += v.length() as f64 * period;
+            let moved = Vec3::from_slice(&achieved[at..at + 3]);
+            self.summary.achieved_travel_m += moved.length() as f64 * period;
         }
+        let tension: Vec<f32> = world
+            .gripper_loads()
+            .iter()
+            .map(|l| l.force.length())
+            .collect();
+        let largest = tension.iter().copied().fold(0.0, f32::max) as f64;
+        self.summary.max_tension_n = self.summary.max_tension_n.max(largest);
         for &nail in &self.nails {
             self.summary.max_nail_drift_m = self
                 .summary
@@ -580,6 +608,8 @@ impl TaskRunner {
             dy,
             command: self.last_command.clone(),
             grippers: world.gripper_poses(),
+            achieved,
+            tension,
             features,
             link_poses: world.link_poses(),
             model_error,
@@ -607,6 +637,7 @@ impl TaskRunner {
         }
         summary.sim_seconds = world.time();
         summary.invariants = world.invariants().run_maxima();
+        summary.time_at_limit_s = world.time_at_limit();
         summary.wall_seconds = self.clock.elapsed().as_secs_f64();
         summary.rms_tracking_error_m =
             (self.tracking_n > 0).then(|| (self.tracking_sq / self.tracking_n as f64).sqrt());

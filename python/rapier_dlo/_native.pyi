@@ -70,6 +70,19 @@ class World:
     @property
     def command(self) -> FloatArray: ...
     @property
+    def achieved_command(self) -> FloatArray:
+        """(n,): the grippers' motion over the last period; less than `command` where one stalled."""
+    @property
+    def gripper_wrenches(self) -> FloatArray:
+        """(g, 6): each gripper's force (N) then torque (N m) on the rope, world axes."""
+    @property
+    def tension(self) -> FloatArray:
+        """(g,), N."""
+    @property
+    def stalled(self) -> list[bool]: ...
+    @property
+    def time_at_limit(self) -> list[float]: ...
+    @property
     def arc_lengths(self) -> FloatArray: ...
     @property
     def time(self) -> float: ...
@@ -192,7 +205,12 @@ class Controller:
     ) -> Optional[FloatArray]: ...
 
 class TaskEnv:
-    def __init__(self, scene: Scene, randomize: Optional[Mapping[str, tuple[float, float]]] = None) -> None: ...
+    def __init__(
+        self,
+        scene: Scene,
+        randomize: Optional[Mapping[str, tuple[float, float]]] = None,
+        tension_weight: float = 0.0,
+    ) -> None: ...
     def reset(self, seed: Optional[int] = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]: ...
     def step(self, action: ArrayLike) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]: ...
     def observation(self) -> dict[str, np.ndarray]: ...
@@ -223,7 +241,11 @@ class TaskEnv:
 
 class VecTaskEnv:
     def __init__(
-        self, scene: Scene, num_envs: int, randomize: Optional[Mapping[str, tuple[float, float]]] = None
+        self,
+        scene: Scene,
+        num_envs: int,
+        randomize: Optional[Mapping[str, tuple[float, float]]] = None,
+        tension_weight: float = 0.0,
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...
@@ -231,7 +253,15 @@ class VecTaskEnv:
     def step(
         self, actions: ArrayLike
     ) -> tuple[
-        dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[Optional[str]]
+        dict[str, np.ndarray],
+        np.ndarray,
+        np.ndarray,
+        np.ndarray,
+        np.ndarray,
+        np.ndarray,
+        np.ndarray,
+        np.ndarray,
+        list[Optional[str]],
     ]: ...
     def observe(self) -> dict[str, np.ndarray]: ...
 

@@ -19,10 +19,15 @@ Action: the grippers' velocities (n,), m/s (and rad/s), bounded by each gripper'
 (1 m/s and pi rad/s without one); the scene's workspace and locked axes apply after.
 
 Reward: minus the error after the step, the largest distance in metres of a target feature
-from its goal point. ``terminated`` when the goal is reached (the error below the task's
-tolerance; a path once its last waypoint's time has passed; a sequence when its last target is
-nailed) or the physics failed (``info["failure"]`` says why); ``truncated`` at the task's
-duration. ``info`` has ``error``, ``time``, ``steps``, ``active_target``, ``is_success``.
+from its goal point, less ``tension_weight`` (a constructor argument, 0 by default) per newton
+of the rope's largest tension at a gripper. ``terminated`` when the goal is reached (the error
+below the task's tolerance; a path once its last waypoint's time has passed; a sequence when
+its last target is nailed) or the physics truly failed (``info["failure"]`` says why);
+``truncated`` at the task's duration. A taut rope is a state, not an end: a gripper pulled
+past the rope's reach stalls at its force limit, or where its grasp slips, and follows its
+command again once it eases off. ``info`` has ``error``, ``time``, ``steps``,
+``active_target``, ``is_success``, and after a step ``tension`` (N), ``stalled`` and
+``reward_tension`` (the penalty term, already in the reward).
 
 ``reset(seed=...)`` is reproducible bit for bit. ``randomize={"dlo.length": (0.4, 0.6), ...}``
 (dotted paths of :meth:`Scene.to_dict`, uniform ranges) draws a new rope each episode from the
@@ -99,6 +104,8 @@ class TaskEnv(gym.Env):
             whose own default "Auto" is the articulated solver in this package).
         render_mode: None or "rgb_array".
         width, height: the rendered frame's size in pixels.
+        tension_weight: reward charged per newton of the rope's largest tension at a gripper
+            (>= 0; 0 by default).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -111,12 +118,14 @@ class TaskEnv(gym.Env):
         render_mode: Optional[str] = None,
         width: int = 480,
         height: int = 360,
+        tension_weight: float = 0.0,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
         self._scene = make_scene(scene, solver)
         self._randomize = randomize
-        self._env = _native.TaskEnv(self._scene, randomize)
+        self._tension_weight = tension_weight
+        self._env = _native.TaskEnv(self._scene, randomize, tension_weight)
         self.render_mode = render_mode
         self._size = (width, height)
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._env.control_period))
@@ -135,7 +144,7 @@ class TaskEnv(gym.Env):
         super().reset(seed=seed)
         if options and "randomize" in options:
             self._randomize = options["randomize"]
-            self._env = _native.TaskEnv(self._scene, self._randomize)
+            self._env = _native.TaskEnv(self._scene, self._randomize, self._tension_weight)
         if seed is None and not self._env.is_ready:
             # A first reset without a seed still draws from gymnasium's generator.
             seed = int(self.np_random.integers(2**63))

@@ -26,7 +26,7 @@ __all__ = ["TaskVectorEnv"]
 
 class TaskVectorEnv(VectorEnv):
     """``num_envs`` copies of a task environment (see :class:`rapier_dlo.envs.TaskEnv` for
-    the scene, ``randomize`` and ``solver`` arguments)."""
+    the scene, ``randomize``, ``solver`` and ``tension_weight`` arguments)."""
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
@@ -36,13 +36,14 @@ class TaskVectorEnv(VectorEnv):
         scene: SceneLike = "task1_fixed_target",
         randomize: Optional[dict] = None,
         solver: Optional[str] = None,
+        tension_weight: float = 0.0,
         **kwargs: Any,
     ):
         if kwargs.get("render_mode") is not None:
             raise ValueError("render_mode: the vector environment does not render")
         self._scene = make_scene(scene, solver)
-        self._env = _native.VecTaskEnv(self._scene, num_envs, randomize)
-        one = _native.TaskEnv(self._scene, randomize)
+        self._env = _native.VecTaskEnv(self._scene, num_envs, randomize, tension_weight)
+        one = _native.TaskEnv(self._scene, randomize, tension_weight)
         self.num_envs = num_envs
         self.single_observation_space = observation_space(
             one.feature_count, one.pose_dim, one.goal_count
@@ -68,12 +69,18 @@ class TaskVectorEnv(VectorEnv):
         return obs, {}
 
     def step(self, actions: Any):
-        obs, rewards, terminated, truncated, errors, successes, failures = self._env.step(actions)
+        (obs, rewards, terminated, truncated, errors, successes, tensions, stalled,
+         failures) = self._env.step(actions)
+        every = np.ones(self.num_envs, dtype=bool)
         infos: dict = {
             "error": errors,
-            "_error": np.ones(self.num_envs, dtype=bool),
+            "_error": every,
             "is_success": successes,
-            "_is_success": np.ones(self.num_envs, dtype=bool),
+            "_is_success": every,
+            "tension": tensions,
+            "_tension": every,
+            "stalled": stalled,
+            "_stalled": every,
         }
         failed = np.array([f is not None for f in failures])
         if failed.any():

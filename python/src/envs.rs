@@ -111,7 +111,8 @@ impl Batch {
 /// `(observation, reward, terminated, truncated, info)`. Observations are dicts of float32
 /// arrays `features` (m, 3), `feature_velocities` (m, 3), `gripper_poses` (p,), `goal` (k, 3)
 /// and int64 `target` (k,) (the goal's features, 0-based). The reward is minus the largest
-/// distance of a target feature from its goal point, m.
+/// distance of a target feature from its goal point, m, less `tension_weight` per N of the
+/// rope's largest tension at a gripper.
 #[pyclass(name = "TaskEnv", module = "rapier_dlo._native")]
 pub struct PyTaskEnv {
     env: TaskEnv,
@@ -162,6 +163,9 @@ fn info<'py>(
         if let Some(k) = o.nailed {
             info.set_item("nailed", k)?;
         }
+        info.set_item("tension", o.tension)?;
+        info.set_item("stalled", o.stalled)?;
+        info.set_item("reward_tension", -env.tension_weight() * o.tension)?;
     }
     Ok(info)
 }
@@ -184,10 +188,16 @@ impl PyTaskEnv {
     /// An environment on `scene`'s task, its rope drawn per episode from `randomize` (see
     /// `World`).
     #[new]
-    #[pyo3(signature = (scene, randomize = None))]
-    fn new(scene: &PyScene, randomize: Option<&Bound<'_, PyAny>>) -> PyResult<PyTaskEnv> {
+    #[pyo3(signature = (scene, randomize = None, tension_weight = 0.0))]
+    fn new(
+        scene: &PyScene,
+        randomize: Option<&Bound<'_, PyAny>>,
+        tension_weight: f64,
+    ) -> PyResult<PyTaskEnv> {
         let ranges = randomization_arg(randomize, &scene.inner)?;
-        let env = TaskEnv::new(scene.inner.clone(), ranges).map_err(env_error)?;
+        let env = TaskEnv::new(scene.inner.clone(), ranges)
+            .and_then(|env| env.with_tension_weight(tension_weight))
+            .map_err(env_error)?;
         Ok(PyTaskEnv { env, first: None })
     }
 
@@ -393,18 +403,22 @@ pub struct PyVecTaskEnv {
 #[pymethods]
 impl PyVecTaskEnv {
     #[new]
-    #[pyo3(signature = (scene, num_envs, randomize = None))]
+    #[pyo3(signature = (scene, num_envs, randomize = None, tension_weight = 0.0))]
     fn new(
         scene: &PyScene,
         num_envs: usize,
         randomize: Option<&Bound<'_, PyAny>>,
+        tension_weight: f64,
     ) -> PyResult<PyVecTaskEnv> {
         if num_envs == 0 {
             return Err(value_error("num_envs: must be at least 1"));
         }
         let ranges = randomization_arg(randomize, &scene.inner)?;
         let envs = (0..num_envs)
-            .map(|_| TaskEnv::new(scene.inner.clone(), ranges.clone()))
+            .map(|_| {
+                TaskEnv::new(scene.inner.clone(), ranges.clone())
+                    .and_then(|env| env.with_tension_weight(tension_weight))
+            })
             .collect::<Result<Vec<_>, _>>()
             .map_err(env_error)?;
         let sizes = Sizes::of(&envs[0]);
@@ -437,8 +451,8 @@ impl PyVecTaskEnv {
     }
 
     /// Steps every environment with its row of `actions` (num_envs, n); returns `(observation,
-    /// rewards, terminated, truncated, errors, successes, failures)`, the last a list of the
-    /// physics failures' reasons (None where there was none). A physics failure ends only its
+    /// rewards, terminated, truncated, errors, successes, tensions, stalled, failures)`, the
+    /// last a list of the physics failures' reasons (None where there was none). A physics failure ends only its
     /// own environment's episode; an error raised here (a randomised rope that cannot be built
     /// at an autoreset) leaves the vector to be reset.
     #[allow(clippy::type_complexity)]
@@ -448,6 +462,8 @@ impl PyVecTaskEnv {
         actions: &Bound<'py, PyAny>,
     ) -> PyResult<(
         Bound<'py, PyDict>,
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
         Bound<'py, PyAny>,
         Bound<'py, PyAny>,
         Bound<'py, PyAny>,
@@ -500,6 +516,8 @@ impl PyVecTaskEnv {
             bools(|o| o.truncated)?,
             floats(|o| o.error),
             bools(|o| o.success)?,
+            floats(|o| o.tension),
+            bools(|o| o.stalled)?,
             outcomes.iter().map(|o| o.failure.clone()).collect(),
         ))
     }

@@ -8,11 +8,14 @@
 //!   path's point at the current time (`Path`), the active target (`Sequence`), or every
 //!   target at once (`Shape`);
 //! - the reward of a step is minus the error after it: the largest distance, in metres, of a
-//!   target feature from its goal point;
+//!   target feature from its goal point, less an optional tension penalty (its weight per N of
+//!   the rope's largest tension at a gripper, [`TaskEnv::with_tension_weight`]);
+//! - a taut rope is a state, not an end: a gripper pulled past the rope's reach stalls
+//!   ([`rapier_dlo::sim::stall`]) and the step reports its tension and stall;
 //! - an episode terminates when its goal is reached: the error below the task's `tolerance`
 //!   (`FixedTarget`, `Shape`; a `Path` once its last waypoint's time has passed), or, for a
 //!   `Sequence`, when its last target is nailed (each target is nailed where it is once it
-//!   has stayed within tolerance for `hold_seconds`); and when the physics fails (a
+//!   has stayed within tolerance for `hold_seconds`); and when the physics truly fails (a
 //!   non-finite state or a broken invariant), with the reason in [`StepOutcome::failure`];
 //! - it is truncated at the task's `duration`.
 
@@ -32,7 +35,8 @@ pub const DEFAULT_ANGULAR_BOUND: f32 = std::f32::consts::PI;
 /// What one step of an episode did.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepOutcome {
-    /// Minus the error after the step, m.
+    /// Minus the error after the step, m, less the tension penalty
+    /// ([`TaskEnv::with_tension_weight`]).
     pub reward: f64,
     /// The goal was reached or the physics failed.
     pub terminated: bool,
@@ -46,6 +50,11 @@ pub struct StepOutcome {
     pub failure: Option<String>,
     /// The index of the target nailed in this step (sequences).
     pub nailed: Option<usize>,
+    /// The rope's largest tension at a gripper after the step, N.
+    pub tension: f64,
+    /// Whether a gripper was stalled (at its force limit, or its grasp slipping) in the last
+    /// physics step: a taut rope, a state of the episode, not its end.
+    pub stalled: bool,
 }
 
 /// An error that ends the environment's use until it is reset or rebuilt.
@@ -87,6 +96,7 @@ pub struct TaskEnv {
     over: bool,
     error: f64,
     command_dim: usize,
+    tension_weight: f64,
 }
 
 impl TaskEnv {
@@ -135,6 +145,7 @@ impl TaskEnv {
             over: false,
             error: f64::NAN,
             command_dim,
+            tension_weight: 0.0,
         })
     }
 
@@ -213,6 +224,26 @@ impl TaskEnv {
     /// Pose components of the grippers.
     pub fn pose_dim(&self) -> usize {
         gripper_kinds::pose_dim(&self.base.gripper_kinds())
+    }
+
+    /// The same environment charging `weight` per newton of the rope's largest tension at a
+    /// gripper in each step's reward (0 by default: a taut rope costs nothing but its error).
+    ///
+    /// # Errors
+    /// [`EnvError::Scene`] for a negative or non-finite weight.
+    pub fn with_tension_weight(mut self, weight: f64) -> Result<TaskEnv, EnvError> {
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(EnvError::Scene(format!(
+                "tension_weight: must be a finite number >= 0, got {weight}"
+            )));
+        }
+        self.tension_weight = weight;
+        Ok(self)
+    }
+
+    /// The weight of the tension penalty, per N.
+    pub fn tension_weight(&self) -> f64 {
+        self.tension_weight
     }
 
     /// Control steps before truncation.
@@ -308,7 +339,15 @@ impl TaskEnv {
             return Err(EnvError::EpisodeOver);
         }
         let mut outcome = StepOutcome::default();
-        match world.step_command(action) {
+        let stepped = world.step_command(action).map(|_| ());
+        let loads = world.gripper_loads();
+        outcome.tension = loads
+            .iter()
+            .map(|l| l.force.length() as f64)
+            .fold(0.0, f64::max);
+        outcome.stalled = loads.iter().any(|l| l.stalled);
+        let penalty = self.tension_weight * outcome.tension;
+        match stepped {
             Ok(_) => {}
             Err(e) if e.is_physics_failure() => {
                 self.over = true;
@@ -316,7 +355,7 @@ impl TaskEnv {
                 outcome.failure = Some(e.to_string());
                 outcome.terminated = true;
                 outcome.error = self.error;
-                outcome.reward = -self.error;
+                outcome.reward = -self.error - penalty;
                 return Ok(outcome);
             }
             Err(e) => return Err(e.into()),
@@ -345,7 +384,7 @@ impl TaskEnv {
                             outcome.failure = Some(format!("nailing target {}: {e}", self.active));
                             outcome.terminated = true;
                             outcome.error = error;
-                            outcome.reward = -error;
+                            outcome.reward = -error - penalty;
                             self.error = error;
                             return Ok(outcome);
                         }
@@ -367,7 +406,7 @@ impl TaskEnv {
             error
         };
         outcome.error = self.error;
-        outcome.reward = -self.error;
+        outcome.reward = -self.error - penalty;
         outcome.terminated = outcome.success;
         outcome.truncated = !outcome.terminated && self.steps >= self.max_steps;
         self.over = outcome.terminated || outcome.truncated;

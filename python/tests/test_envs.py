@@ -120,3 +120,30 @@ def test_bad_actions_and_options_are_value_errors():
         env.reset(seed=0, options={"randomize": {"dlo.colour": (0, 1)}})
     with pytest.raises(ValueError, match="task"):
         TaskEnv(rd.Scene())
+
+
+def test_a_taut_rope_is_a_state_with_its_tension_in_info_and_reward(task1_scene):
+    d = task1_scene.to_dict()
+    d["gripper"]["workspace"] = None
+    scene = rd.Scene.from_dict(d)
+    plain, charged = TaskEnv(scene), TaskEnv(scene, tension_weight=0.5)
+    plain.reset(seed=0)
+    charged.reset(seed=0)
+    stalled = 0
+    for _ in range(40):
+        away = np.array([0.1, 0.0, 0.0], np.float32)
+        _, reward, terminated, truncated, info = plain.step(away)
+        _, charged_reward, *_, charged_info = charged.step(away)
+        # Pulling the rope taut ends nothing.
+        assert not terminated and "failure" not in info
+        stalled += info["stalled"]
+        assert info["tension"] >= 0.0 and info["reward_tension"] == 0.0
+        assert charged_info["reward_tension"] == pytest.approx(-0.5 * info["tension"])
+        assert charged_reward == pytest.approx(reward - 0.5 * info["tension"])
+    assert stalled > 20
+
+
+@pytest.mark.parametrize("weight", [-1.0, float("nan")])
+def test_a_bad_tension_weight_is_a_value_error(task1_scene, weight):
+    with pytest.raises(ValueError, match="tension_weight"):
+        TaskEnv(task1_scene, tension_weight=weight)

@@ -149,3 +149,25 @@ def test_the_oracle_jacobian_predicts_a_small_motion(world):
     world.step(u)
     predicted = j @ u * world.control_period
     np.testing.assert_allclose(world.features[4] - before, predicted, atol=2e-4)
+
+
+def test_a_gripper_pulled_past_the_rope_stalls_and_reads_its_tension(task1_scene):
+    d = task1_scene.to_dict()
+    d["gripper"]["workspace"] = None
+    world = rd.World(rd.Scene.from_dict(d))
+    assert world.gripper_wrenches.shape == (1, 6) and world.gripper_wrenches.dtype == np.float32
+    assert world.tension.shape == (1,) and world.stalled == [False]
+    # 3 s away from the clamp at full speed: 30 cm past the rope's reach, and no error.
+    for _ in range(30):
+        world.step([0.1, 0.0, 0.0])
+    assert world.stalled == [True]
+    assert world.time_at_limit[0] > 2.0
+    assert world.achieved_command[0] <= 0.0 < world.command[0]
+    assert world.tension[0] == pytest.approx(np.linalg.norm(world.gripper_wrenches[0, :3]))
+    assert world.tension[0] > 1.0
+    np.testing.assert_array_equal(world.observation()["gripper_wrenches"], world.gripper_wrenches)
+    # Eased off, it follows its command again.
+    for _ in range(20):
+        world.step([-0.05, 0.0, 0.0])
+    assert world.stalled == [False]
+    assert world.achieved_command[0] == pytest.approx(-0.05, abs=1e-4)

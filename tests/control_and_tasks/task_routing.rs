@@ -8,12 +8,12 @@ use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::tasks::run_both;
 
 /// With the scene's own model (5 minutes of data), the run with the online update keeps its
-/// physics, lays the cable around the first peg on the wanted side and ends closer to the
-/// path's end than the run without the update; both runs report where the cable is against
-/// each peg. (Over five model draws the update routed around both pegs in 4, the offline
-/// model in none: docs/studies.md.)
+/// physics and lays the cable around both pegs on the wanted sides; both runs report where
+/// the cable is against each peg. (Over five model draws the update routed the cable in all 5,
+/// the offline model in 3; the offline model's routed runs end closer to the path's end, so
+/// this test no longer claims the update does: docs/studies.md.)
 #[test]
-fn the_update_routes_the_cable_around_the_first_peg_and_ends_closer() {
+fn the_update_routes_the_cable_around_both_pegs() {
     let (scene, model) = common::task_with_model("task_routing.ron", 5.0, 25.0);
     let [online, offline] = run_both(&scene, &model, &RunOptions::default()).unwrap();
     for run in [&online, &offline] {
@@ -23,13 +23,8 @@ fn the_update_routes_the_cable_around_the_first_peg_and_ends_closer() {
     }
     let s = &online.summary;
     assert!(s.blow_up.is_none(), "{:?}", s.blow_up);
-    let first = s.route[0];
-    assert_eq!((first.obstacle, first.wanted), (1, Side::Left));
-    assert!(first.routed, "{first:?}");
-    assert!(
-        s.final_error_m < offline.summary.final_error_m,
-        "with the update {:.4} m from the end, without {:.4} m",
-        s.final_error_m,
-        offline.summary.final_error_m
-    );
+    let wanted: Vec<(usize, Side)> = s.route.iter().map(|p| (p.obstacle, p.wanted)).collect();
+    assert_eq!(wanted, [(1, Side::Left), (2, Side::Right)]);
+    assert_eq!(s.routed, Some(true), "{:?}", s.route);
+    assert!(s.succeeded(scene.task.as_ref().unwrap().tolerance.get() as f64));
 }

@@ -100,7 +100,9 @@ fn extreme_scenes_are_refused_or_hold_their_invariants() {
                     ("bend_deg: 60.0", "bend_deg: 1.0"),
                 ],
             ),
-            Expect::Breaks("weld_gap"),
+            // The gripper stalls where it would pull the link out of its clamp (before the
+            // force-limited gripper, the weld opened).
+            Expect::Holds,
         ),
         (
             "two links",
@@ -116,7 +118,9 @@ fn extreme_scenes_are_refused_or_hold_their_invariants() {
                     ("control_rate_hz: 10.0", "control_rate_hz: 2.0"),
                 ],
             ),
-            Expect::Breaks("weld_gap"),
+            // Each step moves the gripper 5 cm: it stalls where its grasp slips (the weld
+            // opened before).
+            Expect::Holds,
         ),
         (
             "light rope on a table at dt 0.1",
@@ -155,7 +159,9 @@ fn extreme_scenes_are_refused_or_hold_their_invariants() {
                     ("]),\n)", "]),*/\n)"),
                 ],
             ),
-            Expect::Breaks("weld_gap"),
+            // Limited to 0.1 m/s, the gripper runs out of rope and stalls (the weld opened
+            // before).
+            Expect::Holds,
         ),
         (
             "a 1 mm rope",
@@ -166,7 +172,8 @@ fn extreme_scenes_are_refused_or_hold_their_invariants() {
                     ("radius: 0.005", "radius: 0.00002"),
                 ],
             ),
-            Expect::Breaks("weld_gap"),
+            // Stalled, the gripper no longer opens the weld's gap; its angle still goes.
+            Expect::Breaks("weld_angle_deg"),
         ),
         (
             "100 million seconds of settling",

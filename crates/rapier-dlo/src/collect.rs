@@ -73,7 +73,9 @@ pub enum CollectError {
 /// An episode whose physics fails (a non-finite state or a broken invariant, see
 /// [`crate::sim::InvariantMonitor`]) is left out whole: it is listed in the data set's
 /// [`DatasetMeta::dropped_episodes`] and logged as a warning, and the data set is that much
-/// shorter.
+/// shorter. A taut rope is not a failure: a gripper pulled past the rope's reach stalls
+/// ([`crate::sim::stall`]), the samples record the motion it achieved, and
+/// [`DatasetMeta::taut_samples`] counts them.
 ///
 /// # Errors
 /// [`CollectError::NoGripper`], [`CollectError::SampleRate`], [`CollectError::TooMuch`]
@@ -136,6 +138,7 @@ pub fn collect(
             provenance: Some(Provenance::of(&scene)),
         },
         dropped_episodes: Vec::new(),
+        taut_samples: 0,
     };
     let done = AtomicU64::new(0);
     let report = |samples: u64| {
@@ -175,6 +178,7 @@ pub fn collect(
         all.rdot.extend(part.rdot);
         all.x.extend(part.x);
         all.xdot.extend(part.xdot);
+        all.meta.taut_samples += part.meta.taut_samples;
     }
     if episodes > 0 && all.meta.dropped_episodes.len() == episodes {
         return Err(CollectError::AllEpisodesFailed {
@@ -215,7 +219,13 @@ fn collect_episode(
         data.t.push(world.time() as f32);
         data.episode.push(episode as u32);
         data.r.extend(world.gripper_poses());
-        data.rdot.extend(applied);
+        // A taut rope is data too: where a gripper stalled, what it did, not what it was told.
+        if world.stalled_in_period() {
+            data.rdot.extend_from_slice(world.achieved_command());
+            data.meta.taut_samples += 1;
+        } else {
+            data.rdot.extend(applied);
+        }
         data.x.extend_from_slice(world.flat_features());
         data.xdot.extend_from_slice(world.flat_feature_velocities());
         if k % 60 == 59 || k + 1 == samples {

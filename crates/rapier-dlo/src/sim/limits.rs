@@ -186,7 +186,8 @@ pub fn stall(
 /// back by half the excess a step of `dt`. `None`: not slipping, `u` as it is.
 pub fn slip_stall(u: Vector, slip: Vector, limit: f32, dt: f32) -> Option<Vector> {
     let magnitude = slip.length();
-    if !(magnitude >= limit) {
+    // A non-finite slip (a weld that blew up) is the invariant monitor's to report.
+    if !magnitude.is_finite() || magnitude < limit {
         return None;
     }
     let direction = slip / magnitude;

@@ -44,6 +44,8 @@ pub struct DloStepper {
     /// the last one (`n` values, as the command).
     period_start: Vec<Pose>,
     achieved: Vec<f32>,
+    /// Whether a gripper stalled since the command was last applied.
+    stalled_in_period: bool,
 }
 
 impl DloStepper {
@@ -78,6 +80,7 @@ impl DloStepper {
             stalls: vec![Stalls::default(); grippers.len()],
             period_start: Vec::new(),
             achieved: vec![0.0; n],
+            stalled_in_period: false,
             grippers,
             monitor: InvariantMonitor::default(),
             slip_limits: slip_limits(&InvariantSpec::default()),
@@ -177,6 +180,7 @@ impl DloStepper {
             horizon,
             &mut self.command,
         );
+        self.stalled_in_period = false;
         self.drive_grippers(bodies);
         Ok(&self.command)
     }
@@ -222,6 +226,7 @@ impl DloStepper {
                 || stall.torque.is_some()
                 || slipping.is_some()
                 || turning.is_some();
+            self.stalled_in_period |= load.stalled;
             self.dlo.set_gripper_twist(bodies, g.end, linear, angular);
             at += g.kind.command_dim();
         }
@@ -284,6 +289,11 @@ impl DloStepper {
     /// the command achieved, less than it where a gripper stalled or a weld gave.
     pub fn achieved(&self) -> &[f32] {
         &self.achieved
+    }
+
+    /// Whether a gripper stalled in a physics step since the last command was applied.
+    pub fn stalled_in_period(&self) -> bool {
+        self.stalled_in_period
     }
 
     /// Appends the grippers' poses (see [`super::grippers`]) to `out`.

@@ -272,6 +272,11 @@ impl DloWorld {
         self.stepper.achieved()
     }
 
+    /// Whether a gripper stalled during the last control period (the rope taut).
+    pub fn stalled_in_period(&self) -> bool {
+        self.stepper.stalled_in_period()
+    }
+
     /// An independent copy of the world in its current state, to try a command on without
     /// touching this one (e.g. finite-difference Jacobians). The copy has a fresh pipeline,
     /// which holds only workspace; bodies, joints, contacts and islands are copied.

@@ -68,6 +68,7 @@ impl MetaV2 {
                 provenance: self.provenance,
             },
             dropped_episodes: self.dropped_episodes,
+            taut_samples: 0,
         }
     }
 }

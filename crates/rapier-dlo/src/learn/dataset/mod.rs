@@ -134,6 +134,15 @@ pub struct DatasetMeta {
     /// invariant), with the reason: the data hold only episodes that kept every invariant.
     #[serde(default)]
     pub dropped_episodes: Vec<DroppedEpisode>,
+    /// Samples over which a gripper stalled, the rope taut (at the gripper's force limit, or
+    /// its grasp slipping): their gripper velocity is the motion the gripper achieved, not its
+    /// command. Left out when zero.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub taut_samples: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl DatasetMeta {
@@ -164,6 +173,7 @@ impl DatasetMeta {
                 description: description.to_string(),
             },
             dropped_episodes: Vec::new(),
+            taut_samples: 0,
         }
     }
 }
