@@ -5,8 +5,9 @@
 use crate::common;
 
 use rapier_dlo::Scene;
-use rapier_dlo::scene::{Count, InvariantSpec, Positive, Stretch};
+use rapier_dlo::scene::{Count, InvariantSpec, NonNegative, Positive, Stretch, TautGuardSpec};
 use rapier_dlo::sim::DloWorld;
+use rapier3d::math::Vector as Vec3;
 
 /// Task 1's rope with the workspace removed, so nothing but the rope stops the gripper.
 fn unbounded_task1(stretch: Stretch) -> Scene {
@@ -109,4 +110,67 @@ fn the_gripper_reads_the_weight_it_holds() {
     assert!(force.x.abs() < 1e-3 && force.y.abs() < 1e-3, "{force:?}");
     assert_eq!(wrench[..3], force.to_array()[..]);
     assert!(!world.gripper_loads()[0].stalled);
+}
+
+#[test]
+fn the_guard_stops_the_pull_before_the_rope_is_straight() {
+    // The guard removes the pull once the chord from the clamp to the gripper is 98% of the
+    // rope: the rope never goes taut, and the gripper never reaches its limits.
+    let mut scene = unbounded_task1(Stretch::Inextensible);
+    scene.gripper.as_mut().unwrap().taut_guard = Some(TautGuardSpec {
+        tension: Positive::new(5.0).unwrap(),
+        straightness_margin: NonNegative::new(0.02).unwrap(),
+    });
+    let mut world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let mut tension: f32 = 0.0;
+    for _ in 0..40 {
+        world.step_command(&[0.1, 0.0, 0.0]).unwrap();
+        tension = tension.max(world.gripper_loads()[0].force.length());
+    }
+    let chord = world.gripper_position().unwrap() - Vec3::from(scene.dlo.fixed_end);
+    println!(
+        "guarded: chord {:.4} m of 0.5, tension at most {tension:.2} N, stalled {:.2} s, applied {:?}",
+        chord.length(),
+        world.time_at_limit()[0],
+        world.command()
+    );
+    assert!(chord.length() < 0.5 && chord.length() > 0.98 * 0.5 - 0.01);
+    assert_eq!(world.time_at_limit()[0], 0.0);
+    assert!(world.command()[0].abs() < 1e-3, "{:?}", world.command());
+    assert!(tension < 5.0, "{tension} N");
+}
+
+#[test]
+fn a_six_dof_gripper_stalls_at_its_torque_limit() {
+    // The dual-arm rope twisted by its far gripper about the rope's chord at 0.3 rad/s: the
+    // twist's torque grows until the 0.01 N m limit, where the rotation stalls.
+    let limit = 0.01;
+    let mut scene = common::shipped_scene("dual_arm_shape.ron");
+    let far = scene.gripper.as_mut().unwrap();
+    far.max_torque = Some(Positive::new(limit).unwrap());
+    let mut world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let poses = world.gripper_poses();
+    let chord = (Vec3::new(poses[7], poses[8], poses[9]) - Vec3::new(poses[0], poses[1], poses[2]))
+        .normalize();
+    let twist = [0.0, 0.0, 0.0, 0.3 * chord.x, 0.3 * chord.y, 0.3 * chord.z];
+    let mut torques = Vec::new();
+    for _ in 0..100 {
+        world.step_command(&[[0.0; 6], twist].concat()).unwrap();
+        torques.push(world.gripper_loads()[1].torque.length());
+    }
+    let last = *torques.last().unwrap();
+    let turned = world.achieved_command()[9..12]
+        .iter()
+        .map(|w| w * w)
+        .sum::<f32>()
+        .sqrt();
+    println!(
+        "twisted: torque {:.4} N m at 2 s, {:.4} at 5 s, {last:.4} at 10 s; turning at {turned:.3} rad/s; stalled {:.1} s",
+        torques[19],
+        torques[49],
+        world.time_at_limit()[1]
+    );
+    assert!((last - limit).abs() < 0.2 * limit, "{last} N m");
+    assert!(turned < 0.03, "still turning at {turned} rad/s");
+    assert!(world.time_at_limit()[1] > 1.0);
 }

@@ -110,7 +110,7 @@ pub(crate) fn limit(
                 chord: held.map_or(Vector::ZERO, |h| position - h),
                 span: dlo.free_span(g.end),
             };
-            linear = guard.apply(linear, &state);
+            linear = guard.apply(linear, &state, horizon);
         }
         limited.extend(linear.to_array());
         if g.kind == GripperKind::SixDof {

@@ -87,24 +87,29 @@ pub struct TautState {
 }
 
 impl TautGuard {
-    /// `u` without the components that pull a taut rope in `state`.
+    /// `u` without the components that pull a taut rope in `state`, `u` being held for
+    /// `horizon` seconds: the pull along the force when the tension is over the threshold,
+    /// and the pull along the chord when `u` would take the chord past `(1 - margin)` of the
+    /// rope within the horizon.
     ///
     /// ```
     /// use rapier_dlo::sim::{TautGuard, TautState};
     /// use rapier3d::math::Vector;
     /// let guard = TautGuard { tension: 5.0, straightness_margin: 0.02 };
-    /// // 0.495 m of chord on 0.5 m of rope: straight; moving away along it is removed.
-    /// let state = TautState { force: Vector::ZERO, chord: Vector::new(0.495, 0.0, 0.0), span: 0.5 };
-    /// let u = guard.apply(Vector::new(0.05, 0.02, 0.0), &state);
+    /// // 0.485 m of chord on 0.5 m of rope, 0.005 m more in the next 0.1 s: straight enough;
+    /// // moving away along the chord is removed, moving across it kept.
+    /// let state = TautState { force: Vector::ZERO, chord: Vector::new(0.485, 0.0, 0.0), span: 0.5 };
+    /// let u = guard.apply(Vector::new(0.05, 0.02, 0.0), &state, 0.1);
     /// assert_eq!(u, Vector::new(0.0, 0.02, 0.0));
     /// ```
-    pub fn apply(&self, u: Vector, state: &TautState) -> Vector {
+    pub fn apply(&self, u: Vector, state: &TautState, horizon: f32) -> Vector {
         let mut u = u;
         if state.force.length() > self.tension {
             u = without_push(u, state.force.normalize());
         }
         let chord = state.chord.length();
-        if chord > (1.0 - self.straightness_margin) * state.span && chord > 0.0 {
+        let reach = (1.0 - self.straightness_margin) * state.span;
+        if chord > 0.0 && (state.chord + u * horizon).length() > reach {
             u = without_push(u, state.chord / chord);
         }
         u
@@ -130,21 +135,25 @@ pub const STALL_HYSTERESIS: f32 = 0.25;
 /// load is below the limit, negative over it, so the gripper settles where its load is the
 /// limit; `yield_rate` is half the inverse of how much the load changes per unit of speed in
 /// one step (0 for an inextensible rope: it then stalls until the load falls
-/// [`STALL_HYSTERESIS`] below the limit). The stall ends when the command asks no more than
-/// that speed and the load is below the limit.
+/// [`STALL_HYSTERESIS`] below the limit). The gripper never yields faster than `max_speed`
+/// (its speed limit: a rate estimated too high must not fling it). The stall ends when the
+/// command asks no more than that speed and the load is below the limit.
 ///
 /// ```
 /// use rapier_dlo::sim::stall;
 /// use rapier3d::math::Vector;
 /// let (u, load, limit, rate) = (Vector::new(0.1, 0.05, 0.0), Vector::new(31.0, 0.0, 0.0), 30.0, 0.01);
 /// // Reaching 30 N: the pull stops, the sideways motion goes on.
-/// let (v, stalled) = stall(u, load, limit, rate, None);
+/// let (v, stalled) = stall(u, load, limit, rate, 0.1, None);
 /// assert_eq!((v, stalled), (Vector::new(0.0, 0.05, 0.0), Some(0.0)));
 /// // Still 1 N over: it yields back at 0.01 m/s.
-/// let (v, stalled) = stall(u, load, limit, rate, stalled);
+/// let (v, stalled) = stall(u, load, limit, rate, 0.1, stalled);
 /// assert!((v.x + 0.01).abs() < 1e-6 && stalled.is_some());
+/// // 100 N over: it yields at its 0.1 m/s speed limit, not at 1 m/s.
+/// let (v, _) = stall(u, Vector::new(130.0, 0.0, 0.0), limit, rate, 0.1, stalled);
+/// assert!((v.x + 0.1).abs() < 1e-6);
 /// // Below the limit with a command it can follow: the stall ends.
-/// let (v, stalled) = stall(Vector::new(-0.02, 0.0, 0.0), Vector::new(20.0, 0.0, 0.0), limit, rate, stalled);
+/// let (v, stalled) = stall(Vector::new(-0.02, 0.0, 0.0), Vector::new(20.0, 0.0, 0.0), limit, rate, 0.1, stalled);
 /// assert_eq!((v, stalled), (Vector::new(-0.02, 0.0, 0.0), None));
 /// ```
 pub fn stall(
@@ -152,6 +161,7 @@ pub fn stall(
     load: Vector,
     limit: f32,
     yield_rate: f32,
+    max_speed: f32,
     stalled: Option<f32>,
 ) -> (Vector, Option<f32>) {
     let magnitude = load.length();
@@ -168,7 +178,7 @@ pub fn stall(
     let Some(speed) = stalled else {
         return (u - direction * along.max(0.0), Some(0.0));
     };
-    let speed = speed + yield_rate * (limit - magnitude);
+    let speed = (speed + yield_rate * (limit - magnitude)).max(-max_speed);
     let released = if yield_rate > 0.0 {
         magnitude < limit && along <= speed
     } else {
@@ -322,7 +332,7 @@ mod tests {
     #[test]
     fn below_the_limit_the_command_is_untouched_bit_for_bit() {
         let u = Vector::new(0.0123, -0.0456, 0.0789);
-        let (v, stalled) = stall(u, Vector::new(29.9, 0.0, 0.0), 30.0, 1e-3, None);
+        let (v, 1.0, stalled) = stall(u, Vector::new(29.9, 0.0, 0.0), 30.0, 1e-3, 1.0, None);
         assert_eq!(stalled, None);
         assert_eq!(
             v.to_array().map(f32::to_bits),
@@ -342,7 +352,7 @@ mod tests {
         let (mut v, mut stalled) = (u, None);
         for _ in 0..60 {
             let load = Vector::new(20.0 + 100.0 * v.x, 0.0, 0.0);
-            (v, stalled) = stall(u, load, 30.0, 0.5 / 100.0, stalled);
+            (v, 1.0, stalled) = stall(u, load, 30.0, 0.5 / 100.0, stalled);
         }
         assert!((v.x - 0.1).abs() < 1e-4, "{v}");
         assert!(stalled.is_some());
@@ -351,19 +361,19 @@ mod tests {
     #[test]
     fn an_inextensible_stall_holds_until_the_load_eases() {
         let u = Vector::new(0.0, 0.0, 0.1);
-        let (v, stalled) = stall(u, Vector::new(0.0, 0.0, 60.0), 30.0, 0.0, None);
+        let (v, 1.0, stalled) = stall(u, Vector::new(0.0, 0.0, 60.0), 30.0, 0.0, 1.0, None);
         assert_eq!((v, stalled), (Vector::ZERO, Some(0.0)));
         // 24 N is under the limit but within the band: still stalled.
-        let (v, stalled) = stall(u, Vector::new(0.0, 0.0, 24.0), 30.0, 0.0, stalled);
+        let (v, 1.0, stalled) = stall(u, Vector::new(0.0, 0.0, 24.0), 30.0, 0.0, stalled);
         assert_eq!((v, stalled), (Vector::ZERO, Some(0.0)));
         // Under 22.5 N: it pulls again.
         assert_eq!(
-            stall(u, Vector::new(0.0, 0.0, 22.0), 30.0, 0.0, stalled),
+            stall(u, Vector::new(0.0, 0.0, 22.0), 30.0, 0.0, 1.0, stalled),
             (u, None)
         );
         // A non-finite load never makes the gripper move.
         assert_eq!(
-            stall(u, Vector::splat(f32::NAN), 30.0, 0.0, stalled),
+            stall(u, Vector::splat(f32::NAN), 30.0, 0.0, 1.0, stalled),
             (u, None)
         );
     }
@@ -392,12 +402,12 @@ mod tests {
             span: 0.5,
         };
         let u = Vector::new(0.05, 0.0, 0.01);
-        assert_eq!(guard.apply(u, &slack), Vector::new(0.0, 0.0, 0.01));
+        assert_eq!(guard.apply(u, &slack, 0.1), Vector::new(0.0, 0.0, 0.01));
         let relaxed = TautState {
             force: Vector::new(4.0, 0.0, 0.0),
             ..slack
         };
-        assert_eq!(guard.apply(u, &relaxed), u);
+        assert_eq!(guard.apply(u, &relaxed, 0.1), u);
     }
 
     #[test]

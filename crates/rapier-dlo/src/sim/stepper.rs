@@ -205,7 +205,9 @@ impl DloStepper {
                 let rate = c
                     .axial_rigidity
                     .map_or(0.0, |ea| 0.5 / per_speed(ea / span));
-                (linear, stall.force) = super::stall(linear, load.force, limit, rate, stall.force);
+                let fastest = g.limits.speed_limit.unwrap_or(DEFAULT_YIELD_SPEED);
+                (linear, stall.force) =
+                    super::stall(linear, load.force, limit, rate, fastest, stall.force);
             }
             let slipping = super::slip_stall(linear, offset, slip_gap, dt);
             linear = slipping.unwrap_or(linear);
@@ -216,8 +218,9 @@ impl DloStepper {
                 if let Some(limit) = g.limits.max_torque {
                     let stiffness = c.bending_rigidity.max(c.twisting_rigidity) / span;
                     let rate = 0.5 / per_speed(stiffness);
+                    let fastest = g.limits.angular_speed_limit.unwrap_or(DEFAULT_YIELD_TURN);
                     (angular, stall.torque) =
-                        super::stall(angular, load.torque, limit, rate, stall.torque);
+                        super::stall(angular, load.torque, limit, rate, fastest, stall.torque);
                 }
                 turning = super::slip_stall(angular, turn, slip_angle, dt);
                 angular = turning.unwrap_or(angular);
@@ -414,6 +417,10 @@ impl DloStepper {
         self.grippers.iter().flat_map(|g| g.locked()).collect()
     }
 }
+
+/// How fast a stalled gripper without a speed limit may yield, m/s and rad/s.
+const DEFAULT_YIELD_SPEED: f32 = 0.1;
+const DEFAULT_YIELD_TURN: f32 = 0.5;
 
 /// One gripper's force and torque stalls: the speed each allows along its load while stalled.
 #[derive(Clone, Copy, Debug, Default)]
