@@ -1,6 +1,6 @@
 """How episodes of the four environments end under a random policy.
 
-    python python/bench/random_policy.py [--episodes 100] [--json FILE]
+    python python/bench/random_policy.py [--episodes 100] [--env ID ...] [--json FILE]
 
 Each registered environment runs ``--episodes`` episodes (seeds 0, 1, ...) whose actions are
 drawn uniformly from the action space (its own generator, seeded with the episode's seed), to
@@ -70,12 +70,13 @@ def run(env_id: str, episodes: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=100)
+    parser.add_argument("--env", nargs="+", choices=sorted(ENVIRONMENTS), help="only these")
     parser.add_argument("--json")
     args = parser.parse_args()
     rows = []
     print(f"{'environment':<36} {'failed':>7} {'weld':>5} {'goal':>5} {'trunc':>6} "
           f"{'stalled':>8} {'max N':>7} {'wall s':>7}")
-    for env_id in sorted(ENVIRONMENTS):
+    for env_id in args.env or sorted(ENVIRONMENTS):
         r = run(env_id, args.episodes)
         rows.append(r)
         print(f"{env_id:<36} {r['failures']:>7} {r['weld_failures']:>5} {r['successes']:>5} "

@@ -39,10 +39,11 @@ fn episodes_that_pull_the_rope_taut_are_kept_and_counted() {
         "{} taut samples",
         meta.taut_samples
     );
-    // A stalled gripper records the motion it achieved: never faster than it was allowed to go.
+    // A stalled gripper records the motion it achieved: never faster than its speed limit
+    // (0.1 m/s), however it yields.
     for v in data.rdot.chunks(3) {
         assert!(
-            v.iter().map(|c| c * c).sum::<f32>().sqrt() < 0.1 + 1e-3,
+            v.iter().map(|c| c * c).sum::<f32>().sqrt() < 0.1 + 1e-4,
             "{v:?}"
         );
     }

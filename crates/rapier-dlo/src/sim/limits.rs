@@ -332,7 +332,7 @@ mod tests {
     #[test]
     fn below_the_limit_the_command_is_untouched_bit_for_bit() {
         let u = Vector::new(0.0123, -0.0456, 0.0789);
-        let (v, 1.0, stalled) = stall(u, Vector::new(29.9, 0.0, 0.0), 30.0, 1e-3, 1.0, None);
+        let (v, stalled) = stall(u, Vector::new(29.9, 0.0, 0.0), 30.0, 1e-3, 1.0, None);
         assert_eq!(stalled, None);
         assert_eq!(
             v.to_array().map(f32::to_bits),
@@ -352,7 +352,7 @@ mod tests {
         let (mut v, mut stalled) = (u, None);
         for _ in 0..60 {
             let load = Vector::new(20.0 + 100.0 * v.x, 0.0, 0.0);
-            (v, 1.0, stalled) = stall(u, load, 30.0, 0.5 / 100.0, stalled);
+            (v, stalled) = stall(u, load, 30.0, 0.5 / 100.0, 1.0, stalled);
         }
         assert!((v.x - 0.1).abs() < 1e-4, "{v}");
         assert!(stalled.is_some());
@@ -361,10 +361,10 @@ mod tests {
     #[test]
     fn an_inextensible_stall_holds_until_the_load_eases() {
         let u = Vector::new(0.0, 0.0, 0.1);
-        let (v, 1.0, stalled) = stall(u, Vector::new(0.0, 0.0, 60.0), 30.0, 0.0, 1.0, None);
+        let (v, stalled) = stall(u, Vector::new(0.0, 0.0, 60.0), 30.0, 0.0, 1.0, None);
         assert_eq!((v, stalled), (Vector::ZERO, Some(0.0)));
         // 24 N is under the limit but within the band: still stalled.
-        let (v, 1.0, stalled) = stall(u, Vector::new(0.0, 0.0, 24.0), 30.0, 0.0, stalled);
+        let (v, stalled) = stall(u, Vector::new(0.0, 0.0, 24.0), 30.0, 0.0, 1.0, stalled);
         assert_eq!((v, stalled), (Vector::ZERO, Some(0.0)));
         // Under 22.5 N: it pulls again.
         assert_eq!(

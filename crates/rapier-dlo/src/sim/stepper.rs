@@ -230,6 +230,12 @@ impl DloStepper {
                 || slipping.is_some()
                 || turning.is_some();
             self.stalled_in_period |= load.stalled;
+            // Stalled, the gripper still never moves faster than its speed limits (yielding
+            // adds to the command). Not stalled, the command is already within them: untouched.
+            if load.stalled {
+                linear = within(linear, g.limits.speed_limit);
+                angular = within(angular, g.limits.angular_speed_limit);
+            }
             self.dlo.set_gripper_twist(bodies, g.end, linear, angular);
             at += g.kind.command_dim();
         }
@@ -415,6 +421,14 @@ impl DloStepper {
     /// The locked flags of all `n` command components.
     pub fn locked(&self) -> Vec<bool> {
         self.grippers.iter().flat_map(|g| g.locked()).collect()
+    }
+}
+
+/// `v` scaled down to `limit` (none: as it is).
+fn within(v: Vector, limit: Option<f32>) -> Vector {
+    match limit {
+        Some(limit) if v.length() > limit => v * (limit / v.length()),
+        _ => v,
     }
 }
 
