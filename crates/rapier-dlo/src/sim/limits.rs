@@ -116,6 +116,14 @@ impl TautGuard {
     }
 }
 
+/// `v` scaled down to `limit` if it is faster (none: as it is).
+fn scaled_to(v: Vector, limit: Option<f32>) -> Vector {
+    match limit {
+        Some(limit) if v.length() > limit => v * (limit / v.length()),
+        _ => v,
+    }
+}
+
 /// `u` without its component along the unit `direction`, if that component is positive.
 fn without_push(u: Vector, direction: Vector) -> Vector {
     u - direction * u.dot(direction).max(0.0)
@@ -278,17 +286,19 @@ impl CommandLimits {
                 w[i] = 0.0;
             }
         }
-        match self.angular_speed_limit {
-            Some(limit) if w.length() > limit => w * (limit / w.length()),
-            _ => w,
-        }
+        scaled_to(w, self.angular_speed_limit)
+    }
+
+    /// A velocity and angular velocity scaled down to the speed limits, directions kept.
+    pub(crate) fn limit_speeds(&self, linear: Vector, angular: Vector) -> (Vector, Vector) {
+        (
+            self.limit_speed(linear),
+            scaled_to(angular, self.angular_speed_limit),
+        )
     }
 
     fn limit_speed(&self, u: Vector) -> Vector {
-        match self.speed_limit {
-            Some(limit) if u.length() > limit => u * (limit / u.length()),
-            _ => u,
-        }
+        scaled_to(u, self.speed_limit)
     }
 }
 

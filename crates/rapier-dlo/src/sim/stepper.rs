@@ -233,8 +233,7 @@ impl DloStepper {
             // Stalled, the gripper still never moves faster than its speed limits (yielding
             // adds to the command). Not stalled, the command is already within them: untouched.
             if load.stalled {
-                linear = within(linear, g.limits.speed_limit);
-                angular = within(angular, g.limits.angular_speed_limit);
+                (linear, angular) = g.limits.limit_speeds(linear, angular);
             }
             self.dlo.set_gripper_twist(bodies, g.end, linear, angular);
             at += g.kind.command_dim();
@@ -421,14 +420,6 @@ impl DloStepper {
     /// The locked flags of all `n` command components.
     pub fn locked(&self) -> Vec<bool> {
         self.grippers.iter().flat_map(|g| g.locked()).collect()
-    }
-}
-
-/// `v` scaled down to `limit` (none: as it is).
-fn within(v: Vector, limit: Option<f32>) -> Vector {
-    match limit {
-        Some(limit) if v.length() > limit => v * (limit / v.length()),
-        _ => v,
     }
 }
 
