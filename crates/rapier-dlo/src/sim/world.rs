@@ -249,7 +249,7 @@ impl DloWorld {
     }
 
     /// Each gripper's load in the last physics step, in command order: the wrench on the rope
-    /// and whether the gripper was at its force or torque limit.
+    /// and whether the gripper stalled (at its force or torque limit, or its grasp slipping).
     pub fn gripper_loads(&self) -> &[GripperLoad] {
         self.stepper.loads()
     }
