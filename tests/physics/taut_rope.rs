@@ -174,3 +174,45 @@ fn a_six_dof_gripper_stalls_at_its_torque_limit() {
     assert!(turned < 0.03, "still turning at {turned} rad/s");
     assert!(world.time_at_limit()[1] > 1.0);
 }
+
+#[test]
+fn two_arms_pulling_and_turning_a_taut_rope_stall_instead_of_breaking_it() {
+    // The dual-arm rope pulled apart at full speed to the ends of the workspaces (0.65 m apart,
+    // 0.5 m of rope) while both grippers turn against each other at full angular speed. The
+    // rope goes taut within 1 s; a grasp that slips past half the weld tolerances stops its
+    // gripper, so the run goes on with every weld holding.
+    let tolerances = InvariantSpec::default();
+    let mut world = DloWorld::new(&common::shipped_scene("dual_arm_shape.ron"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let turn = 0.3 / 2f32.sqrt();
+    let command = [
+        -0.05, 0.0, 0.0, 0.3, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, -turn, turn,
+    ];
+    for k in 0..100 {
+        world
+            .step_command(&command)
+            .unwrap_or_else(|e| panic!("control step {k}: {e}"));
+    }
+    let stalled = world.time_at_limit();
+    let widest = world.invariants().run_maxima();
+    println!(
+        "pulled and turned for 10 s: stalled {:.1} s and {:.1} s, weld gap at most {:.2} mm and {:.2} deg, tensions {:.1} N and {:.1} N",
+        stalled[0],
+        stalled[1],
+        1e3 * widest.weld_gap_m,
+        widest.weld_angle_deg,
+        world.gripper_loads()[0].force.length(),
+        world.gripper_loads()[1].force.length(),
+    );
+    assert!(stalled[0] > 1.0 && stalled[1] > 1.0, "{stalled:?}");
+    // Within the half of the tolerances a slip may take, or just past it: nowhere near a
+    // weld giving way.
+    assert!(
+        widest.weld_gap_m < 0.75 * tolerances.weld_gap.get(),
+        "{widest:?}"
+    );
+    assert!(
+        widest.weld_angle_deg < 0.75 * tolerances.weld_angle_deg.get(),
+        "{widest:?}"
+    );
+}

@@ -19,9 +19,12 @@
 //!
 //! Rapier's weld between the kinematic gripper and the rope is solved iteratively, and under a
 //! load its iterations cannot balance it creeps: the grasp slips. [`slip_stall`] stalls a
-//! gripper whose grasp has slipped past half the weld tolerance of the invariants and lets it
-//! follow the slip, as a cable slides through a gripper's fingers, so the weld-gap invariant
-//! only fires for a weld that truly gives way.
+//! gripper whose grasp has slipped past half the weld tolerance of the invariants: it drops
+//! its command and follows the slip, as an arm that feels the cable slide through its fingers
+//! stops and gives way, so the weld-gap invariant only fires for a weld that truly gives way.
+//! The stepper stops every gripper on the rope when one grasp slips, and a slipping gripper
+//! follows back both its offsets, along the rope and in turn: the other gripper's motion and
+//! the turn a gripper holds load the same weld.
 
 use crate::scene::{GripperSpec, TautGuardSpec, Vec3};
 use rapier3d::math::Vector;
@@ -199,17 +202,29 @@ pub fn stall(
     (u + direction * (speed - along), Some(speed))
 }
 
-/// `u` stalled against a grasp that slipped by `slip` (m, or rad for a turn) past `limit`:
-/// the part of `u` that would widen the slip removed, and the gripper following the slip
-/// back by half the excess a step of `dt`. `None`: not slipping, `u` as it is.
-pub fn slip_stall(u: Vector, slip: Vector, limit: f32, dt: f32) -> Option<Vector> {
+/// The velocity of a gripper whose grasp slipped by `slip` (m, or rad for a turn) past
+/// `limit`: its command dropped, and the gripper following the slip back by half the excess
+/// a step of `dt`. `None`: not slipping, the command stands.
+///
+/// The whole command goes, not only its part along the slip: in the benchmark's failures the
+/// slip grew while the gripper moved across it, dragging a taut rope whose held end it keeps
+/// from turning. A slip of zero against a limit of zero is no slip.
+///
+/// ```
+/// use rapier_dlo::sim::slip_stall;
+/// use rapier3d::math::Vector;
+/// // 1 mm past a 5 mm limit, steps of 0.01 s: back along the slip at 0.05 m/s.
+/// let v = slip_stall(Vector::new(0.006, 0.0, 0.0), 0.005, 0.01).unwrap();
+/// assert!((v - Vector::new(-0.05, 0.0, 0.0)).length() < 1e-6);
+/// assert_eq!(slip_stall(Vector::new(0.004, 0.0, 0.0), 0.005, 0.01), None);
+/// ```
+pub fn slip_stall(slip: Vector, limit: f32, dt: f32) -> Option<Vector> {
     let magnitude = slip.length();
     // A non-finite slip (a weld that blew up) is the invariant monitor's to report.
-    if !magnitude.is_finite() || magnitude < limit {
+    if !magnitude.is_finite() || magnitude < limit || magnitude == 0.0 {
         return None;
     }
-    let direction = slip / magnitude;
-    Some(without_push(u, direction) - direction * (0.5 * (magnitude - limit) / dt))
+    Some(slip * (-0.5 * (magnitude - limit) / (magnitude * dt)))
 }
 
 impl From<&GripperSpec> for CommandLimits {
@@ -348,10 +363,7 @@ mod tests {
             v.to_array().map(f32::to_bits),
             u.to_array().map(f32::to_bits)
         );
-        assert_eq!(
-            slip_stall(u, Vector::new(0.0, 0.004, 0.0), 0.005, 0.01),
-            None
-        );
+        assert_eq!(slip_stall(Vector::new(0.0, 0.004, 0.0), 0.005, 0.01), None);
     }
 
     #[test]
@@ -389,15 +401,14 @@ mod tests {
     }
 
     #[test]
-    fn a_slipping_grasp_follows_the_slip() {
-        let v = slip_stall(
-            Vector::new(0.1, 0.02, 0.0),
-            Vector::new(0.006, 0.0, 0.0),
-            0.005,
-            0.01,
-        );
-        // Half the 1 mm excess in 0.01 s: 0.05 m/s back; the sideways motion kept.
-        assert!((v.unwrap() - Vector::new(-0.05, 0.02, 0.0)).length() < 1e-6);
+    fn a_slipping_grasp_drops_its_command_and_follows_the_slip() {
+        let v = slip_stall(Vector::new(0.0, 0.0, 0.006), 0.005, 0.01).unwrap();
+        // Half the 1 mm excess in 0.01 s: 0.05 m/s back, nothing across the slip.
+        assert!((v - Vector::new(0.0, 0.0, -0.05)).length() < 1e-6);
+        // With no limit any slip counts; none at all is no slip.
+        assert!(slip_stall(Vector::new(0.0, 1e-4, 0.0), 0.0, 0.01).is_some());
+        assert_eq!(slip_stall(Vector::ZERO, 0.0, 0.01), None);
+        assert_eq!(slip_stall(Vector::splat(f32::NAN), 0.005, 0.01), None);
     }
 
     #[test]

@@ -186,19 +186,26 @@ impl DloStepper {
     }
 
     /// Sets each gripper's velocity: the command, stalled ([`super::stall`]) at the
-    /// gripper's force and torque limits under the last step's loads, and where its grasp
-    /// slips past half the weld's tolerances ([`super::slip_stall`]).
+    /// gripper's force and torque limits under the last step's loads, and dropped where its
+    /// grasp slips past half the weld's tolerances ([`super::slip_stall`]).
     fn drive_grippers(&mut self, bodies: &mut RigidBodySet) {
         let c = *self.dlo.constants();
         let dt = self.dt;
         // How much the load changes per unit of speed in one step, against `stiffness`.
         let per_speed = |stiffness: f32| stiffness * (dt + c.damping_time);
         let (slip_gap, slip_angle) = self.slip_limits;
+        // One slipping grasp stops every gripper on the rope: with two, the other one's motion
+        // is what loads it.
+        let any_slip = self.grippers.iter().any(|g| {
+            let (_, _, gap_slips, turn_slips) = grasp(&self.dlo, bodies, g, self.slip_limits);
+            gap_slips || turn_slips
+        });
         let mut at = 0;
         let gripper_state = self.grippers.iter().zip(&mut self.loads);
         for ((g, load), stall) in gripper_state.zip(&mut self.stalls) {
             let span = self.dlo.free_span(g.end);
-            let (offset, turn) = self.dlo.grip_offset(bodies, g.end).unwrap_or_default();
+            let (offset, turn, gap_slips, turn_slips) =
+                grasp(&self.dlo, bodies, g, self.slip_limits);
             let u = &self.command[at..at + g.kind.command_dim()];
             let mut linear = Vector::new(u[0], u[1], u[2]);
             if let Some(limit) = g.limits.max_force {
@@ -209,11 +216,9 @@ impl DloStepper {
                 (linear, stall.force) =
                     super::stall(linear, load.force, limit, rate, fastest, stall.force);
             }
-            let slipping = super::slip_stall(linear, offset, slip_gap, dt);
-            linear = slipping.unwrap_or(linear);
+            let turns = g.kind == GripperKind::SixDof;
             let mut angular = Vector::ZERO;
-            let mut turning = None;
-            if g.kind == GripperKind::SixDof {
+            if turns {
                 angular = Vector::new(u[3], u[4], u[5]);
                 if let Some(limit) = g.limits.max_torque {
                     let stiffness = c.bending_rigidity.max(c.twisting_rigidity) / span;
@@ -222,13 +227,21 @@ impl DloStepper {
                     (angular, stall.torque) =
                         super::stall(angular, load.torque, limit, rate, fastest, stall.torque);
                 }
-                turning = super::slip_stall(angular, turn, slip_angle, dt);
-                angular = turning.unwrap_or(angular);
             }
-            load.stalled = stall.force.is_some()
-                || stall.torque.is_some()
-                || slipping.is_some()
-                || turning.is_some();
+            // A slipping grasp stops the whole gripper: the command drops and the gripper
+            // follows the slip back, and an offset that has not slipped from zero, since the
+            // rope's pull and the turn the gripper holds load the one weld together.
+            let slipping = any_slip;
+            if slipping {
+                let limit = |slips: bool, limit: f32| if slips { limit } else { 0.0 };
+                linear = super::slip_stall(offset, limit(gap_slips, slip_gap), dt)
+                    .unwrap_or(Vector::ZERO);
+                if turns {
+                    angular = super::slip_stall(turn, limit(turn_slips, slip_angle), dt)
+                        .unwrap_or(Vector::ZERO);
+                }
+            }
+            load.stalled = stall.force.is_some() || stall.torque.is_some() || slipping;
             self.stalled_in_period |= load.stalled;
             // Stalled, the gripper still never moves faster than its speed limits (yielding
             // adds to the command). Not stalled, the command is already within them: untouched.
@@ -432,6 +445,20 @@ const DEFAULT_YIELD_TURN: f32 = 0.5;
 struct Stalls {
     force: Option<f32>,
     torque: Option<f32>,
+}
+
+/// The grasp of gripper `g`: its offsets from the rope it holds ([`Dlo::grip_offset`]), and
+/// whether each slipped past `slip_limits` (m, rad; a gripper that cannot turn never slips in
+/// turn).
+fn grasp(
+    dlo: &Dlo,
+    bodies: &RigidBodySet,
+    g: &ControlledGripper,
+    (slip_gap, slip_angle): (f32, f32),
+) -> (Vector, Vector, bool, bool) {
+    let (offset, turn) = dlo.grip_offset(bodies, g.end).unwrap_or_default();
+    let turn_slips = g.kind == GripperKind::SixDof && turn.length() >= slip_angle;
+    (offset, turn, offset.length() >= slip_gap, turn_slips)
 }
 
 /// The slip at which a gripper stalls: half the weld gap (m) and angle (rad) the invariants
