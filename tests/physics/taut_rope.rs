@@ -24,24 +24,33 @@ fn pulled_past_its_length_the_gripper_stalls_instead_of_breaking_the_rope() {
         let mut world = DloWorld::new(&unbounded_task1(stretch)).unwrap_or_else(|e| panic!("{e}"));
         // 4 s away from the clamp at full speed: 40 cm past a rope whose chord is 2 cm short.
         let mut widest: f32 = 0.0;
+        let mut at_2s = None;
         for k in 0..40 {
             world
                 .step_command(&[0.1, 0.0, 0.0])
                 .unwrap_or_else(|e| panic!("{stretch:?}, control step {k}: {e}"));
             widest = widest.max(world.gripper_gap());
+            if k == 19 {
+                at_2s = world.gripper_position();
+            }
         }
+        // Over the last 2 s, 20 cm of commanded pull: the gripper holds (or gives way).
+        let travel = world.gripper_position().unwrap().x - at_2s.unwrap().x;
         let stalled = world.time_at_limit()[0];
         let achieved = world.achieved_command()[0];
         println!(
-            "{stretch:?}: stalled {stalled:.2} s of 4, weld gap at most {:.2} mm, tension {:.1} N, achieved {achieved:.3} m/s",
+            "{stretch:?}: stalled {stalled:.2} s of 4, weld gap at most {:.2} mm, tension {:.1} N, \
+             achieved {achieved:.3} m/s, {:.2} mm in the last 2 s",
             1e3 * widest,
-            world.gripper_loads()[0].force.length()
+            world.gripper_loads()[0].force.length(),
+            1e3 * travel
         );
         assert!(stalled > 3.0, "{stretch:?}: stalled only {stalled} s");
         assert!(widest < weld_tolerance, "{stretch:?}: {widest} m");
         // The pull is not followed: the gripper holds or gives way.
+        assert!(travel < 0.005, "{stretch:?}: pulled {travel} m in the last 2 s");
         assert!(
-            achieved <= 0.0,
+            achieved < 0.01,
             "{stretch:?}: still pulling at {achieved} m/s"
         );
         assert!(world.gripper_loads()[0].stalled);

@@ -194,18 +194,25 @@ impl DloStepper {
         // How much the load changes per unit of speed in one step, against `stiffness`.
         let per_speed = |stiffness: f32| stiffness * (dt + c.damping_time);
         let (slip_gap, slip_angle) = self.slip_limits;
-        // One slipping grasp stops every gripper on the rope: with two, the other one's motion
-        // is what loads it.
-        let any_slip = self.grippers.iter().any(|g| {
-            let (_, _, gap_slips, turn_slips) = grasp(&self.dlo, bodies, g, self.slip_limits);
-            gap_slips || turn_slips
-        });
+        // A grasp slips past the slip limits and has slipped until both its offsets are back
+        // under half of them (without the band it would chatter: slip, pull, slip). One
+        // slipping grasp stops every gripper on the rope: with two, the other one's motion is
+        // what loads it.
+        for (g, stall) in self.grippers.iter().zip(&mut self.stalls) {
+            let (offset, turn) = self.dlo.grip_offset(bodies, g.end).unwrap_or_default();
+            let turns = g.kind == GripperKind::SixDof;
+            let beyond = |fraction: f32| {
+                offset.length() >= fraction * slip_gap
+                    || (turns && turn.length() >= fraction * slip_angle)
+            };
+            stall.slip = beyond(1.0) || (stall.slip && beyond(SLIP_RELEASE));
+        }
+        let any_slip = self.stalls.iter().any(|s| s.slip);
         let mut at = 0;
         let gripper_state = self.grippers.iter().zip(&mut self.loads);
         for ((g, load), stall) in gripper_state.zip(&mut self.stalls) {
             let span = self.dlo.free_span(g.end);
-            let (offset, turn, gap_slips, turn_slips) =
-                grasp(&self.dlo, bodies, g, self.slip_limits);
+            let (offset, turn) = self.dlo.grip_offset(bodies, g.end).unwrap_or_default();
             let u = &self.command[at..at + g.kind.command_dim()];
             let mut linear = Vector::new(u[0], u[1], u[2]);
             if let Some(limit) = g.limits.max_force {
@@ -228,20 +235,17 @@ impl DloStepper {
                         super::stall(angular, load.torque, limit, rate, fastest, stall.torque);
                 }
             }
-            // A slipping grasp stops the whole gripper: the command drops and the gripper
-            // follows the slip back, and an offset that has not slipped from zero, since the
-            // rope's pull and the turn the gripper holds load the one weld together.
-            let slipping = any_slip;
-            if slipping {
-                let limit = |slips: bool, limit: f32| if slips { limit } else { 0.0 };
-                linear = super::slip_stall(offset, limit(gap_slips, slip_gap), dt)
-                    .unwrap_or(Vector::ZERO);
+            // Stopped by a slip, the gripper drops its command and follows both its offsets
+            // back to the release band: the rope's pull and the turn it holds load the one weld.
+            if any_slip {
+                linear =
+                    super::slip_stall(offset, SLIP_RELEASE * slip_gap, dt).unwrap_or(Vector::ZERO);
                 if turns {
-                    angular = super::slip_stall(turn, limit(turn_slips, slip_angle), dt)
+                    angular = super::slip_stall(turn, SLIP_RELEASE * slip_angle, dt)
                         .unwrap_or(Vector::ZERO);
                 }
             }
-            load.stalled = stall.force.is_some() || stall.torque.is_some() || slipping;
+            load.stalled = stall.force.is_some() || stall.torque.is_some() || any_slip;
             self.stalled_in_period |= load.stalled;
             // Stalled, the gripper still never moves faster than its speed limits (yielding
             // adds to the command). Not stalled, the command is already within them: untouched.
@@ -440,26 +444,18 @@ impl DloStepper {
 const DEFAULT_YIELD_SPEED: f32 = 0.1;
 const DEFAULT_YIELD_TURN: f32 = 0.5;
 
-/// One gripper's force and torque stalls: the speed each allows along its load while stalled.
+/// One gripper's force and torque stalls (the speed each allows along its load while
+/// stalled), and whether its grasp is slipping.
 #[derive(Clone, Copy, Debug, Default)]
 struct Stalls {
     force: Option<f32>,
     torque: Option<f32>,
+    slip: bool,
 }
 
-/// The grasp of gripper `g`: its offsets from the rope it holds ([`Dlo::grip_offset`]), and
-/// whether each slipped past `slip_limits` (m, rad; a gripper that cannot turn never slips in
-/// turn).
-fn grasp(
-    dlo: &Dlo,
-    bodies: &RigidBodySet,
-    g: &ControlledGripper,
-    (slip_gap, slip_angle): (f32, f32),
-) -> (Vector, Vector, bool, bool) {
-    let (offset, turn) = dlo.grip_offset(bodies, g.end).unwrap_or_default();
-    let turn_slips = g.kind == GripperKind::SixDof && turn.length() >= slip_angle;
-    (offset, turn, offset.length() >= slip_gap, turn_slips)
-}
+/// The fraction of the slip limits a slipping grasp must be back under before its gripper
+/// follows commands again.
+const SLIP_RELEASE: f32 = 0.5;
 
 /// The slip at which a gripper stalls: half the weld gap (m) and angle (rad) the invariants
 /// allow, leaving the other half for a weld that truly gives way.
