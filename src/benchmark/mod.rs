@@ -378,6 +378,12 @@ pub struct RunRecord {
     /// The run was stopped as lost: the target got over 10 cm further from its goal than it
     /// started, or the controller commanded nothing for 2 s away from the goal.
     pub lost: bool,
+    /// Seconds a gripper spent stalled (at its force or torque limit, or with its grasp
+    /// slipping), the longest of the grippers'.
+    pub stalled_s: f64,
+    /// A gripper was stalled in the run's last control period: a failed run that ends so was
+    /// the controller leaning on a taut rope.
+    pub ended_stalled: bool,
 }
 
 /// A benchmark's runs and where they came from.

@@ -16,7 +16,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 const HEADER: &str = "index,draw,controller,variant,task,target,success,time_to_goal_s,\
-final_error_m,rms_tracking_error_m,rms_model_error,step_us,steps,sim_seconds,lost,blow_up";
+final_error_m,rms_tracking_error_m,rms_model_error,step_us,steps,sim_seconds,lost,stalled_s,\
+ended_stalled,blow_up";
 
 /// The first line of `runs.csv`: this, then the [`RunInfo`] as JSON.
 const INFO_PREFIX: &str = "# rapier-dlo benchmark: ";
@@ -62,6 +63,9 @@ pub struct Cell {
     pub step_us: f64,
     /// Runs stopped by a physics failure (non-finite state or broken invariant).
     pub blow_ups: usize,
+    /// Failed runs that ended with a gripper stalled on a taut rope (the controller's
+    /// failure, not the physics').
+    pub ended_stalled: usize,
 }
 
 /// An adaptive controller against its offline model on one variant and task kind, run for
@@ -249,6 +253,10 @@ fn cell(controller: &str, variant: &str, task: &str, runs: &[&RunRecord]) -> Cel
             .then(|| (model.iter().map(|e| e * e).sum::<f64>() / model.len() as f64).sqrt()),
         step_us: runs.iter().map(|r| r.step_us).sum::<f64>() / n as f64,
         blow_ups: runs.iter().filter(|r| r.blow_up.is_some()).count(),
+        ended_stalled: runs
+            .iter()
+            .filter(|r| !r.success && r.ended_stalled)
+            .count(),
     }
 }
 
@@ -374,7 +382,7 @@ pub fn runs_csv(runs: &Runs) -> String {
         let blow_up = r.blow_up.as_deref().unwrap_or("").replace([',', '\n'], ";");
         let _ = writeln!(
             text,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.index,
             r.draw,
             r.controller,
@@ -390,6 +398,8 @@ pub fn runs_csv(runs: &Runs) -> String {
             r.steps,
             r.sim_seconds,
             r.lost,
+            r.stalled_s,
+            r.ended_stalled,
             blow_up
         );
     }
@@ -483,7 +493,9 @@ pub fn read_runs(path: &Path) -> Result<Runs, BenchmarkError> {
             steps: int(12)?,
             sim_seconds: num(13)?,
             lost: flag(14)?,
-            blow_up: (!f[15].is_empty()).then(|| f[15].to_string()),
+            stalled_s: num(15)?,
+            ended_stalled: flag(16)?,
+            blow_up: (!f[17].is_empty()).then(|| f[17].to_string()),
         });
     }
     Ok(Runs { info, records })

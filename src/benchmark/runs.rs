@@ -429,6 +429,8 @@ pub fn run_one(
         record.time_to_goal_s = None;
     }
     record.sim_seconds = world.time();
+    record.stalled_s = world.time_at_limit().into_iter().fold(0.0, f64::max);
+    record.ended_stalled = world.stalled_in_period();
     record.steps = steps;
     record.step_us = controller_seconds * 1e6 / steps.max(1) as f64;
     record.rms_model_error = (model_n > 0).then(|| (model_sq / model_n as f64).sqrt());

@@ -460,3 +460,29 @@ fn the_oracle_jacobian_of_two_six_dof_grippers_predicts_a_small_motion() {
         "prediction off by {worst} m of {moved} m"
     );
 }
+
+#[test]
+fn a_run_that_ends_stalled_on_a_taut_rope_is_the_controllers_failure() {
+    let run = |index, success, ended_stalled| RunRecord {
+        index,
+        controller: "offline-rbfn".into(),
+        variant: "nominal".into(),
+        task: "fixed_target".into(),
+        target: format!("t{index}"),
+        success,
+        ended_stalled,
+        stalled_s: if ended_stalled { 2.5 } else { 0.0 },
+        ..RunRecord::default()
+    };
+    // Two failures that end stalled, one that does not, and a success that passed a stall.
+    let records = [
+        run(0, false, true),
+        run(1, false, true),
+        run(2, false, false),
+        run(3, true, true),
+    ];
+    let summary = summarise(&records);
+    let cell = &summary.cells[0];
+    assert_eq!((cell.runs, cell.ended_stalled, cell.blow_ups), (4, 2, 0));
+    assert!((cell.success_rate - 0.25).abs() < 1e-12);
+}

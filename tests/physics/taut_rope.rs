@@ -48,7 +48,10 @@ fn pulled_past_its_length_the_gripper_stalls_instead_of_breaking_the_rope() {
         assert!(stalled > 3.0, "{stretch:?}: stalled only {stalled} s");
         assert!(widest < weld_tolerance, "{stretch:?}: {widest} m");
         // The pull is not followed: the gripper holds or gives way.
-        assert!(travel < 0.005, "{stretch:?}: pulled {travel} m in the last 2 s");
+        assert!(
+            travel < 0.005,
+            "{stretch:?}: pulled {travel} m in the last 2 s"
+        );
         assert!(
             achieved < 0.01,
             "{stretch:?}: still pulling at {achieved} m/s"
