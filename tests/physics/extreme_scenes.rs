@@ -145,7 +145,9 @@ fn extreme_scenes_are_refused_or_hold_their_invariants() {
                 BASE,
                 &[("(6.0,  (0.40,  0.10, 0.35))", "(1.0,  (3.0,  2.0, -4.0))")],
             ),
-            Expect::Breaks("weld_gap"),
+            // Dragged towards a point 5 m away, the rope goes taut and its grasp slips: the
+            // gripper stops (the weld opened before the slip stopped every gripper).
+            Expect::Holds,
         ),
         (
             "1000 m/s velocity segments",
