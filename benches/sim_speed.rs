@@ -384,15 +384,20 @@ impl BeamRow {
     }
 }
 
+/// A summary line of the beam bench: the case, what the cheapest row must meet, and the test.
+type Criterion = (&'static str, &'static str, fn(&BeamRow) -> bool);
+
 /// Seconds the cantilever settles and the released rod vibrates, in both engines.
 const SETTLE_SECONDS: f64 = 3.0;
 const VIBRATION_SECONDS: f64 = 4.0;
 
 /// rapier-dlo's beam experiments (`BeamSetting::stiff`, one articulated multibody of 20
-/// links, one substep) at step `dt`.
-fn rapier_beam(case: &'static str, dt: f64) -> BeamRow {
+/// links, one substep) at step `dt`, with the joint springs integrated by `springs`
+/// (`physics.spring_integration`).
+fn rapier_beam(case: &'static str, dt: f64, springs: &'static str) -> BeamRow {
     let setting = BeamSetting {
         dt,
+        springs,
         ..BeamSetting::stiff()
     };
     let started = std::time::Instant::now();
@@ -412,8 +417,12 @@ fn rapier_beam(case: &'static str, dt: f64) -> BeamRow {
         ),
     };
     let wall = started.elapsed().as_secs_f64();
+    let engine = match springs {
+        "BackwardEuler" => "rapier-dlo".to_string(),
+        other => format!("rapier-dlo {other}"),
+    };
     beam_row(
-        "rapier-dlo".into(),
+        engine,
         case,
         setting.links,
         dt,
@@ -545,10 +554,17 @@ fn beam_comparison(python: Option<&str>) -> Vec<BeamRow> {
                 1.0 / 4000.0,
             ],
         };
-        for &dt in steps {
-            let row = rapier_beam(case, dt);
-            print(&row);
-            rows.push(row);
+        // The second-order springs change the dynamics only: the settled drop is the same.
+        let springs: &[&str] = match case {
+            "static" => &["BackwardEuler"],
+            _ => &["BackwardEuler", "SecondOrder"],
+        };
+        for &springs in springs {
+            for &dt in steps {
+                let row = rapier_beam(case, dt, springs);
+                print(&row);
+                rows.push(row);
+            }
         }
         if let Some(python) = python {
             // Its clamp holds the first element rigid, which shortens the beam by about half
@@ -580,27 +596,46 @@ fn beam_comparison(python: Option<&str>) -> Vec<BeamRow> {
             }
         }
     }
-    println!("(static values in mm, vibration in Hz)\n\ncheapest within 1% of the reference");
-    for case in ["static", "vibration"] {
-        let engines: Vec<String> = rows.iter().fold(Vec::new(), |mut seen, r| {
-            if !seen.contains(&r.engine) {
-                seen.push(r.engine.clone());
-            }
-            seen
-        });
+    println!("(static values in mm, vibration in Hz)");
+    // A vibration within 1% of its frequency may still lose most of its amplitude to the
+    // integrator: the second criterion asks for both.
+    let criteria: [Criterion; 3] = [
+        ("static", "within 1% of the reference", |r| {
+            r.error() <= 0.01
+        }),
+        ("vibration", "within 1% of the reference", |r| {
+            r.error() <= 0.01
+        }),
+        (
+            "vibration",
+            "within 1% and keeping 98% of its amplitude per cycle",
+            |r| r.error() <= 0.01 && r.kept_per_cycle.is_some_and(|k| k >= 0.98),
+        ),
+    ];
+    for (case, what, passes) in criteria {
+        println!("\ncheapest {what}");
+        let engines: Vec<String> =
+            rows.iter()
+                .filter(|r| r.case == case)
+                .fold(Vec::new(), |mut seen, r| {
+                    if !seen.contains(&r.engine) {
+                        seen.push(r.engine.clone());
+                    }
+                    seen
+                });
         // rapier-dlo's cheapest row of this case, the baseline of the ratios.
         let mut baseline = None;
         for engine in engines {
             let best = rows
                 .iter()
-                .filter(|r| r.engine == engine && r.case == case && r.error() <= 0.01)
+                .filter(|r| r.engine == engine && r.case == case && passes(r))
                 .min_by(|a, b| {
                     a.wall_per_simulated_second
                         .total_cmp(&b.wall_per_simulated_second)
                 });
             match best {
                 Some(r) => println!(
-                    "  {case:<10} {engine:<18} {} elements, dt {:.2e}: {:.4} wall s per simulated s \
+                    "  {case:<10} {engine:<22} {} elements, dt {:.2e}: {:.4} wall s per simulated s \
                      ({:.2}% off{})",
                     r.elements,
                     r.dt,
@@ -609,7 +644,7 @@ fn beam_comparison(python: Option<&str>) -> Vec<BeamRow> {
                     r.kept_per_cycle
                         .map_or(String::new(), |k| format!(", keeps {k:.3} per cycle"))
                 ),
-                None => println!("  {case:<10} {engine:<18} none of the steps tried"),
+                None => println!("  {case:<10} {engine:<22} none of the steps tried"),
             }
             if engine == "rapier-dlo" {
                 baseline = best.map(|r| r.wall_per_simulated_second);
@@ -617,9 +652,10 @@ fn beam_comparison(python: Option<&str>) -> Vec<BeamRow> {
             if let (Some(r), Some(base)) = (best, &baseline)
                 && engine != "rapier-dlo"
             {
+                let ratio = r.wall_per_simulated_second / base;
                 println!(
-                    "  {case:<10} {engine} / rapier-dlo at their cheapest: {:.0}x the wall time",
-                    r.wall_per_simulated_second / base
+                    "  {case:<10} {engine} / rapier-dlo at their cheapest: {ratio:.prec$}x the wall time",
+                    prec = if ratio < 10.0 { 2 } else { 0 }
                 );
             }
         }

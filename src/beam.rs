@@ -124,6 +124,8 @@ pub struct BeamSetting {
     pub substeps: usize,
     /// `dlo.stretch` as written in a scene: `Inextensible`, `Section`, `AxialRigidity(EA)`.
     pub stretch: &'static str,
+    /// `physics.spring_integration` by name: `BackwardEuler` or `Trapezoidal`.
+    pub springs: &'static str,
 }
 
 impl BeamSetting {
@@ -138,6 +140,7 @@ impl BeamSetting {
             dt: 1.0 / 60.0,
             substeps: 1,
             stretch: "Inextensible",
+            springs: "BackwardEuler",
         }
     }
 
@@ -151,6 +154,7 @@ impl BeamSetting {
             dt,
             substeps,
             stretch,
+            springs,
         } = *self;
         // A link must stay longer than the rope is thick.
         let radius = (0.4 * LENGTH / links as f64).min(0.005);
@@ -159,7 +163,8 @@ impl BeamSetting {
             &format!(
                 "(
                     physics: (dt: {dt}, substeps: {substeps}, multibody_links: {multibody_links},
-                              multibody_solver: {solver}, gravity: (0, 0, {})),
+                              multibody_solver: {solver}, spring_integration: {springs},
+                              gravity: (0, 0, {})),
                     dlo: (links: {links}, length: {LENGTH}, radius: {radius}, mass: Total({mass}),
                           stiffness: Rigidities(bending: {bending}, twisting: {bending}),
                           stretch: {stretch}, fixed_end: (0, 0, 1), direction: (1, 0, 0), {body}),

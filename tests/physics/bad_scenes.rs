@@ -116,6 +116,15 @@ fn a_free_near_end_held_by_a_near_gripper_is_refused() {
 }
 
 #[test]
+fn second_order_springs_on_a_rope_in_pieces_are_refused() {
+    let err = refuse(
+        "(physics: (multibody_links: 10, spring_integration: SecondOrder), dlo: (links: 20))",
+    );
+    assert_eq!(err.field(), Some("physics.spring_integration"), "{err}");
+    assert!(err.to_string().contains("2 pieces"), "{err}");
+}
+
+#[test]
 fn straight_rope_between_two_grippers_is_refused() {
     let err = refuse("(dlo: (shape: Straight))");
     assert_eq!(err.field(), Some("dlo.shape"), "{err}");

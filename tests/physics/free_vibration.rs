@@ -1,5 +1,6 @@
 //! The rod's dynamics: a released cantilever vibrates at the first bending frequency of an
-//! Euler-Bernoulli beam, and the default step's numerical damping is what the README states.
+//! Euler-Bernoulli beam, the default step's numerical damping is what the docs state, and
+//! second-order springs keep the vibration the default loses.
 
 use rapier_dlo_experiments::beam::{self, BeamSetting};
 
@@ -89,4 +90,77 @@ fn assert_default_step_damping(solver: &'static str) {
     );
     assert!(decay4 > 0.7 && (1.0 / period4 / reference - 1.0).abs() < 0.03);
     assert!(decay_ms > 0.9 && (1.0 / period_ms / reference - 1.0).abs() < 0.01);
+}
+
+/// `SecondOrder` springs keep the vibration the backward-Euler step loses: at dt 1/60 the
+/// stiff rod keeps 30% of its amplitude per cycle with `BackwardEuler` and vibrates 8% slow
+/// (the test above); with `SecondOrder` it keeps it (to the resolution of the measure, which
+/// reads troughs of a signal with its higher modes on it) and is 2% slow, as the scheme's
+/// `(ω h)² / 8` predicts.
+#[test]
+fn second_order_springs_keep_a_free_vibration_at_the_scenes_steps() {
+    let reference = euler_bernoulli_first_hz();
+    for solver in ["Dense", "Articulated"] {
+        for (dt, slowest) in [(1.0 / 60.0, 0.97), (1.0 / 240.0, 0.997)] {
+            let setting = BeamSetting {
+                dt,
+                solver,
+                springs: "SecondOrder",
+                ..BeamSetting::stiff()
+            };
+            let tip = setting.released_tip(0.0, 4.0).unwrap();
+            let (period, decay) = period_and_decay(&tip);
+            let ratio = 1.0 / period / reference;
+            println!(
+                "{solver}, SecondOrder, dt 1/{:.0}: {:.4} Hz ({:+.2}%), amplitude kept per cycle {decay:.4}",
+                1.0 / dt,
+                1.0 / period,
+                100.0 * (ratio - 1.0)
+            );
+            assert!((0.98..1.02).contains(&decay), "kept {decay:.4} per cycle");
+            assert!(
+                ratio > slowest && ratio < 1.0,
+                "{:.4} Hz vs {reference:.4} Hz",
+                1.0 / period
+            );
+        }
+    }
+}
+
+/// With several substeps the memory term is shared between them: still no loss.
+#[test]
+fn second_order_springs_keep_a_free_vibration_with_substeps() {
+    let setting = BeamSetting {
+        substeps: 4,
+        springs: "SecondOrder",
+        ..BeamSetting::stiff()
+    };
+    let (period, decay) = period_and_decay(&setting.released_tip(0.0, 4.0).unwrap());
+    let ratio = 1.0 / period / euler_bernoulli_first_hz();
+    println!("SecondOrder, dt 1/60 x 4 substeps: {ratio:.4} of Euler-Bernoulli, kept {decay:.4}");
+    assert!((0.98..1.02).contains(&decay), "kept {decay:.4} per cycle");
+    assert!(ratio > 0.995 && ratio < 1.0, "{ratio:.4}");
+}
+
+/// Kelvin-Voigt damping stays physical under `SecondOrder`: the rod loses per cycle what a
+/// damping ratio `zeta = omega tau / 2` takes, `exp(-2 pi zeta / sqrt(1 - zeta^2))`, where
+/// `BackwardEuler` adds its own loss on top.
+#[test]
+fn second_order_springs_leave_kelvin_voigt_damping_as_the_material_says() {
+    let tau = 0.002;
+    let setting = BeamSetting {
+        dt: 1.0 / 240.0,
+        springs: "SecondOrder",
+        ..BeamSetting::stiff()
+    };
+    let (period, decay) = period_and_decay(&setting.released_tip(tau, 4.0).unwrap());
+    let zeta = std::f64::consts::PI / period * tau;
+    let expected = (-2.0 * std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
+    println!(
+        "SecondOrder, damping time {tau} s: kept {decay:.4} per cycle, zeta predicts {expected:.4}"
+    );
+    assert!(
+        (decay - expected).abs() < 0.02,
+        "{decay:.4} vs {expected:.4}"
+    );
 }

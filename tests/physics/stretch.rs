@@ -5,7 +5,9 @@
 use crate::common;
 
 use rapier_dlo::Scene;
-use rapier_dlo::scene::{Count, MultibodySolver, Stretch};
+use rapier_dlo::scene::{
+    Count, MultibodySolver, NonNegative, Positive, SpringIntegration, Stretch,
+};
 use rapier_dlo::sim::DloWorld;
 use rapier3d::math::Vector;
 
@@ -146,4 +148,61 @@ fn a_section_rope_stretches_as_a_solid_rod_of_its_bending_material() {
     );
     // Micrometres at 0.3-0.8 m are a few f32 steps per joint: 10%, not 1%.
     assert!((stretch - expected).abs() < 0.1 * expected, "{stretch}");
+}
+
+/// The amplitude of the first longitudinal mode in `samples` (one every `dt`) over two periods
+/// of `omega` at their start and at their end, by least squares on `a cos + b sin + c`: the
+/// higher modes riding on it beat against it and would move a peak-to-peak reading.
+fn first_mode_swing(samples: &[f32], dt: f32, omega: f32) -> (f32, f32) {
+    let window = (2.0 * 2.0 * std::f32::consts::PI / omega / dt).round() as usize;
+    let fit = |from: usize| {
+        let (mut normal, mut rhs) = (
+            nalgebra::Matrix3::<f64>::zeros(),
+            nalgebra::Vector3::zeros(),
+        );
+        for (i, &x) in samples[from..from + window].iter().enumerate() {
+            let t = ((from + i) as f32 * dt * omega) as f64;
+            let basis = nalgebra::Vector3::new(t.cos(), t.sin(), 1.0);
+            normal += basis * basis.transpose();
+            rhs += basis * x as f64;
+        }
+        let c = normal.lu().solve(&rhs).expect("a full-rank fit");
+        c[0].hypot(c[1]) as f32
+    };
+    (fit(0), fit(samples.len() - window))
+}
+
+#[test]
+fn second_order_springs_keep_the_axial_vibration_of_a_rod_released_unstretched() {
+    // Released unstretched under its weight with no damping, the rod swings along its axis
+    // about its static stretch for ever. At dt 1 ms (omega h = 0.1) the backward-Euler step
+    // loses a quarter of the swing per cycle.
+    let dt = 0.001;
+    let omega =
+        2.0 * std::f32::consts::PI * (AXIAL_RIGIDITY / (MASS / LENGTH)).sqrt() / (4.0 * LENGTH);
+    let swing = |springs: SpringIntegration| {
+        let mut scene = hanging_rod(20, 0.0, 9.81);
+        scene.settle_seconds = NonNegative::new(0.0).unwrap();
+        scene.physics.dt = Positive::new(dt).unwrap();
+        scene.physics.spring_integration = springs;
+        let mut world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+        let mut stretch = Vec::new();
+        for _ in 0..2000 {
+            world.step_physics().unwrap();
+            stretch.push((0.8 - LENGTH) - tip(&world).z);
+        }
+        first_mode_swing(&stretch, dt, omega)
+    };
+    let (first, last) = swing(SpringIntegration::SecondOrder);
+    let (first_be, last_be) = swing(SpringIntegration::BackwardEuler);
+    println!(
+        "first longitudinal mode over 2 s (32 cycles): SecondOrder {:.4} -> {:.4} mm ({:+.2}%); BackwardEuler {:.4} -> {:.4} mm",
+        1e3 * first,
+        1e3 * last,
+        100.0 * (last / first - 1.0),
+        1e3 * first_be,
+        1e3 * last_be
+    );
+    assert!((last / first - 1.0).abs() < 0.01, "{first} -> {last}");
+    assert!(last_be / first_be < 0.01, "{first_be} -> {last_be}");
 }

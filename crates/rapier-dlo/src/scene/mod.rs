@@ -43,7 +43,9 @@ pub use invariants::InvariantSpec;
 pub use learning::{CollectSpec, InputRepresentation, PriorKind, TrainSpec};
 pub use motion::Motion;
 pub use obstacle::{Obstacle, Orientation};
-pub use physics::{DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, multibody_pieces};
+pub use physics::{
+    DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, SpringIntegration, multibody_pieces,
+};
 pub use provenance::Provenance;
 pub use task::{ControllerSpec, RouteSpec, Side, TaskKind, TaskSpec, UpdateLawSpec};
 pub use validate::bounds;

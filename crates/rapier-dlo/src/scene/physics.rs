@@ -60,6 +60,51 @@ impl MultibodySolver {
     }
 }
 
+/// How the rod's joint springs (bending, twisting and, on an extensible rod, stretching) are
+/// integrated over a substep of length `h`.
+///
+/// Both schemes move the links with the new velocity (`q⁺ = q + h v⁺`) and take the springs
+/// implicitly, so a stiff rod is stable at any step; they differ in where the spring force is
+/// taken. For one mode of angular frequency `ω`, with `s = (ω h)²`:
+///
+/// | scheme | amplitude kept per cycle | period |
+/// |---|---|---|
+/// | `BackwardEuler` | about `exp(−π ω h)` | longer by about `s / 3` |
+/// | `SecondOrder` | about `1 − (ω h)³ / 8` | longer by about `s / 8` |
+///
+/// At dt 1/60 a stiff 0.5 m rod (3.9 Hz) keeps 30% of its amplitude per cycle with the first
+/// and over 99% with the second. Kelvin-Voigt damping (`dlo.damping_time`) is physical and
+/// applies to both.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+pub enum SpringIntegration {
+    /// Rapier's own implicit joint springs: the force is taken at the end of the substep,
+    /// `-k (q + h v⁺)`. It damps every vibration, fast ones most, which keeps a rope calm at
+    /// large steps; the project's models and figures were made with it.
+    #[default]
+    BackwardEuler,
+    /// The force at the start of the substep, an implicit share of its change and a little
+    /// of the last substep's change: `-k (q + α h (v⁺ − v) + μ h (v − v⁻))`, with
+    /// `α` = [`SpringIntegration::SECOND_ORDER_IMPLICIT_SHARE`] and `μ` =
+    /// [`SpringIntegration::SECOND_ORDER_MEMORY`]. Without the memory (`μ = 0`) the
+    /// amplification matrix has determinant 1: every mode keeps its energy. The memory damps
+    /// what the step cannot resolve (a mode with `ω h ≫ 1` keeps 0.67 of its amplitude per
+    /// step) and costs a resolved one a loss third order in `ω h`, so a vibration the step
+    /// follows keeps its amplitude. Needs the rope in one multibody (`multibody_links` ≥
+    /// `dlo.links`): the joints between pieces are Rapier motors, which stay backward Euler.
+    SecondOrder,
+}
+
+impl SpringIntegration {
+    /// `α` of [`SpringIntegration::SecondOrder`]: the share of the force's change over the
+    /// substep taken implicitly. At least 1/4 keeps every stiffness stable; 1/4 itself leaves
+    /// the stiffest modes ringing undamped at the step's Nyquist rate, and more lengthens the
+    /// period by `(α/2 − 1/24) s`.
+    pub const SECOND_ORDER_IMPLICIT_SHARE: f32 = 0.3;
+    /// `μ` of [`SpringIntegration::SecondOrder`]: the share of the last substep's velocity
+    /// change in the force, which damps the unresolved modes.
+    pub const SECOND_ORDER_MEMORY: f32 = 0.04;
+}
+
 /// Solver settings.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -87,6 +132,9 @@ pub struct PhysicsSpec {
     /// build has it, 26-37x real time at 100 links instead of the dense solver's 0.9x; `Dense`
     /// otherwise).
     pub multibody_solver: MultibodySolver,
+    /// How the joint springs are integrated (default `BackwardEuler`, which damps vibration;
+    /// `SecondOrder` keeps a free vibration's amplitude at the steps the scenes use).
+    pub spring_integration: SpringIntegration,
     /// Whether the rope collides with itself (default `true`): every two links that are not
     /// neighbours touch, with the rope's friction, so a rope laid on itself, coiled or knotted
     /// does not pass through itself; neighbours share a joint and never touch. `false` lets
@@ -107,8 +155,57 @@ impl Default for PhysicsSpec {
             joint_iterations: Count::lit(16),
             multibody_links: Count::lit(DEFAULT_MULTIBODY_LINKS),
             multibody_solver: MultibodySolver::Auto,
+            spring_integration: SpringIntegration::BackwardEuler,
             self_collision: true,
             gravity: [0.0, 0.0, -9.81],
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SpringIntegration;
+    use nalgebra::Matrix3;
+
+    /// One substep of `SecondOrder` on a spring of `s = (ω h)²`, acting on (q, h v, h δv):
+    /// `h Δv (1 + α s) = −s (q + μ h δv)`, then `h v⁺ = h v + h Δv`, `q⁺ = q + h v⁺`.
+    fn amplification(s: f64) -> Matrix3<f64> {
+        let alpha = SpringIntegration::SECOND_ORDER_IMPLICIT_SHARE as f64;
+        let mu = SpringIntegration::SECOND_ORDER_MEMORY as f64;
+        let (dq, dd) = (-s / (1.0 + alpha * s), -s * mu / (1.0 + alpha * s));
+        Matrix3::new(1.0 + dq, 1.0, dd, dq, 1.0, dd, dq, 0.0, dd)
+    }
+
+    fn spectral_radius(s: f64) -> f64 {
+        amplification(s)
+            .complex_eigenvalues()
+            .iter()
+            .map(|e| e.norm())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn second_order_springs_are_stable_for_every_stiffness() {
+        for k in -60..=100 {
+            let s = 10f64.powf(k as f64 / 10.0);
+            let radius = spectral_radius(s);
+            assert!(radius <= 1.0 + 1e-9, "s = {s:e}: spectral radius {radius}");
+        }
+        // What the step cannot resolve is damped, not left ringing.
+        assert!(spectral_radius(1e12) < 0.7);
+    }
+
+    #[test]
+    fn second_order_springs_keep_a_resolved_vibration() {
+        // ω h = 0.1: ~63 steps a cycle.
+        let e = amplification(0.01).complex_eigenvalues();
+        let mode = e
+            .iter()
+            .max_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .unwrap();
+        let steps_per_cycle = 2.0 * std::f64::consts::PI / mode.arg().abs();
+        let kept = mode.norm().powf(steps_per_cycle);
+        assert!(1.0 - kept < 2e-4, "kept {kept} per cycle");
+        assert!((0.1 / mode.arg().abs() - 1.0).abs() < 2e-3);
     }
 }

@@ -48,6 +48,19 @@ impl Scene {
                 "a near_gripper holds the near end: it cannot also be free".into(),
             );
         }
+        let pieces =
+            super::multibody_pieces(self.dlo.links.get(), self.physics.multibody_links.get());
+        if self.physics.spring_integration == super::SpringIntegration::SecondOrder && pieces > 1 {
+            return bad(
+                "physics.spring_integration",
+                format!(
+                    "`SecondOrder` needs the rope in one multibody, but physics.multibody_links \
+                     cuts its {} links into {pieces} pieces (the joints between pieces are \
+                     backward-Euler motors)",
+                    self.dlo.links.get()
+                ),
+            );
+        }
         if let Err(e) =
             crate::common::steps_per_control(self.physics.dt.get(), self.control_rate_hz.get())
         {

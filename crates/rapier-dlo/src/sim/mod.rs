@@ -36,7 +36,9 @@ pub use obstacles::{
     ObstacleError, ObstacleHandle, SceneObstacles, add_obstacle, obstacle_collider, obstacle_frame,
     obstacle_shape, obstacle_surface, rotation_of,
 };
-pub use rod::{DEFAULT_DLO_GROUP, Dlo, DloBuilder, DloError, NailId, RapierSets, RodConstants};
+pub use rod::{
+    DEFAULT_DLO_GROUP, Dlo, DloBuilder, DloError, NailId, RapierSets, RodConstants, substep_length,
+};
 pub use script::Script;
 pub use stepper::DloStepper;
 #[allow(deprecated)]

@@ -42,7 +42,7 @@
 
 use crate::scene::{
     DEFAULT_MULTIBODY_LINKS, DloSpec, HeldEnd, InitialShape, Mass, MultibodySolver, SceneError,
-    Stiffness, Stretch, Vec3, multibody_pieces,
+    SpringIntegration, Stiffness, Stretch, Vec3, multibody_pieces,
 };
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
@@ -83,6 +83,19 @@ pub enum DloError {
          workspace's Cargo.toml, or use `Dense`"
     )]
     SolverUnavailable,
+    /// Second-order springs were asked for on a rope cut into several multibodies: the joints
+    /// between pieces are Rapier motors, which only integrate backward Euler.
+    #[error(
+        "physics.spring_integration: `SecondOrder` needs the rope in one multibody, but its \
+         {links} links are cut into {pieces} pieces: raise physics.multibody_links to at least \
+         {links}, or use `BackwardEuler`"
+    )]
+    SecondOrderNeedsOneMultibody {
+        /// The rope's links.
+        links: usize,
+        /// The multibodies it is cut into.
+        pieces: usize,
+    },
 }
 
 /// Physical constants of the discretised rod, derived from a [`DloSpec`].
@@ -230,6 +243,7 @@ pub struct DloBuilder {
     group: Group,
     multibody_links: usize,
     solver: MultibodySolver,
+    springs: SpringIntegration,
     self_collision: bool,
 }
 
@@ -286,6 +300,13 @@ impl DloBuilder {
         self
     }
 
+    /// How the joint springs are integrated (default [`SpringIntegration::BackwardEuler`];
+    /// `SecondOrder` keeps a free vibration's amplitude and needs the rope in one multibody).
+    pub fn spring_integration(mut self, springs: SpringIntegration) -> Self {
+        self.springs = springs;
+        self
+    }
+
     /// Adds the DLO to the given sets and returns the handles of what it created there.
     ///
     /// The DLO starts in the shape of its spec's `shape` with its joints at the corresponding
@@ -294,19 +315,29 @@ impl DloBuilder {
     /// # Errors
     /// [`DloError::Spec`] when the description is invalid (checked as on scene load: a radius
     /// that does not fit in a link, a zero direction, a straight rod held at both ends);
-    /// [`DloError::JointRefused`] if Rapier refuses a joint.
+    /// [`DloError::JointRefused`] if Rapier refuses a joint;
+    /// [`DloError::SecondOrderNeedsOneMultibody`] for second-order springs on a rope in pieces.
     pub fn build(self, sets: RapierSets<'_>) -> Result<Dlo, DloError> {
         self.spec
             .validate(self.gripper)
             .map_err(|e| DloError::Spec(Box::new(e)))?;
-        Dlo::build(
+        let (links, pieces) = (
+            self.spec.links.get(),
+            multibody_pieces(self.spec.links.get(), self.multibody_links),
+        );
+        if self.springs == SpringIntegration::SecondOrder && pieces > 1 {
+            return Err(DloError::SecondOrderNeedsOneMultibody { links, pieces });
+        }
+        let mut dlo = Dlo::build(
             &self.spec,
             (self.near_gripper, self.gripper),
             self.group,
             self.multibody_links,
             (self.solver, self.self_collision),
             sets,
-        )
+        )?;
+        dlo.springs = self.springs;
+        Ok(dlo)
     }
 }
 
@@ -346,6 +377,9 @@ pub struct Dlo {
     nails: Vec<Option<Nail>>,
     /// First link of each multibody, from the fixed end; the first is 0.
     segment_starts: Vec<usize>,
+    springs: SpringIntegration,
+    /// The one multibody's generalised velocities at the last step (second-order springs).
+    previous_velocities: Vec<f32>,
 }
 
 impl Dlo {
@@ -359,6 +393,7 @@ impl Dlo {
             group: DEFAULT_DLO_GROUP,
             multibody_links: DEFAULT_MULTIBODY_LINKS,
             solver: MultibodySolver::default(),
+            springs: SpringIntegration::default(),
             self_collision: true,
         }
     }
@@ -410,6 +445,8 @@ impl Dlo {
             anchor_is_fixed: !free_root,
             nails: Vec::new(),
             segment_starts,
+            springs: SpringIntegration::default(),
+            previous_velocities: Vec::new(),
         };
         dlo.configure_multibodies(
             &mut *sets.multibody_joints,
@@ -523,9 +560,15 @@ impl Dlo {
             .map(move |(k, &start)| start..self.segment_starts.get(k + 1).copied().unwrap_or(n))
     }
 
-    /// Call once before every physics step: re-centres the joint springs on the true relative
-    /// rotations (see the module docs). Allocates nothing.
-    pub fn prepare_step(&self, multibodies: &mut MultibodyJointSet) {
+    /// Call once before every physics step of the pipeline's `params`: re-centres the joint
+    /// springs on the true relative rotations (see the module docs) and, with
+    /// [`SpringIntegration::SecondOrder`], turns them into second-order springs for this
+    /// step's substeps. Allocates nothing after the first step.
+    pub fn prepare_step(
+        &mut self,
+        multibodies: &mut MultibodyJointSet,
+        params: &IntegrationParameters,
+    ) {
         let c = self.constants;
         for (k, range) in self.segments().enumerate() {
             let Some((mb, _)) =
@@ -549,6 +592,12 @@ impl Dlo {
                 let rest = [q[3] - log.x, q[4] - log.y, q[5] - log.z];
                 set_joint_springs(&mut link.joint, &c, j, rest);
             }
+        }
+        // One multibody (checked in `build`).
+        if self.springs == SpringIntegration::SecondOrder
+            && let Some((mb, _)) = multibodies.get_mut(MultibodyJointHandle(self.links[0].0))
+        {
+            make_springs_second_order(mb, &c, params, &mut self.previous_velocities);
         }
     }
 
@@ -613,8 +662,7 @@ impl Dlo {
         end: HeldEnd,
         params: &IntegrationParameters,
     ) -> Option<Vector> {
-        let substep = params.dt / params.num_solver_iterations.max(1) as f32;
-        self.gripper_wrench(bodies, impulse_joints, end, substep)
+        self.gripper_wrench(bodies, impulse_joints, end, substep_length(params))
             .map(|(force, _)| force)
     }
 
@@ -965,6 +1013,63 @@ fn set_joint_springs(joint: &mut MultibodyJoint, c: &RodConstants, j: usize, res
     joint.set_spring(5, k_bend, rest[2]);
     if let Some(k_axial) = c.joint_axial_stiffness(j) {
         joint.set_spring(0, k_axial, 0.0);
+    }
+}
+
+/// The length of one of Rapier's substeps under `params`, s: its `dt` split over its
+/// `num_solver_iterations`.
+pub fn substep_length(params: &IntegrationParameters) -> f32 {
+    params.dt / params.num_solver_iterations.max(1) as f32
+}
+
+/// Turns the backward-Euler joint springs of the rod's one multibody, just re-centred, into
+/// [`SpringIntegration::SecondOrder`] ones for the substeps of `params`.
+///
+/// Rapier solves `M Δv = h (f − k (q − rest) − k h v − d v⁺) − a Δv` for a DoF with spring
+/// `k`, damping `d` and armature `a` over a substep `h`, with `v⁺ = v + Δv` (the `k h²`, `d h`
+/// and `a` of the augmented mass). A damping of `c − k h` (`c` the rod's Kelvin-Voigt damping)
+/// cancels the spring's `k h v⁺`; an armature of `α k h²` puts back `α k h Δv`; and the rest
+/// moved by `−μ h δv`, with `δv` the last substep's velocity change, adds the memory. That
+/// leaves `M Δv = h (f − k (q − rest + α h Δv + μ h δv) − c v⁺)`. Written every step, so a
+/// change of `dt` between steps is followed; with several substeps `δv` is the last step's
+/// change shared evenly between them.
+fn make_springs_second_order(
+    mb: &mut Multibody,
+    c: &RodConstants,
+    params: &IntegrationParameters,
+    previous_velocities: &mut Vec<f32>,
+) {
+    let h = substep_length(params);
+    let substeps = params.num_solver_iterations.max(1) as f32;
+    let alpha = SpringIntegration::SECOND_ORDER_IMPLICIT_SHARE;
+    let mu = SpringIntegration::SECOND_ORDER_MEMORY;
+    if previous_velocities.len() != mb.ndofs() {
+        // The first step (or a multibody rebuilt): no memory yet.
+        previous_velocities.clear();
+        previous_velocities.extend(mb.generalized_velocity().iter());
+    }
+    for j in 0..c.links {
+        // Link 0 is the root; rod joint `j` moves link `j + 1`.
+        let Some(link) = mb.link(j + 1) else {
+            return;
+        };
+        let first_dof = link.assembly_id();
+        let (k_twist, k_bend) = c.joint_stiffness(j);
+        // An extensible joint's free coordinates are its stretch (axis 0), then its turn.
+        let axial = c.joint_axial_stiffness(j).map(|k| (0, k));
+        let springs = axial
+            .into_iter()
+            .chain([(3, k_twist), (4, k_bend), (5, k_bend)]);
+        for (dof, (axis, k)) in (first_dof..).zip(springs) {
+            let v = mb.generalized_velocity()[dof];
+            let last_change = (v - previous_velocities[dof]) / substeps;
+            previous_velocities[dof] = v;
+            mb.damping_mut()[dof] = c.damping_time * k - k * h;
+            mb.armature_mut()[dof] = alpha * k * h * h;
+            let joint = &mut mb.link_mut(j + 1).expect("the link read above").joint;
+            let (_, rest) = joint.spring(axis);
+            joint.set_spring(axis, k, rest - mu * h * last_change);
+        }
     }
 }
 

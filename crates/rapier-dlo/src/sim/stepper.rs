@@ -11,7 +11,7 @@
 //! around it, so the two cannot drift apart.
 
 use super::grippers::{self, ControlledGripper, GripperLoad};
-use super::{Dlo, FeatureTracker, InvariantMonitor, SimError, feature_arc_lengths};
+use super::{Dlo, FeatureTracker, InvariantMonitor, SimError, feature_arc_lengths, substep_length};
 use crate::common::{GripperKind, steps_per_control};
 use crate::scene::{FeatureSpec, InvariantSpec};
 use rapier3d::math::{Pose, Vector};
@@ -31,6 +31,8 @@ pub struct DloStepper {
     dt: f32,
     /// Length of one of the world's substeps, s (the weld's impulse is per substep).
     substep: f32,
+    /// The pipeline's parameters (the rod's springs are set for its substeps).
+    params: IntegrationParameters,
     /// Physics steps prepared since the clock was last reset.
     steps: i64,
     command: Vec<f32>,
@@ -86,9 +88,17 @@ impl DloStepper {
             slip_limits: slip_limits(&InvariantSpec::default()),
             steps_per_control,
             dt: params.dt,
-            substep: params.dt / params.num_solver_iterations.max(1) as f32,
+            substep: substep_length(params),
+            params: *params,
             steps: 0,
         })
+    }
+
+    /// Sets the rod's springs for `params` from the next step on, when the caller changed the
+    /// world's step after building this core (a run that refines its step, as the physics
+    /// tests do); the control clock keeps the `dt` it was built with.
+    pub(crate) fn follow_integration_parameters(&mut self, params: &IntegrationParameters) {
+        self.params = *params;
     }
 
     /// The same core checking the invariants against `tolerances`.
@@ -109,7 +119,7 @@ impl DloStepper {
         impulse_joints: &ImpulseJointSet,
         multibody_joints: &mut MultibodyJointSet,
     ) -> Option<f64> {
-        self.dlo.prepare_step(multibody_joints);
+        self.dlo.prepare_step(multibody_joints, &self.params);
         for (load, g) in self.loads.iter_mut().zip(&self.grippers) {
             let (force, torque) = self
                 .dlo

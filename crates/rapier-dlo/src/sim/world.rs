@@ -138,6 +138,7 @@ impl DloWorld {
             .near_gripper(scene.near_gripper.is_some())
             .multibody_links(scene.physics.multibody_links.get())
             .multibody_solver(scene.physics.multibody_solver)
+            .spring_integration(scene.physics.spring_integration)
             .self_collision(scene.physics.self_collision)
             .build(sets.reborrow())?;
         let obstacles = SceneObstacles::add(sets.bodies, sets.colliders, &scene.obstacles)?;
@@ -183,6 +184,9 @@ impl DloWorld {
     /// [`SimError::NonFinite`] when the DLO's state went non-finite in this step,
     /// [`SimError::Engine`] when Rapier or parry panicked (the world must not be stepped again).
     pub fn step_physics(&mut self) -> Result<(), SimError> {
+        // A caller may change the step between steps (the rod's springs follow it).
+        self.stepper
+            .follow_integration_parameters(&self.physics.integration_parameters);
         self.stepper.prepare_step(
             &mut self.physics.bodies,
             &self.physics.impulse_joints,
