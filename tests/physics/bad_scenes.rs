@@ -125,6 +125,25 @@ fn second_order_springs_on_a_rope_in_pieces_are_refused() {
 }
 
 #[test]
+fn a_pinned_near_end_held_by_a_near_gripper_is_refused() {
+    let err = refuse("(dlo: (near_end: Pinned), near_gripper: ())");
+    assert_eq!(err.field(), Some("dlo.near_end"), "{err}");
+    assert!(err.to_string().contains("cannot also be pinned"), "{err}");
+}
+
+#[test]
+fn a_load_on_a_held_end_is_refused_naming_it() {
+    // The default scene clamps the near end and holds the far one.
+    for (load, held) in [("Near", "dlo.near_end"), ("Far", "held by gripper")] {
+        let err = refuse(&format!("(loads: [(at: {load}, force: (0, 0, -1))])"));
+        assert_eq!(err.field(), Some("loads[0].at"), "{err}");
+        assert!(err.to_string().contains(held), "{err}");
+    }
+    let err = refuse("(gripper: None, loads: [(at: Far, force: (0, NaN, 0))])");
+    assert_eq!(err.field(), Some("loads[0].force"), "{err}");
+}
+
+#[test]
 fn straight_rope_between_two_grippers_is_refused() {
     let err = refuse("(dlo: (shape: Straight))");
     assert_eq!(err.field(), Some("dlo.shape"), "{err}");

@@ -11,6 +11,7 @@ mod blow_up;
 mod cantilever;
 mod contact;
 mod determinism;
+mod end_conditions;
 mod extreme_scenes;
 mod free_vibration;
 mod friction;

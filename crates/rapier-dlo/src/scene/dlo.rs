@@ -112,6 +112,9 @@ pub enum NearEnd {
     /// a body of one link's mass at the end point, without a collider of its own (the first
     /// link's capsule covers it).
     Free,
+    /// Pinned: held at its point and free to turn about every axis, a ball joint (a cable
+    /// hanging from a hook). The clamp's bending and twisting springs are left out.
+    Pinned,
 }
 
 impl NearEnd {

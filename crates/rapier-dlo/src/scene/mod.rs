@@ -57,13 +57,24 @@ use error::{locate_field, parse_error_field};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Which end of the DLO a gripper holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// Which end of the DLO a gripper holds (or a load acts on).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 pub enum HeldEnd {
     /// The end at `dlo.fixed_end` (arc length 0).
     Near,
     /// The other end (arc length = the DLO's length).
     Far,
+}
+
+/// A constant force on a free end of the DLO, in the world frame: a weight hung from it, a
+/// test load.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EndLoad {
+    /// The end it acts on: `Near` (at `dlo.fixed_end`) or `Far`.
+    pub at: HeldEnd,
+    /// The force, N.
+    pub force: Vec3,
 }
 
 /// A whole scene.
@@ -83,6 +94,10 @@ pub struct Scene {
     pub near_gripper: Option<GripperSpec>,
     /// Obstacles: fixed, or moving on their scripts.
     pub obstacles: Vec<Obstacle>,
+    /// Constant forces on the DLO's free ends (none by default), acting from the first step
+    /// of settling on.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<EndLoad>,
     /// Feature points.
     pub features: FeatureSpec,
     /// Control (and feature sampling) rate in Hz; must divide the physics rate.
@@ -110,6 +125,7 @@ impl Default for Scene {
             gripper: Some(GripperSpec::default()),
             near_gripper: None,
             obstacles: Vec::new(),
+            loads: Vec::new(),
             features: FeatureSpec::default(),
             control_rate_hz: Positive::lit(10.0),
             settle_seconds: NonNegative::lit(2.0),

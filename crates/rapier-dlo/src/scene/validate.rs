@@ -1,6 +1,6 @@
 //! Checks between fields, run on every scene whether it was read from a file or built in code.
 
-use super::{DloSpec, InitialShape, Motion, Scene, SceneError, TaskKind, Vec3};
+use super::{DloSpec, HeldEnd, InitialShape, Motion, NearEnd, Scene, SceneError, TaskKind, Vec3};
 use super::{dot, norm, normalize};
 use crate::common::gripper_kinds;
 
@@ -43,10 +43,33 @@ impl Scene {
         self.check_bounds()?;
         self.dlo.check(self.gripper.is_some())?;
         if self.near_gripper.is_some() && !self.dlo.near_end.is_clamped() {
+            let held = match self.dlo.near_end {
+                NearEnd::Pinned => "pinned",
+                _ => "free",
+            };
             return bad(
                 "dlo.near_end",
-                "a near_gripper holds the near end: it cannot also be free".into(),
+                format!("a near_gripper holds the near end: it cannot also be {held}"),
             );
+        }
+        for (i, load) in self.loads.iter().enumerate() {
+            let held = match load.at {
+                HeldEnd::Near if self.near_gripper.is_some() => Some("held by near_gripper"),
+                HeldEnd::Near if self.dlo.near_end != NearEnd::Free => {
+                    Some("held in place by dlo.near_end")
+                }
+                HeldEnd::Far if self.gripper.is_some() => Some("held by gripper"),
+                _ => None,
+            };
+            if let Some(held) = held {
+                return bad(
+                    &format!("loads[{i}].at"),
+                    format!(
+                        "the {:?} end is {held}: a load there would act on nothing",
+                        load.at
+                    ),
+                );
+            }
         }
         let pieces =
             super::multibody_pieces(self.dlo.links.get(), self.physics.multibody_links.get());
@@ -341,6 +364,9 @@ impl Scene {
         if let Some(ws) = self.gripper.as_ref().and_then(|g| g.workspace) {
             named.push(("gripper.workspace".into(), [ws.min, ws.max].concat()));
         }
+        for (i, load) in self.loads.iter().enumerate() {
+            named.push((format!("loads[{i}].force"), load.force.to_vec()));
+        }
         for (i, o) in self.obstacles.iter().enumerate() {
             use super::Obstacle as O;
             let at = |f: &str| format!("obstacles[{i}].{f}");
@@ -619,7 +645,7 @@ impl DloSpec {
             );
         }
         match &d.shape {
-            InitialShape::Straight if held_at_both_ends && d.near_end.is_clamped() => {
+            InitialShape::Straight if held_at_both_ends && d.near_end != NearEnd::Free => {
                 return bad(
                     "dlo.shape",
                     "a straight DLO held by both grippers starts taut and singular; \

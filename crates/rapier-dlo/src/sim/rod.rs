@@ -41,8 +41,8 @@
 //! the default wherever the build has it ([`MultibodySolver::Auto`]).
 
 use crate::scene::{
-    DEFAULT_MULTIBODY_LINKS, DloSpec, HeldEnd, InitialShape, Mass, MultibodySolver, SceneError,
-    SpringIntegration, Stiffness, Stretch, Vec3, multibody_pieces,
+    DEFAULT_MULTIBODY_LINKS, DloSpec, HeldEnd, InitialShape, Mass, MultibodySolver, NearEnd,
+    SceneError, SpringIntegration, Stiffness, Stretch, Vec3, multibody_pieces,
 };
 use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
@@ -119,6 +119,8 @@ pub struct RodConstants {
     pub axial_rigidity: Option<f32>,
     /// Kelvin-Voigt relaxation time, s.
     pub damping_time: f32,
+    /// Whether the near end is pinned ([`NearEnd::Pinned`]): the clamp's joint has no springs.
+    pub pinned: bool,
 }
 
 impl RodConstants {
@@ -166,12 +168,16 @@ impl RodConstants {
             twisting_rigidity,
             axial_rigidity,
             damping_time: spec.damping_time.get(),
+            pinned: spec.near_end == NearEnd::Pinned,
         }
     }
 
     /// Angular spring stiffness of joint `j` (0 = the clamp at the fixed end) as
-    /// `(twist, bend)` in N m / rad.
+    /// `(twist, bend)` in N m / rad; none at a pinned clamp.
     pub fn joint_stiffness(&self, j: usize) -> (f32, f32) {
+        if j == 0 && self.pinned {
+            return (0.0, 0.0);
+        }
         let span = self.joint_span(j);
         (self.twisting_rigidity / span, self.bending_rigidity / span)
     }
@@ -417,7 +423,7 @@ impl Dlo {
         // kinematic multibody root would move the rod without its velocity). A free near end:
         // the same body, unwelded.
         let root_pose = Pose::from_parts(v(spec.fixed_end), root_rotation);
-        let free_root = with_near_gripper || !spec.near_end.is_clamped();
+        let free_root = with_near_gripper || spec.near_end == NearEnd::Free;
         let anchor = sets.bodies.insert(if free_root {
             RigidBodyBuilder::dynamic()
                 .additional_mass_properties(mprops)
@@ -649,6 +655,26 @@ impl Dlo {
             body.set_linvel(linear, true);
             body.set_angvel(angular, true);
         }
+    }
+
+    /// Holds `force` (N, world axes) on the DLO's `end` for the next physics step: on the body
+    /// that carries it, at the end point (the last link's tip, or a free near end's root
+    /// body). Call it before every step the load should act in; it replaces that body's other
+    /// user forces and torques. A clamped or pinned near end carries the load into its fixed body, where
+    /// it does nothing.
+    pub fn apply_end_force(&self, bodies: &mut RigidBodySet, end: HeldEnd, force: Vector) {
+        let (body, point) = match end {
+            HeldEnd::Near => (self.anchor, bodies[self.anchor].translation()),
+            HeldEnd::Far => (
+                *self.links.last().expect("at least one link"),
+                self.point_at(bodies, self.constants.length),
+            ),
+        };
+        let body = &mut bodies[body];
+        // Rapier keeps user forces and torques from step to step, and clears them apart.
+        body.reset_forces(false);
+        body.reset_torques(false);
+        body.add_force_at_point(force, point, true);
     }
 
     /// The force, in N and world axes, that the gripper holding `end` exerted on the rope through

@@ -14,7 +14,7 @@ use super::{
 };
 use crate::common::Feature;
 use crate::common::progress::ProgressFn;
-use crate::scene::{Scene, multibody_pieces};
+use crate::scene::{HeldEnd, Scene, multibody_pieces};
 use rapier3d::math::Vector;
 use rapier3d::prelude::*;
 
@@ -103,6 +103,8 @@ pub struct DloWorld {
     pub physics: PhysicsWorld,
     stepper: DloStepper,
     obstacles: SceneObstacles,
+    /// The scene's constant end loads.
+    loads: Vec<(HeldEnd, Vector)>,
 }
 
 impl DloWorld {
@@ -164,6 +166,11 @@ impl DloWorld {
             },
             stepper,
             obstacles,
+            loads: scene
+                .loads
+                .iter()
+                .map(|load| (load.at, Vector::from(load.force)))
+                .collect(),
         };
         let settle_steps = (scene.settle_seconds.get() / scene.physics.dt.get()).round() as i64;
         world.stepper.reset_clock(-settle_steps);
@@ -192,6 +199,11 @@ impl DloWorld {
             &self.physics.impulse_joints,
             &mut self.physics.multibody_joints,
         );
+        for &(end, force) in &self.loads {
+            self.stepper
+                .dlo()
+                .apply_end_force(&mut self.physics.bodies, end, force);
+        }
         // The stepper's clock now reads the step's end, where moving obstacles must arrive.
         self.obstacles
             .drive(&mut self.physics.bodies, self.stepper.time() as f32);
@@ -305,6 +317,7 @@ impl DloWorld {
             },
             stepper: self.stepper.clone(),
             obstacles: self.obstacles.clone(),
+            loads: self.loads.clone(),
         }
     }
 
