@@ -132,6 +132,33 @@ fn a_pinned_near_end_held_by_a_near_gripper_is_refused() {
 }
 
 #[test]
+fn a_rope_laid_stretched_is_refused_unless_it_can_stretch_and_every_point_has_an_arc() {
+    let shape = "shape: Polyline([(0.3, 0, 0.3), (0.6, 0, 0.3)])";
+    for (dlo, message) in [
+        (
+            format!("{shape}, rest_arc_length: [0.25]"),
+            "1 arc lengths for 2",
+        ),
+        (
+            format!("{shape}, rest_arc_length: [0.25, 0.2]"),
+            "above the one before",
+        ),
+        (
+            format!("{shape}, rest_arc_length: [0.25, 0.5]"),
+            "inextensible",
+        ),
+        (
+            "shape: Straight, stretch: Section, rest_arc_length: [0.5]".into(),
+            "not one",
+        ),
+    ] {
+        let err = refuse(&format!("(dlo: ({dlo}), gripper: None)"));
+        assert_eq!(err.field(), Some("dlo.rest_arc_length"), "{err}");
+        assert!(err.to_string().contains(message), "{err}");
+    }
+}
+
+#[test]
 fn a_load_on_a_held_end_is_refused_naming_it() {
     // The default scene clamps the near end and holds the far one.
     for (load, held) in [("Near", "dlo.near_end"), ("Far", "held by gripper")] {

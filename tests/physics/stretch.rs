@@ -206,3 +206,63 @@ fn second_order_springs_keep_the_axial_vibration_of_a_rod_released_unstretched()
     assert!((last / first - 1.0).abs() < 0.01, "{first} -> {last}");
     assert!(last_be / first_be < 0.01, "{first_be} -> {last_be}");
 }
+
+#[test]
+fn a_rod_laid_stretched_as_it_hangs_starts_in_equilibrium() {
+    // `dlo.rest_arc_length`: the polyline through the hanging rod's material points, each at
+    // its rest arc length, stretched by the weight below it (strain w (L - s) / EA). Released
+    // there without damping, the rod barely moves; laid unstretched, it swings 1.15 mm.
+    let (links, dt) = (20, 0.001);
+    let w = MASS * 9.81 / LENGTH;
+    let depth = |s: f32| s + w * (LENGTH * s - 0.5 * s * s) / AXIAL_RIGIDITY;
+    let points: Vec<String> = (1..=links)
+        .map(|k| {
+            format!(
+                "(0.0, 0.0, {})",
+                0.8 - depth(k as f32 * LENGTH / links as f32)
+            )
+        })
+        .collect();
+    let rest: Vec<String> = (1..=links)
+        .map(|k| format!("{}", k as f32 * LENGTH / links as f32))
+        .collect();
+    let mut scene = hanging_rod(links, 0.0, 9.81);
+    scene.settle_seconds = NonNegative::new(0.0).unwrap();
+    scene.physics.dt = Positive::new(dt).unwrap();
+    scene.physics.spring_integration = SpringIntegration::SecondOrder;
+    let text = format!(
+        "(
+            dlo: (radius: 0.002, stretch: AxialRigidity({AXIAL_RIGIDITY}), fixed_end: (0.0, 0.0, 0.8),
+                  direction: (0.0, 0.0, -1.0), shape: Polyline([{}]), rest_arc_length: [{}]),
+            gripper: None,
+        )",
+        points.join(", "),
+        rest.join(", ")
+    );
+    let laid = rapier_dlo::Scene::from_ron_str("laid.ron", &text).unwrap_or_else(|e| panic!("{e}"));
+    scene.dlo.shape = laid.dlo.shape;
+    scene.dlo.rest_arc_length = laid.dlo.rest_arc_length;
+    let mut world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let expected = MASS * 9.81 * LENGTH / (2.0 * AXIAL_RIGIDITY);
+    let start = settled_stretch(&world);
+    let mut stretch = Vec::new();
+    for _ in 0..1000 {
+        world.step_physics().unwrap();
+        stretch.push(settled_stretch(&world));
+    }
+    let (lo, hi) = stretch
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(lo, hi), &s| (lo.min(s), hi.max(s)));
+    println!(
+        "laid stretched: starts {:.4} mm (W L / 2 EA = {:.4} mm), then {:.4}..{:.4} mm over 1 s",
+        1e3 * start,
+        1e3 * expected,
+        1e3 * lo,
+        1e3 * hi
+    );
+    assert!(
+        (start - expected).abs() / expected < 0.01,
+        "{start} vs {expected}"
+    );
+    assert!(hi - lo < 0.05 * expected, "swings {} m", hi - lo);
+}

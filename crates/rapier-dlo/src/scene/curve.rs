@@ -37,6 +37,9 @@ pub fn joint_points(spec: &DloSpec) -> Option<Vec<Vec3>> {
     let axis = Vec3::from(spec.direction).normalize();
     let curve: Box<dyn Fn(f32) -> Vec3> = match &spec.shape {
         InitialShape::Straight | InitialShape::Arc { .. } => return None,
+        InitialShape::Polyline(points) if !spec.rest_arc_length.is_empty() => {
+            return Some(stretched_joint_points(spec, start, points));
+        }
         InitialShape::Polyline(points) => {
             let corners: Vec<Vec3> = std::iter::once(start)
                 .chain(points.iter().map(|p| Vec3::from(*p)))
@@ -99,6 +102,35 @@ pub fn joint_points(spec: &DloSpec) -> Option<Vec<Vec3>> {
         points.push(a + d * t);
     }
     Some(points)
+}
+
+/// The joints of a rope laid stretched along a polyline (`dlo.rest_arc_length`): each where
+/// its rest arc length lands, interpolated between the corners; past the last corner the
+/// rope goes on unstretched along the last piece.
+fn stretched_joint_points(spec: &DloSpec, start: Vec3, points: &[[f32; 3]]) -> Vec<Vec3> {
+    let corners: Vec<Vec3> = std::iter::once(start)
+        .chain(points.iter().map(|p| Vec3::from(*p)))
+        .collect();
+    let rest: Vec<f32> = std::iter::once(0.0)
+        .chain(spec.rest_arc_length.iter().copied())
+        .collect();
+    let links = spec.links.get();
+    let link = spec.length.get() / links as f32;
+    (0..=links)
+        .map(|k| {
+            let s = k as f32 * link;
+            let piece = rest[1..]
+                .partition_point(|&end| end < s)
+                .min(rest.len() - 2);
+            let (a, b) = (corners[piece], corners[piece + 1]);
+            let (s0, s1) = (rest[piece], rest[piece + 1]);
+            if s <= s1 {
+                a + (b - a) * ((s - s0) / (s1 - s0))
+            } else {
+                b + (b - a).normalize() * (s - s1)
+            }
+        })
+        .collect()
 }
 
 /// The point at arc length `s` along the polyline `corners` (at least two, no two equal in a

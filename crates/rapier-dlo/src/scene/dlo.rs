@@ -157,6 +157,13 @@ pub struct DloSpec {
     pub direction: Vec3,
     /// Initial shape.
     pub shape: InitialShape,
+    /// For a `Polyline` shape, the unstretched arc length from `fixed_end` to each of its
+    /// points, m (empty, the default: the rope starts unstretched along the polyline). The
+    /// rope starts stretched between them, each link where its rest arc lands on the
+    /// polyline: a cable already hanging in equilibrium rather than one that stretches the
+    /// moment it is released. Needs an extensible rope (`stretch`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub rest_arc_length: Vec<f32>,
 }
 
 impl Default for DloSpec {
@@ -180,6 +187,7 @@ impl Default for DloSpec {
                 bend_deg: Positive::lit(60.0),
                 bulge: [0.0, 0.0, -1.0],
             },
+            rest_arc_length: Vec::new(),
         }
     }
 }

@@ -690,8 +690,17 @@ impl DloSpec {
                     }
                     corner = *p;
                 }
+                if !d.rest_arc_length.is_empty() {
+                    check_rest_arc_length(d, points.len())?;
+                }
             }
             InitialShape::Straight => {}
+        }
+        if !d.rest_arc_length.is_empty() && !matches!(d.shape, InitialShape::Polyline(_)) {
+            return bad(
+                "dlo.rest_arc_length",
+                "gives the rest arc length of a Polyline's points: the shape is not one".into(),
+            );
         }
         // A curve must not start inside itself: Rapier would push the overlapping links apart
         // in the first step, or, without self-collision, leave them inside each other.
@@ -727,6 +736,38 @@ fn across_direction(direction: Vec3, side: Vec3, name: &str) -> Result<(), (Stri
         return Err((
             "dlo.shape".into(),
             format!("`{name}` must not be parallel to dlo.direction"),
+        ));
+    }
+    Ok(())
+}
+
+/// `dlo.rest_arc_length` of a polyline of `points` points: one increasing, positive arc length
+/// per point, on an extensible rope.
+fn check_rest_arc_length(d: &DloSpec, points: usize) -> Result<(), (String, String)> {
+    let field = "dlo.rest_arc_length".to_string();
+    let rest = &d.rest_arc_length;
+    if rest.len() != points {
+        return Err((
+            field,
+            format!("{} arc lengths for {points} polyline points", rest.len()),
+        ));
+    }
+    let mut before = 0.0;
+    for (i, &s) in rest.iter().enumerate() {
+        if !(s.is_finite() && s > before) {
+            return Err((
+                field,
+                format!(
+                    "arc length {i} ({s} m) must be finite and above the one before it ({before} m)"
+                ),
+            ));
+        }
+        before = s;
+    }
+    if matches!(d.stretch, super::Stretch::Inextensible) {
+        return Err((
+            field,
+            "an inextensible rope cannot start stretched: give it a `stretch`".into(),
         ));
     }
     Ok(())

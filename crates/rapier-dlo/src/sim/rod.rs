@@ -418,6 +418,7 @@ impl Dlo {
         }
         let c = RodConstants::from_spec(spec);
         let (root_rotation, joint_turns) = initial_frames(spec);
+        let joint_stretch = initial_stretch(spec);
         let mprops = c.link_mass_properties();
         // A held near end: the clamp's body is free, welded to a kinematic gripper (a
         // kinematic multibody root would move the rod without its velocity). A free near end:
@@ -457,7 +458,7 @@ impl Dlo {
         dlo.configure_multibodies(
             &mut *sets.multibody_joints,
             &mut *sets.bodies,
-            &joint_turns,
+            (&joint_turns, &joint_stretch),
             (solver, self_collision),
         );
         if self_collision {
@@ -485,7 +486,7 @@ impl Dlo {
         &self,
         multibodies: &mut MultibodyJointSet,
         bodies: &mut RigidBodySet,
-        joint_turns: &[Vector],
+        (joint_turns, joint_stretch): (&[Vector], &[f32]),
         (solver, self_collision): (MultibodySolver, bool),
     ) {
         let c = self.constants;
@@ -526,7 +527,7 @@ impl Dlo {
                     .expect("one multibody link per DLO link");
                 // An extensible joint's free coordinates are its stretch, then its turn.
                 let turn = joint_turns[j].to_array();
-                let displacement = [0.0, turn[0], turn[1], turn[2]];
+                let displacement = [joint_stretch[j], turn[0], turn[1], turn[2]];
                 let axial = usize::from(!c.is_extensible());
                 link.joint.apply_displacement(&displacement[axial..]);
                 set_joint_springs(&mut link.joint, &c, j, [0.0; 3]);
@@ -1159,6 +1160,28 @@ fn initial_frames(spec: &DloSpec) -> (Rotation, Vec<Vector>) {
     (rotation, turns)
 }
 
+/// How far each joint starts stretched, m: the span between the centres of the links it joins
+/// (the clamp's: from the fixed end to the first centre) less its rest length, for a rope laid
+/// stretched (`dlo.rest_arc_length`); zeros otherwise.
+fn initial_stretch(spec: &DloSpec) -> Vec<f32> {
+    let links = spec.links.get();
+    let points = match spec.rest_arc_length.is_empty() {
+        true => None,
+        false => crate::scene::curve::joint_points(spec),
+    };
+    let Some(points) = points else {
+        return vec![0.0; links];
+    };
+    let link = spec.length.get() / links as f32;
+    let centre = |k: usize| (points[k] + points[k + 1]) * 0.5;
+    (0..links)
+        .map(|j| match j {
+            0 => centre(0).distance(points[0]) - 0.5 * link,
+            _ => centre(j).distance(centre(j - 1)) - link,
+        })
+        .collect()
+}
+
 /// The frames of links laid along the joint positions `points`: the root along the first
 /// link, then each link's frame carried to the next by the smallest rotation between their
 /// tangents (parallel transport, so the rope starts without twist).
@@ -1173,11 +1196,24 @@ fn frames_along(points: &[Vector]) -> (Rotation, Vec<Vector>) {
     let mut frame = root;
     let mut turns = vec![Vector::ZERO];
     for pair in tangents.windows(2) {
-        let next = (Rotation::from_rotation_arc(pair[0], pair[1]) * frame).normalize();
+        let next = (smallest_rotation(pair[0], pair[1]) * frame).normalize();
         turns.push((frame.inverse() * next).to_scaled_axis());
         frame = next;
     }
     (root, turns)
+}
+
+/// The smallest rotation taking unit vector `from` to `to`. glam's `from_rotation_arc` returns
+/// the identity below about 7e-4 rad (its `dot > 1 − 2ε` test), which drops the turns of a
+/// gentle curve cut into many links; the angle from the cross product keeps them.
+fn smallest_rotation(from: Vector, to: Vector) -> Rotation {
+    let axis = from.cross(to);
+    let sin = axis.length();
+    // Above glam's threshold its answer stands (and the shapes of before keep their bits).
+    if from.dot(to) <= 1.0 - 2.0 * f32::EPSILON || sin <= f32::EPSILON {
+        return Rotation::from_rotation_arc(from, to);
+    }
+    Rotation::from_axis_angle(axis / sin, sin.atan2(from.dot(to)))
 }
 
 /// Inserts the links (capsules of the rope's friction in `groups`) and their joints, from the
@@ -1325,6 +1361,26 @@ fn weld_gripper(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A gentle curve in many links turns each joint by less than glam's `from_rotation_arc`
+    /// resolves: the links must still follow it (a hanging cable's first mode in 50 links was
+    /// laid 7 mm off at its tip before).
+    #[test]
+    fn a_gentle_curve_keeps_the_turns_of_its_joints() {
+        let from = Vector::X;
+        for angle in [1e-5f32, 3e-4, 0.01, 1.0] {
+            let to = Rotation::from_axis_angle(Vector::Y, angle) * from;
+            let turned = smallest_rotation(from, to) * from;
+            assert!(
+                (turned - to).length() < 1e-6,
+                "{angle} rad: {turned:?} vs {to:?}"
+            );
+        }
+        assert_eq!(
+            Rotation::from_rotation_arc(from, Rotation::from_axis_angle(Vector::Y, 3e-4) * from),
+            Rotation::IDENTITY
+        );
+    }
 
     /// An app on the published rapier3d gets a typed error that says what to add; this
     /// workspace, which turns the feature on, gets the solver.

@@ -1,0 +1,259 @@
+"""rapier-dlo as a solver of the cosseratbench rod benchmark suite.
+
+Registered under the entry point group ``cosseratbench.solvers`` as ``rapier-dlo``, so that
+``cosseratbench run -s rapier-dlo -o DIR EXPERIMENT`` runs it beside the suite's own
+adapters. Install the suite with the extra: ``pip install ./python[cosseratbench]``.
+
+A scenario's rod becomes a rapier-dlo scene: ``n_elements`` capsule links with the rod's
+bending (``E I``), twisting (``G J``) and axial (``E A``) rigidities and its mass, gravity
+as the scenario gives it, and its ends as rapier-dlo holds them. Every numerical choice is
+one rule, the same for every experiment (:meth:`RapierDloSolver.settings` reports it):
+
+- the time step resolves the slowest mode with 400 steps a period, and is never longer
+  than 1/240 s or the frame interval, times the ``time_step_scale`` option;
+- a dynamic scenario (``quasi_static`` false) uses ``SecondOrder`` springs and no damping;
+- a quasi-static one uses backward-Euler springs and a Kelvin-Voigt damping time of
+  ``2 / omega`` for the slowest mode's ``omega``, which damps that mode critically and the
+  faster ones more.
+
+What the adapter cannot map raises ``NotImplementedError`` naming it, which the suite
+reports as unsupported: several rods, obstacles, a driven end, a pinned far end, elements
+shorter than the rod is thick.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
+
+import numpy as np
+
+from cosseratbench.scenario import End, EndCondition, Rod, Scenario
+from cosseratbench.solver import Capability, Diverged
+from cosseratbench.trajectory import Trajectory
+
+from rapier_dlo import Scene, SimulationError, World
+
+#: Steps per period of the slowest mode.
+STEPS_PER_SLOWEST_PERIOD = 400
+#: The longest step, s: the scenes' own 1/60 s resolves a rope in a gripper, not a vibration.
+LONGEST_STEP = 1.0 / 240.0
+
+
+def _backend_version() -> str:
+    try:
+        return version("rapier-dlo")
+    except PackageNotFoundError:  # run from a source tree
+        return "unknown"
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """How a scenario's rod lies in a rapier-dlo scene: which of its ends is rapier-dlo's
+    near end (the one that can be clamped or pinned), and the far end's condition."""
+
+    reversed: bool
+    near: EndCondition
+    far: EndCondition
+
+
+def _layout(rod: Rod) -> _Layout:
+    start, end = rod.start, rod.end
+    # rapier-dlo holds its near end in place (clamped or pinned) or leaves it free, and its
+    # far end free or in a gripper, which clamps it: put the held end near.
+    if start is EndCondition.FREE and end is not EndCondition.FREE:
+        start, end, flipped = end, start, True
+    else:
+        flipped = False
+    if end is EndCondition.PINNED:
+        raise NotImplementedError(
+            "a rod pinned at both ends: rapier-dlo pins only its near end (its far end is "
+            "free or welded to a gripper)"
+        )
+    return _Layout(flipped, start, end)
+
+
+class RapierDloSolver:
+    """The cosseratbench ``Solver`` for rapier-dlo (see the module docs)."""
+
+    name = "rapier-dlo"
+    backend_version = _backend_version()
+    # What the rod model has, whether or not this adapter maps it yet: extensible joints,
+    # self-contact with Coulomb friction, cylinder and plane obstacles. Its joints do not
+    # shear.
+    capabilities = frozenset(
+        {
+            Capability.STRETCH,
+            Capability.ROD_CONTACT,
+            Capability.ROD_FRICTION,
+            Capability.CYLINDER_CONTACT,
+            Capability.PLANE_CONTACT,
+        }
+    )
+
+    def __init__(self, time_step_scale: float = 1.0) -> None:
+        if not time_step_scale > 0.0:
+            raise ValueError(f"time_step_scale must be positive, got {time_step_scale}")
+        self.time_step_scale = time_step_scale
+
+    # The one rule for the numerics.
+    def _steps(self, scenario: Scenario, n_frames: int) -> tuple[float, int]:
+        """The time step, and how many of them make up one frame."""
+        frame_interval = scenario.duration / (n_frames - 1)
+        slowest_period = 2.0 * math.pi / scenario.slowest_frequency()
+        limit = self.time_step_scale * min(
+            LONGEST_STEP, slowest_period / STEPS_PER_SLOWEST_PERIOD
+        )
+        steps_per_frame = max(1, math.ceil(frame_interval / limit))
+        return frame_interval / steps_per_frame, steps_per_frame
+
+    @staticmethod
+    def _damping_time(scenario: Scenario) -> float:
+        return 2.0 / scenario.slowest_frequency() if scenario.quasi_static else 0.0
+
+    def settings(self, scenario: Scenario, *, n_elements: int, n_frames: int) -> dict:
+        """The numerical choices this adapter makes for a scenario."""
+        dt, _ = self._steps(scenario, n_frames)
+        return {
+            "time_step": dt,
+            "substeps": 1,
+            "joint_iterations": 16,
+            "multibody_solver": "Articulated",
+            "spring_integration": "BackwardEuler" if scenario.quasi_static else "SecondOrder",
+            "kelvin_voigt_damping_time": self._damping_time(scenario),
+        }
+
+    def _scene(self, scenario: Scenario, n_elements: int, dt: float) -> tuple[Scene, _Layout]:
+        if len(scenario.rods) != 1:
+            raise NotImplementedError(
+                f"{len(scenario.rods)} rods: a rapier-dlo scene holds one rod (the library "
+                "adds several to one Rapier world, the scene format not yet)"
+            )
+        if scenario.obstacles:
+            kinds = sorted({type(o).__name__ for o in scenario.obstacles})
+            raise NotImplementedError(f"obstacles ({', '.join(kinds)}): not mapped yet")
+        rod = scenario.rods[0]
+        if rod.start_motion is not None or rod.end_motion is not None:
+            raise NotImplementedError("a driven end: not mapped yet")
+        link = rod.length / n_elements
+        if 2.0 * rod.radius >= link:
+            raise NotImplementedError(
+                f"elements shorter than the rod is thick ({n_elements} elements of "
+                f"{link:.4g} m, diameter {2.0 * rod.radius:.4g} m): rapier-dlo's links are "
+                "capsules, each longer than it is thick"
+            )
+        # Material points evenly spaced along the unstretched rod: the links' ends.
+        nodes = rod.nodes(n_elements)
+        layout = _layout(rod)
+        if layout.reversed:
+            nodes = nodes[::-1]
+        material = rod.material
+        second_moment = rod.second_moment_of_area
+        near = {
+            EndCondition.CLAMPED: "Clamped",
+            EndCondition.PINNED: "Pinned",
+            EndCondition.FREE: "Free",
+        }[layout.near]
+        direction = nodes[1] - nodes[0]
+        points = ", ".join(_vec(p) for p in nodes[1:])
+        # Each node at its rest arc length, so a rod that starts stretched does (for one that
+        # does not, the polyline's own).
+        rest = ", ".join(repr(float(s)) for s in np.linspace(0.0, rod.length, n_elements + 1)[1:])
+        loads = []
+        for load in rod.loads:
+            at = load.at is End.END
+            if layout.reversed:
+                at = not at
+            loads.append(f"(at: {'Far' if at else 'Near'}, force: {_vec(load.force)})")
+        held_far = layout.far is EndCondition.CLAMPED
+        text = f"""(
+            physics: (
+                dt: {dt!r}, substeps: 1, joint_iterations: 16,
+                multibody_solver: Articulated,
+                spring_integration: {"BackwardEuler" if scenario.quasi_static else "SecondOrder"},
+                self_collision: {"true" if scenario.self_contact else "false"},
+                gravity: {_vec(scenario.gravity)},
+            ),
+            dlo: (
+                links: {n_elements}, length: {rod.length!r}, radius: {rod.radius!r},
+                mass: Total({material.density * rod.area * rod.length!r}),
+                stiffness: Rigidities(
+                    bending: {material.youngs_modulus * second_moment!r},
+                    twisting: {material.shear_modulus * 2.0 * second_moment!r},
+                ),
+                stretch: AxialRigidity({material.youngs_modulus * rod.area!r}),
+                damping_time: {self._damping_time(scenario)!r},
+                friction: {rod.friction!r},
+                fixed_end: {_vec(nodes[0])}, near_end: {near},
+                direction: {_vec(direction)},
+                shape: Polyline([{points}]),
+                rest_arc_length: [{rest}],
+            ),
+            gripper: {"(kind: SixDof, max_force: None, max_torque: None)" if held_far else "None"},
+            loads: [{", ".join(loads)}],
+            control_rate_hz: {1.0 / dt!r},
+            settle_seconds: 0.0,
+            duration: {scenario.duration!r},
+        )"""
+        return Scene.from_ron(text, "cosseratbench scenario"), layout
+
+    def run(self, scenario: Scenario, *, n_elements: int, n_frames: int) -> Trajectory:
+        dt, steps_per_frame = self._steps(scenario, n_frames)
+        scene, layout = self._scene(scenario, n_elements, dt)
+        world = World(scene)
+        still = np.zeros(world.command_dim)
+        rod = scenario.rods[0]
+        half = 0.5 * rod.length / n_elements
+        start_rotations = _rotations(world.link_poses)
+        directors_0 = rod.directors(n_elements)
+        if layout.reversed:
+            directors_0 = directors_0[::-1]
+        positions, directors = [], []
+
+        def record() -> None:
+            poses = world.link_poses
+            rotations = _rotations(poses)
+            axes = rotations[:, :, 0]  # each link's local x runs along the rope
+            starts = poses[:, :3] - half * axes
+            ends = poses[:, :3] + half * axes
+            # A joint's two sides part by its stretch: its node is their midpoint.
+            nodes = np.concatenate(
+                ([starts[0]], 0.5 * (ends[:-1] + starts[1:]), [ends[-1]])
+            )
+            # A director is a material line: it turns with its link.
+            turned = np.einsum(
+                "kij,kjl,kl->ki", rotations, start_rotations.transpose(0, 2, 1), directors_0
+            )
+            if layout.reversed:
+                nodes, turned = nodes[::-1], turned[::-1]
+            positions.append(nodes.astype(float))
+            directors.append(turned.astype(float))
+
+        record()
+        for frame in range(1, n_frames):
+            try:
+                world.step_many(still, steps_per_frame)
+            except SimulationError as error:
+                raise Diverged(f"rapier-dlo: {error}", time=frame * steps_per_frame * dt) from error
+            record()
+        times = np.linspace(0.0, scenario.duration, n_frames)
+        return Trajectory(times, (np.stack(positions),), (np.stack(directors),))
+
+
+def _vec(v) -> str:
+    """A 3-vector as RON, each component a plain float's shortest exact repr."""
+    return "({!r}, {!r}, {!r})".format(*(float(x) for x in v))
+
+
+def _rotations(poses: np.ndarray) -> np.ndarray:
+    """Rotation matrices [n, 3, 3] of link poses (centre, then quaternion x, y, z, w)."""
+    x, y, z, w = (poses[:, 3 + i].astype(float) for i in range(4))
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=1,
+    )
