@@ -17,8 +17,8 @@ one rule, the same for every experiment (:meth:`RapierDloSolver.settings` report
   faster ones more.
 
 What the adapter cannot map raises ``NotImplementedError`` naming it, which the suite
-reports as unsupported: several rods, obstacles, a driven end, a pinned far end, elements
-shorter than the rod is thick.
+reports as unsupported: several rods, obstacles, a driven end, elements shorter than the rod
+is thick.
 """
 
 from __future__ import annotations
@@ -51,7 +51,8 @@ def _backend_version() -> str:
 @dataclass(frozen=True)
 class _Layout:
     """How a scenario's rod lies in a rapier-dlo scene: which of its ends is rapier-dlo's
-    near end (the one that can be clamped or pinned), and the far end's condition."""
+    near end (the one that can be clamped or pinned), and the far end's condition (free,
+    clamped by a gripper held still, or pinned by a nail at its tip)."""
 
     reversed: bool
     near: EndCondition
@@ -61,16 +62,12 @@ class _Layout:
 def _layout(rod: Rod) -> _Layout:
     start, end = rod.start, rod.end
     # rapier-dlo holds its near end in place (clamped or pinned) or leaves it free, and its
-    # far end free or in a gripper, which clamps it: put the held end near.
+    # far end free, in a gripper (which clamps it) or nailed (which pins it): put the held
+    # end near.
     if start is EndCondition.FREE and end is not EndCondition.FREE:
         start, end, flipped = end, start, True
     else:
         flipped = False
-    if end is EndCondition.PINNED:
-        raise NotImplementedError(
-            "a rod pinned at both ends: rapier-dlo pins only its near end (its far end is "
-            "free or welded to a gripper)"
-        )
     return _Layout(flipped, start, end)
 
 
@@ -202,10 +199,14 @@ class RapierDloSolver:
         dt, steps_per_frame = self._steps(scenario, n_frames)
         scene, layout = self._scene(scenario, n_elements, dt)
         world = World(scene)
+        if layout.far is EndCondition.PINNED:
+            # A nail is a ball joint to the world: the tip's point held, its turn free.
+            world.nail_at(scenario.rods[0].length)
         still = np.zeros(world.command_dim)
         rod = scenario.rods[0]
         half = 0.5 * rod.length / n_elements
         start_rotations = _rotations(world.link_poses)
+        held_point = rod.nodes(n_elements)[-1 if layout.reversed else 0]
         directors_0 = rod.directors(n_elements)
         if layout.reversed:
             directors_0 = directors_0[::-1]
@@ -221,6 +222,10 @@ class RapierDloSolver:
             nodes = np.concatenate(
                 ([starts[0]], 0.5 * (ends[:-1] + starts[1:]), [ends[-1]])
             )
+            if layout.near is not EndCondition.FREE:
+                # The held end is the fixed root's point; the first link slides off it by
+                # the first joint's stretch.
+                nodes[0] = held_point
             # A director is a material line: it turns with its link.
             turned = np.einsum(
                 "kij,kjl,kl->ki", rotations, start_rotations.transpose(0, 2, 1), directors_0

@@ -6,6 +6,7 @@ import pytest
 cosseratbench = pytest.importorskip("cosseratbench")
 
 from cosseratbench.experiments.cantilever import cantilever, tip_deflection_error  # noqa: E402
+from cosseratbench.experiments.catenary import catenary, sag_error  # noqa: E402
 from cosseratbench.experiments.crossing import crossing  # noqa: E402
 from cosseratbench.experiments.pendulum import (  # noqa: E402
     amplitude_change,
@@ -47,6 +48,19 @@ def test_the_pendulum_keeps_its_swing_and_its_period(solver):
     trajectory = solver.run(scenario, n_elements=20, n_frames=201)
     assert abs(period_error(scenario, trajectory)) < 5e-4
     assert abs(amplitude_change(scenario, trajectory)) < 5e-4
+
+
+def test_a_cable_pinned_at_both_ends_sags_as_the_elastic_catenary(solver):
+    # The far end is pinned by a nail: a ball joint to the world at the tip.
+    scenario = catenary.scenario
+    trajectory = solver.run(scenario, n_elements=50, n_frames=51)
+    ends = trajectory.positions[0][:, [0, -1]]
+    # Both pins hold: the near one exactly (the multibody's fixed root), the far one to the
+    # iterations of its joint.
+    assert abs(ends[:, 0] - ends[0, 0]).max() < 1e-9
+    assert abs(ends[:, 1] - ends[0, 1]).max() < 5e-4
+    # The suite's default resolution; PyElastica's row there is 1.4e-4.
+    assert sag_error(scenario, trajectory) < 1e-3
 
 
 def test_what_the_adapter_cannot_map_is_unsupported_not_wrong(solver):

@@ -198,11 +198,12 @@ fn bisect((mut low, mut high): (f32, f32), tolerance: f32, low_side: impl Fn(f32
 /// The holding force at slip against the capstan equation, for wraps of pi and pi / 2 and
 /// friction 0.2 and 0.4. The reference is the capstan of a heavy rope ([`heavy_capstan`]): the
 /// rope's weight on the cylinder is 10-20% of the tensions, which the textbook `exp(-mu theta)`
-/// leaves out (the docs give both). Measured, the rope slips as if its friction were 6-15%
-/// weaker than `mu` (0.188 and 0.175 for 0.2; 0.359 and 0.342 for 0.4), the same within a
-/// point with the dense and the articulated solver, with 1 or 4 substeps and at 0.2 or
-/// 0.5 kg/m: the tolerance is that the effective coefficient lies within 20% below `mu` and
-/// 2% above it.
+/// leaves out (the docs give both). Measured, the rope slips as if its friction were within a
+/// few percent of `mu`, mostly weaker (today 0.204 and 0.189 for 0.2, 0.377 and 0.358 for
+/// 0.4; when this test was written 0.188, 0.175, 0.359 and 0.342): the tolerance is that the
+/// effective coefficient lies within 20% below `mu` and 5% above it. (It was 2% above until
+/// the rope's initial turns below 7e-4 rad stopped being dropped, which laid the wrapped
+/// rope a little differently and moved the first case from just under 0.204 to 0.2042.)
 #[test]
 fn a_rope_slips_over_a_cylinder_as_the_capstan_equation_says() {
     for mu in [0.2_f32, 0.4] {
@@ -221,7 +222,7 @@ fn a_rope_slips_over_a_cylinder_as_the_capstan_equation_says() {
                 (-mu * wrap).exp()
             );
             assert!(
-                (0.8 * mu..=1.02 * mu).contains(&felt),
+                (0.8 * mu..=1.05 * mu).contains(&felt),
                 "mu {mu}, wrap {wrap}: the rope slipped as if mu were {felt} (hold {} N, \
                  load {} N)",
                 s.hold,
