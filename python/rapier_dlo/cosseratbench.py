@@ -109,6 +109,10 @@ class RapierDloSolver:
     def _damping_time(scenario: Scenario) -> float:
         return 2.0 / scenario.slowest_frequency() if scenario.quasi_static else 0.0
 
+    @staticmethod
+    def _springs(scenario: Scenario) -> str:
+        return "BackwardEuler" if scenario.quasi_static else "SecondOrder"
+
     def settings(self, scenario: Scenario, *, n_elements: int, n_frames: int) -> dict:
         """The numerical choices this adapter makes for a scenario."""
         dt, _ = self._steps(scenario, n_frames)
@@ -117,7 +121,7 @@ class RapierDloSolver:
             "substeps": 1,
             "joint_iterations": 16,
             "multibody_solver": "Articulated",
-            "spring_integration": "BackwardEuler" if scenario.quasi_static else "SecondOrder",
+            "spring_integration": self._springs(scenario),
             "kelvin_voigt_damping_time": self._damping_time(scenario),
         }
 
@@ -168,7 +172,7 @@ class RapierDloSolver:
             physics: (
                 dt: {dt!r}, substeps: 1, joint_iterations: 16,
                 multibody_solver: Articulated,
-                spring_integration: {"BackwardEuler" if scenario.quasi_static else "SecondOrder"},
+                spring_integration: {self._springs(scenario)},
                 self_collision: {"true" if scenario.self_contact else "false"},
                 gravity: {_vec(scenario.gravity)},
             ),
