@@ -29,9 +29,8 @@ pub struct DloStepper {
     slip_limits: (f32, f32),
     steps_per_control: usize,
     dt: f32,
-    /// Length of one of the world's substeps, s (the weld's impulse is per substep).
-    substep: f32,
-    /// The pipeline's parameters (the rod's springs are set for its substeps).
+    /// The pipeline's parameters: the rod's springs are set for its substeps, and a weld's
+    /// impulse is per substep.
     params: IntegrationParameters,
     /// Physics steps prepared since the clock was last reset.
     steps: i64,
@@ -88,7 +87,6 @@ impl DloStepper {
             slip_limits: slip_limits(&InvariantSpec::default()),
             steps_per_control,
             dt: params.dt,
-            substep: substep_length(params),
             params: *params,
             steps: 0,
         })
@@ -123,7 +121,7 @@ impl DloStepper {
         for (load, g) in self.loads.iter_mut().zip(&self.grippers) {
             let (force, torque) = self
                 .dlo
-                .gripper_wrench(bodies, impulse_joints, g.end, self.substep)
+                .gripper_wrench(bodies, impulse_joints, g.end, substep_length(&self.params))
                 .unwrap_or_default();
             *load = GripperLoad {
                 force,
