@@ -17,6 +17,7 @@ mod free_vibration;
 mod friction;
 mod grippers;
 mod knot;
+mod light_cable;
 mod long_rope;
 mod nail;
 mod obstacle_shapes;
