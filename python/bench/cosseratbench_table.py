@@ -4,9 +4,9 @@
 
 For every experiment and variation in OUT (``OUT/EXPERIMENT/VARIATION/SOLVER/result.json``, as
 ``cosseratbench run -o OUT`` writes them): each solver's outcome, metrics and wall time, then
-rapier-dlo's ratios to the best of the others on each metric (its absolute value: a ratio under
-1 is closer to the reference) and to the fastest of them in wall time. Only the suite's own
-files are read; nothing is recomputed.
+rapier-dlo's ratios to the best of the others on each metric that is an error (its absolute
+value: a ratio under 1 is closer to the reference) and to the fastest of them in wall time. Only
+the suite's own files are read; nothing is recomputed.
 """
 
 from __future__ import annotations
@@ -16,6 +16,17 @@ import sys
 from pathlib import Path
 
 OURS = "rapier-dlo"
+
+
+def _is_error(experiment: str, metric: str, values: dict) -> bool:
+    """Whether a metric is an error, smaller the closer to the reference. Most are. A capstan
+    rope past the holding overhang should slide, so its `slide` is then a result, not an
+    error; the pile has no reference, so only its settling residual is one."""
+    if experiment == "capstan" and metric == "slide":
+        return values.get("overhang", 0.0) < 1.0
+    if experiment == "pile":
+        return metric == "settling_residual"
+    return True
 
 
 def _results(out: Path) -> dict[tuple[str, str], dict[str, dict]]:
@@ -48,6 +59,11 @@ def main(out: Path) -> None:
         for name in sorted(solvers, key=lambda s: (s != OURS, s)):
             r = solvers[name]
             metrics = ", ".join(f"{k} {_number(v)}" for k, v in (r.get("metrics") or {}).items())
+            # How deep nodes sank into obstacles, in rod radii: the suite reports it on every
+            # run that has obstacles.
+            sunk = (r.get("observations") or {}).get("max_penetration")
+            if sunk is not None and sunk == sunk:
+                metrics += f" (max_penetration {_number(sunk)})"
             wall = f"{r['wall_time']:.2f}" if r["outcome"] == "completed" else ""
             print(f"| {experiment} | {variation} | {name} | {_outcome(r)} | {metrics} | {wall} |")
     print()
@@ -60,6 +76,8 @@ def main(out: Path) -> None:
             continue
         ratios = []
         for metric, value in ours["metrics"].items():
+            if not _is_error(experiment, metric, ours.get("values") or {}):
+                continue
             best = min(
                 (abs(p["metrics"][metric]) for p in peers if p["metrics"].get(metric) is not None),
                 default=None,

@@ -14,11 +14,20 @@ one rule, the same for every experiment (:meth:`RapierDloSolver.settings` report
 - a dynamic scenario (``quasi_static`` false) uses ``SecondOrder`` springs and no damping;
 - a quasi-static one uses backward-Euler springs and a Kelvin-Voigt damping time of
   ``2 / omega`` for the slowest mode's ``omega``, which damps that mode critically and the
-  faster ones more.
+  faster ones more;
+- a run has diverged when a link moves faster than twice what a fall lasting the whole
+  scenario reaches (at least the scenes' 10 m/s), or breaks another of the scene's invariants.
+
+Obstacles become scene obstacles: a cylinder a scene ``Cylinder`` turned onto its axis, a
+plane the top face of a ``Table`` a hundred rod lengths across, each with the friction the
+suite means against the rod (the larger of the two coefficients).
 
 What the adapter cannot map raises ``NotImplementedError`` naming it, which the suite
-reports as unsupported: several rods, obstacles, a driven end, elements shorter than the rod
-is thick.
+reports as unsupported: several rods, an end that slides freely along an axis, elements
+shorter than the rod is thick.
+
+A driven clamp is a 6-DoF gripper commanded, step by step, with the displacement and the turn
+the motion makes over the step divided by it, which a kinematic gripper integrates exactly.
 """
 
 from __future__ import annotations
@@ -29,7 +38,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 import numpy as np
 
-from cosseratbench.scenario import End, EndCondition, Rod, Scenario
+from cosseratbench.scenario import Cylinder, End, EndCondition, Motion, Plane, Rod, Scenario
 from cosseratbench.solver import Capability, Diverged
 from cosseratbench.trajectory import Trajectory
 
@@ -39,6 +48,8 @@ from rapier_dlo import Scene, SimulationError, World
 STEPS_PER_SLOWEST_PERIOD = 400
 #: The longest step, s: the scenes' own 1/60 s resolves a rope in a gripper, not a vibration.
 LONGEST_STEP = 1.0 / 240.0
+#: The scenes' default link speed invariant, m/s.
+DEFAULT_SPEED_LIMIT = 10.0
 
 
 def _backend_version() -> str:
@@ -51,24 +62,59 @@ def _backend_version() -> str:
 @dataclass(frozen=True)
 class _Layout:
     """How a scenario's rod lies in a rapier-dlo scene: which of its ends is rapier-dlo's
-    near end (the one that can be clamped or pinned), and the far end's condition (free,
-    clamped by a gripper held still, or pinned by a nail at its tip)."""
+    near end (the one that can be clamped or pinned), the far end's condition (free, clamped
+    by a gripper held still, or pinned by a nail at its tip), and the motion of each end
+    that is driven (a clamped end a 6-DoF gripper moves)."""
 
     reversed: bool
     near: EndCondition
     far: EndCondition
+    near_motion: Motion | None
+    far_motion: Motion | None
 
 
 def _layout(rod: Rod) -> _Layout:
     start, end = rod.start, rod.end
+    start_motion, end_motion = rod.start_motion, rod.end_motion
     # rapier-dlo holds its near end in place (clamped or pinned) or leaves it free, and its
     # far end free, in a gripper (which clamps it) or nailed (which pins it): put the held
     # end near.
     if start is EndCondition.FREE and end is not EndCondition.FREE:
-        start, end, flipped = end, start, True
-    else:
-        flipped = False
-    return _Layout(flipped, start, end)
+        return _Layout(True, end, start, end_motion, start_motion)
+    return _Layout(False, start, end, start_motion, end_motion)
+
+
+def _gripper_commands(motion: Motion | None, times: np.ndarray) -> np.ndarray:
+    """The 6-DoF gripper command (velocity, then angular velocity, world frame) for each step
+    between consecutive ``times`` that takes a clamped end along ``motion``: the displacement
+    over the step, and the rotation vector of the turn over it, each divided by the step. A
+    kinematic gripper integrates them exactly, so the end lands on the motion's pose at every
+    step rather than drifting from it. Zero without a motion (a clamp held still)."""
+    commands = np.zeros((len(times) - 1, 6))
+    if motion is None:
+        return commands
+    poses = [motion.pose(float(t)) for t in times]
+    steps = np.diff(times)
+    for k, ((d0, r0), (d1, r1)) in enumerate(zip(poses[:-1], poses[1:])):
+        commands[k, :3] = (d1 - d0) / steps[k]
+        commands[k, 3:] = _rotation_vector(r1 @ r0.T) / steps[k]
+    return commands
+
+
+def _rotation_vector(rotation: np.ndarray) -> np.ndarray:
+    """Axis times angle (rad) of a rotation matrix whose angle is below pi."""
+    cosine = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
+    angle = math.acos(cosine)
+    skew = np.array(
+        [
+            rotation[2, 1] - rotation[1, 2],
+            rotation[0, 2] - rotation[2, 0],
+            rotation[1, 0] - rotation[0, 1],
+        ]
+    )
+    if angle < 1e-6:
+        return skew / 2.0
+    return angle / (2.0 * math.sin(angle)) * skew
 
 
 class RapierDloSolver:
@@ -110,6 +156,14 @@ class RapierDloSolver:
         return 2.0 / scenario.slowest_frequency() if scenario.quasi_static else 0.0
 
     @staticmethod
+    def _speed_limit(scenario: Scenario) -> float:
+        """The link speed past which a run counts as diverged: the scenes' 10 m/s, or twice
+        what a fall lasting the whole scenario reaches, whichever is more (a rope that slides
+        off a cylinder falls; that is not broken physics)."""
+        fall = float(np.linalg.norm(scenario.gravity)) * scenario.duration
+        return max(DEFAULT_SPEED_LIMIT, 2.0 * fall)
+
+    @staticmethod
     def _springs(scenario: Scenario) -> str:
         return "BackwardEuler" if scenario.quasi_static else "SecondOrder"
 
@@ -123,6 +177,7 @@ class RapierDloSolver:
             "multibody_solver": "Articulated",
             "spring_integration": self._springs(scenario),
             "kelvin_voigt_damping_time": self._damping_time(scenario),
+            "link_speed_limit": self._speed_limit(scenario),
         }
 
     def _scene(self, scenario: Scenario, n_elements: int, dt: float) -> tuple[Scene, _Layout]:
@@ -131,12 +186,13 @@ class RapierDloSolver:
                 f"{len(scenario.rods)} rods: a rapier-dlo scene holds one rod (the library "
                 "adds several to one Rapier world, the scene format not yet)"
             )
-        if scenario.obstacles:
-            kinds = sorted({type(o).__name__ for o in scenario.obstacles})
-            raise NotImplementedError(f"obstacles ({', '.join(kinds)}): not mapped yet")
         rod = scenario.rods[0]
-        if rod.start_motion is not None or rod.end_motion is not None:
-            raise NotImplementedError("a driven end: not mapped yet")
+        for motion in (rod.start_motion, rod.end_motion):
+            if motion is not None and motion.slides_along is not None:
+                raise NotImplementedError(
+                    "a driven end that slides freely along an axis: rapier-dlo's grippers "
+                    "are kinematic, so they hold every direction they do not drive"
+                )
         link = rod.length / n_elements
         if 2.0 * rod.radius >= link:
             raise NotImplementedError(
@@ -168,6 +224,13 @@ class RapierDloSolver:
                 at = not at
             loads.append(f"(at: {'Far' if at else 'Near'}, force: {_vec(load.force)})")
         held_far = layout.far is EndCondition.CLAMPED
+        # A driven near clamp is a gripper holding the near end (the multibody's root welded
+        # to it); a still one is the fixed root itself.
+        # Unlimited: the scenario prescribes the motion, whatever it takes.
+        gripper = (
+            "(kind: SixDof, speed_limit: None, angular_speed_limit: None, "
+            "max_force: None, max_torque: None)"
+        )
         text = f"""(
             physics: (
                 dt: {dt!r}, substeps: 1, joint_iterations: 16,
@@ -191,8 +254,11 @@ class RapierDloSolver:
                 shape: Polyline([{points}]),
                 rest_arc_length: [{rest}],
             ),
-            gripper: {"(kind: SixDof, max_force: None, max_torque: None)" if held_far else "None"},
+            obstacles: [{", ".join(_obstacle(o, rod) for o in scenario.obstacles)}],
+            gripper: {gripper if held_far else "None"},
+            near_gripper: {gripper if layout.near_motion is not None else "None"},
             loads: [{", ".join(loads)}],
+            invariants: (link_speed: {self._speed_limit(scenario)!r}),
             control_rate_hz: {1.0 / dt!r},
             settle_seconds: 0.0,
             duration: {scenario.duration!r},
@@ -206,8 +272,20 @@ class RapierDloSolver:
         if layout.far is EndCondition.PINNED:
             # A nail is a ball joint to the world: the tip's point held, its turn free.
             world.nail_at(scenario.rods[0].length)
-        still = np.zeros(world.command_dim)
         rod = scenario.rods[0]
+        # Each gripper's command for every step, in command order (the near gripper's first).
+        step_times = np.arange(n_frames * steps_per_frame) * dt
+        drives = []
+        if layout.near_motion is not None:
+            drives.append(_gripper_commands(layout.near_motion, step_times))
+        if layout.far is EndCondition.CLAMPED:
+            drives.append(_gripper_commands(layout.far_motion, step_times))
+        commands = (
+            np.concatenate(drives, axis=1)
+            if drives
+            else np.zeros((len(step_times) - 1, world.command_dim))
+        )
+        assert commands.shape[1] == world.command_dim
         half = 0.5 * rod.length / n_elements
         start_rotations = _rotations(world.link_poses)
         held_point = rod.nodes(n_elements)[-1 if layout.reversed else 0]
@@ -215,6 +293,12 @@ class RapierDloSolver:
         if layout.reversed:
             directors_0 = directors_0[::-1]
         positions, directors = [], []
+        frame_time = [0.0]
+
+        def near_displacement() -> np.ndarray:
+            if layout.near_motion is None:
+                return np.zeros(3)
+            return layout.near_motion.pose(frame_time[0])[0]
 
         def record() -> None:
             poses = world.link_poses
@@ -227,9 +311,9 @@ class RapierDloSolver:
                 ([starts[0]], 0.5 * (ends[:-1] + starts[1:]), [ends[-1]])
             )
             if layout.near is not EndCondition.FREE:
-                # The held end is the fixed root's point; the first link slides off it by
-                # the first joint's stretch.
-                nodes[0] = held_point
+                # The held end is the root's point (fixed, or where its gripper has taken
+                # it); the first link slides off it by the first joint's stretch.
+                nodes[0] = held_point + near_displacement()
             # A director is a material line: it turns with its link.
             turned = np.einsum(
                 "kij,kjl,kl->ki", rotations, start_rotations.transpose(0, 2, 1), directors_0
@@ -242,12 +326,60 @@ class RapierDloSolver:
         record()
         for frame in range(1, n_frames):
             try:
-                world.step_many(still, steps_per_frame)
+                first = (frame - 1) * steps_per_frame
+                world.step_many(commands[first : first + steps_per_frame])
             except SimulationError as error:
                 raise Diverged(f"rapier-dlo: {error}", time=frame * steps_per_frame * dt) from error
+            frame_time[0] = frame * steps_per_frame * dt
             record()
         times = np.linspace(0.0, scenario.duration, n_frames)
         return Trajectory(times, (np.stack(positions),), (np.stack(directors),))
+
+
+#: How far a plane reaches each way from its point, in rod lengths: far enough that no rod of
+#: the scenario comes near its edge, since rapier-dlo's floor is a table.
+PLANE_REACH = 100.0
+
+
+def _orientation(z_to) -> str:
+    """A scene ``rotation`` that turns +z onto the direction ``z_to``."""
+    direction = np.asarray(z_to, dtype=float)
+    direction /= np.linalg.norm(direction)
+    axis = np.cross((0.0, 0.0, 1.0), direction)
+    sine, cosine = float(np.linalg.norm(axis)), float(direction[2])
+    if sine < 1e-12:
+        # Along +z already, or along -z: a half-turn about x.
+        axis, degrees = (1.0, 0.0, 0.0), (0.0 if cosine > 0.0 else 180.0)
+    else:
+        degrees = math.degrees(math.atan2(sine, cosine))
+    return f"(axis: {_vec(axis)}, degrees: {degrees!r})"
+
+
+def _obstacle(obstacle, rod: Rod) -> str:
+    """A scenario's obstacle as a scene obstacle of the same friction against the rod.
+
+    The suite's friction between two things is the larger of their coefficients; Rapier's
+    is their mean. Giving the obstacle ``2 max - rod`` makes the mean the suite's larger."""
+    friction = 2.0 * max(obstacle.friction, rod.friction) - rod.friction
+    if isinstance(obstacle, Cylinder):
+        # A scene cylinder stands on its base's centre until rotated about it.
+        axis = obstacle.unit_axis
+        base = np.asarray(obstacle.center, dtype=float) - 0.5 * obstacle.length * axis
+        return (
+            f"Cylinder(center: ({float(base[0])!r}, {float(base[1])!r}), base: {float(base[2])!r}, "
+            f"radius: {obstacle.radius!r}, height: {obstacle.length!r}, "
+            f"friction: {friction!r}, rotation: {_orientation(axis)})"
+        )
+    if isinstance(obstacle, Plane):
+        # A table whose top face is the plane, centred on its point.
+        point = np.asarray(obstacle.point, dtype=float)
+        reach = 2.0 * PLANE_REACH * rod.length
+        return (
+            f"Table(center: ({float(point[0])!r}, {float(point[1])!r}), top: {float(point[2])!r}, "
+            f"size: ({reach!r}, {reach!r}), thickness: {rod.length!r}, "
+            f"friction: {friction!r}, rotation: {_orientation(obstacle.unit_normal)})"
+        )
+    raise NotImplementedError(f"a {type(obstacle).__name__} obstacle: not mapped")
 
 
 def _vec(v) -> str:

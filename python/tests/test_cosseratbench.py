@@ -1,10 +1,12 @@
 """rapier-dlo as a cosseratbench solver: found through the suite's entry point, scored by the
 suite's own metrics against its references, and honest about what it cannot map."""
 
+import numpy as np
 import pytest
 
 cosseratbench = pytest.importorskip("cosseratbench")
 
+from cosseratbench.experiments.capstan import capstan, slide  # noqa: E402
 from cosseratbench.experiments.cantilever import cantilever, tip_deflection_error  # noqa: E402
 from cosseratbench.experiments.catenary import catenary, sag_error  # noqa: E402
 from cosseratbench.experiments.crossing import crossing  # noqa: E402
@@ -14,6 +16,7 @@ from cosseratbench.experiments.pendulum import (  # noqa: E402
     period_error,
 )
 from cosseratbench.registry import load_solver  # noqa: E402
+from cosseratbench.scenario import EndCondition, Material, Motion, Plane, Rod, Scenario  # noqa: E402
 from cosseratbench.solver import Capability, Solver  # noqa: E402
 
 
@@ -69,3 +72,67 @@ def test_what_the_adapter_cannot_map_is_unsupported_not_wrong(solver):
     # The cantilever is 4 cm thick: 40 elements of 2.5 cm cannot be capsules.
     with pytest.raises(NotImplementedError, match="thick"):
         solver.run(cantilever.scenario, n_elements=40, n_frames=11)
+
+
+def test_a_rope_over_a_cylinder_that_friction_holds_stays_put(solver):
+    # The suite's default: the heavy side hangs 0.8 of the longest overhang that holds.
+    scenario = capstan.scenario
+    trajectory = solver.run(scenario, n_elements=100, n_frames=21)
+    # The suite publishes 2.5 mm for MuJoCo and 14 cm for PyElastica here.
+    assert slide(scenario, trajectory) < 2e-3
+    # Resting on the cylinder, not sunk into it: each node's distance from its axis (y).
+    nodes = trajectory.positions[0][-1]
+    cylinder = scenario.obstacles[0]
+    rope = scenario.rods[0]
+    wrapped = nodes[:, 2] > 0.0
+    from_axis = np.hypot(nodes[wrapped, 0], nodes[wrapped, 2])
+    assert from_axis.min() > cylinder.radius + rope.radius - 2e-4
+
+
+def test_a_rod_dropped_on_a_plane_comes_to_rest_on_it(solver):
+    floor = Plane(point=(0.0, 0.0, -0.1), normal=(0.0, 0.0, 1.0), friction=0.5)
+    rod = Rod(
+        centerline=((0.0, 0.0, -0.08), (0.5, 0.0, -0.08)),
+        radius=0.005,
+        material=Material(youngs_modulus=1e7, shear_modulus=1e7 / 3.0, density=1000.0),
+    )
+    scenario = Scenario(
+        rods=(rod,),
+        obstacles=(floor,),
+        duration=0.5,
+        gravity=(0.0, 0.0, -9.81),
+        quasi_static=True,
+        self_contact=False,
+    )
+    trajectory = solver.run(scenario, n_elements=20, n_frames=11)
+    heights = trajectory.positions[0][-1][:, 2] + 0.1
+    # Fallen 2 cm and lying on the floor along its length, its axis one radius up.
+    assert np.allclose(heights, rod.radius, atol=5e-4)
+
+
+def test_a_driven_clamp_carries_the_rod_along_its_motion(solver):
+    # A stiff rod clamped at its start, moved 10 cm and turned 45 degrees about z over 1 s,
+    # then held for 1 s: it ends where the clamp's motion puts it, as a rigid body would.
+    turn = np.pi / 4.0
+    times = np.linspace(0.0, 1.0, 41)
+    ease = 0.5 - 0.5 * np.cos(np.pi * times)
+    motion = Motion(
+        times=tuple(times),
+        displacement=tuple((0.1 * e, 0.0, 0.0) for e in ease),
+        rotation=tuple((0.0, 0.0, turn * e) for e in ease),
+    )
+    rod = Rod(
+        centerline=((0.0, 0.0, 0.0), (0.5, 0.0, 0.0)),
+        radius=0.005,
+        material=Material(youngs_modulus=1e8, shear_modulus=1e8 / 3.0, density=1000.0),
+        start=EndCondition.CLAMPED,
+        start_motion=motion,
+    )
+    scenario = Scenario(rods=(rod,), duration=2.0, quasi_static=True, self_contact=False)
+    trajectory = solver.run(scenario, n_elements=10, n_frames=21)
+    start = rod.nodes(10)
+    displacement, rotation = motion.pose(2.0)
+    expected = displacement + start @ rotation.T
+    assert np.abs(trajectory.positions[0][-1] - expected).max() < 1e-3
+    # The material frame turned with it.
+    assert np.allclose(trajectory.directors[0][-1], rod.directors(10) @ rotation.T, atol=1e-3)
