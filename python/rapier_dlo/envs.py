@@ -20,14 +20,16 @@ Action: the grippers' velocities (n,), m/s (and rad/s), bounded by each gripper'
 
 Reward: minus the error after the step, the largest distance in metres of a target feature
 from its goal point, less ``tension_weight`` (a constructor argument, 0 by default) per newton
-of the rope's largest tension at a gripper. ``terminated`` when the goal is reached (the error
+of the rope's largest tension at a gripper. A step whose physics fails is also charged its
+error for every step the episode had left (``info["reward_failure"]``), so breaking the rope
+never scores better than carrying on at the same error. ``terminated`` when the goal is reached (the error
 below the task's tolerance; a path once its last waypoint's time has passed; a sequence when
 its last target is nailed) or the physics truly failed (``info["failure"]`` says why);
 ``truncated`` at the task's duration. A taut rope is a state, not an end: a gripper pulled
 past the rope's reach stalls at its force limit, or where its grasp slips, and follows its
 command again once it eases off. ``info`` has ``error``, ``time``, ``steps``,
 ``active_target``, ``is_success``, and after a step ``tension`` (N), ``stalled`` and
-``reward_tension`` (the penalty term, already in the reward).
+``reward_tension`` and ``reward_failure`` (the penalty terms, already in the reward).
 
 ``reset(seed=...)`` is reproducible bit for bit. ``randomize={"dlo.length": (0.4, 0.6), ...}``
 (dotted paths of :meth:`Scene.to_dict`, uniform ranges) draws a new rope each episode from the

@@ -112,7 +112,8 @@ impl Batch {
 /// arrays `features` (m, 3), `feature_velocities` (m, 3), `gripper_poses` (p,), `goal` (k, 3)
 /// and int64 `target` (k,) (the goal's features, 0-based). The reward is minus the largest
 /// distance of a target feature from its goal point, m, less `tension_weight` per N of the
-/// rope's largest tension at a gripper.
+/// rope's largest tension at a gripper; a step whose physics fails is charged its error for
+/// every step the episode had left.
 #[pyclass(name = "TaskEnv", module = "rapier_dlo._native")]
 pub struct PyTaskEnv {
     env: TaskEnv,
@@ -166,6 +167,7 @@ fn info<'py>(
         info.set_item("tension", o.tension)?;
         info.set_item("stalled", o.stalled)?;
         info.set_item("reward_tension", -env.tension_weight() * o.tension)?;
+        info.set_item("reward_failure", o.failure_charge)?;
     }
     Ok(info)
 }

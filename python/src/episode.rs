@@ -10,6 +10,9 @@
 //! - the reward of a step is minus the error after it: the largest distance, in metres, of a
 //!   target feature from its goal point, less an optional tension penalty (its weight per N of
 //!   the rope's largest tension at a gripper, [`TaskEnv::with_tension_weight`]);
+//! - a step whose physics fails is also charged its error for every step the episode had left
+//!   ([`StepOutcome::failure_charge`]), so ending an episode by breaking the rope never scores
+//!   better than carrying on at the same error until the end;
 //! - a taut rope is a state, not an end: a gripper pulled past the rope's reach stalls
 //!   ([`rapier_dlo::sim::stall`]) and the step reports its tension and stall;
 //! - an episode terminates when its goal is reached: the error below the task's `tolerance`
@@ -36,8 +39,11 @@ pub const DEFAULT_ANGULAR_BOUND: f32 = std::f32::consts::PI;
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepOutcome {
     /// Minus the error after the step, m, less the tension penalty
-    /// ([`TaskEnv::with_tension_weight`]).
+    /// ([`TaskEnv::with_tension_weight`]), plus the failure charge.
     pub reward: f64,
+    /// When the physics failed in this step: minus its error for each step the episode had
+    /// left before its duration (already in `reward`); 0 otherwise.
+    pub failure_charge: f64,
     /// The goal was reached or the physics failed.
     pub terminated: bool,
     /// The task's duration passed.
@@ -355,7 +361,8 @@ impl TaskEnv {
                 outcome.failure = Some(e.to_string());
                 outcome.terminated = true;
                 outcome.error = self.error;
-                outcome.reward = -self.error - penalty;
+                outcome.failure_charge = self.failure_charge(self.error);
+                outcome.reward = -self.error - penalty + outcome.failure_charge;
                 return Ok(outcome);
             }
             Err(e) => return Err(e.into()),
@@ -384,7 +391,8 @@ impl TaskEnv {
                             outcome.failure = Some(format!("nailing target {}: {e}", self.active));
                             outcome.terminated = true;
                             outcome.error = error;
-                            outcome.reward = -error - penalty;
+                            outcome.failure_charge = self.failure_charge(error);
+                            outcome.reward = -error - penalty + outcome.failure_charge;
                             self.error = error;
                             return Ok(outcome);
                         }
@@ -411,6 +419,12 @@ impl TaskEnv {
         outcome.truncated = !outcome.terminated && self.steps >= self.max_steps;
         self.over = outcome.terminated || outcome.truncated;
         Ok(outcome)
+    }
+
+    /// The charge of a failure with `error` after `self.steps` steps: the error for each step
+    /// left before the episode's duration.
+    fn failure_charge(&self, error: f64) -> f64 {
+        -error * self.max_steps.saturating_sub(self.steps) as f64
     }
 
     /// Feature positions, `3 m` values.

@@ -89,6 +89,24 @@ def test_a_physics_failure_terminates_with_the_reason(task1_scene):
     assert terminated and "speed" in info["failure"] and not info["is_success"]
 
 
+def test_breaking_the_rope_never_scores_better_than_carrying_on(task1_scene):
+    # The same failure as above, charged its error for every step the episode had left: its
+    # last reward is what holding that error to the task's duration would have earned.
+    d = task1_scene.to_dict()
+    d["invariants"]["link_speed"] = 0.01
+    env = TaskEnv(rd.Scene.from_dict(d))
+    env.reset(seed=0)
+    for _ in range(20):
+        _, reward, terminated, _, info = env.step(np.array([0.1, 0, 0], np.float32))
+        if terminated:
+            break
+    assert "failure" in info
+    steps_left = round(d["task"]["duration"] * d["control_rate_hz"]) - info["steps"]
+    assert steps_left > 300
+    assert info["reward_failure"] == pytest.approx(-info["error"] * steps_left)
+    assert reward == pytest.approx(-info["error"] * (1 + steps_left))
+
+
 def test_a_sequence_nails_its_target_and_moves_to_the_next():
     # A wider tolerance than the task's, so that the oracle's servo (not the task's adaptive
     # controller) nails the first target quickly: this tests the nailing, not the controller.
