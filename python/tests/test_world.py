@@ -158,11 +158,16 @@ def test_a_gripper_pulled_past_the_rope_stalls_and_reads_its_tension(task1_scene
     assert world.gripper_wrenches.shape == (1, 6) and world.gripper_wrenches.dtype == np.float32
     assert world.tension.shape == (1,) and world.stalled == [False]
     # 3 s away from the clamp at full speed: 30 cm past the rope's reach, and no error.
-    for _ in range(30):
+    for _ in range(20):
+        world.step([0.1, 0.0, 0.0])
+    a_second_ago = world.gripper_poses[0]
+    for _ in range(10):
         world.step([0.1, 0.0, 0.0])
     assert world.stalled == [True]
     assert world.time_at_limit[0] > 2.0
-    assert world.achieved_command[0] <= 0.0 < world.command[0]
+    # Commanded 10 cm further out over the last second, it moved under a tenth of that: now
+    # and then it tries its command again, a few millimetres, and is pulled back.
+    assert abs(world.gripper_poses[0] - a_second_ago) < 0.01 and world.command[0] > 0.0
     assert world.tension[0] == pytest.approx(np.linalg.norm(world.gripper_wrenches[0, :3]))
     assert world.tension[0] > 1.0
     np.testing.assert_array_equal(world.observation()["gripper_wrenches"], world.gripper_wrenches)
