@@ -77,29 +77,29 @@ def test_the_goal_terminates_and_the_time_limit_truncates(task1_scene):
     assert truncated and k + 1 == 400
 
 
-def test_a_physics_failure_terminates_with_the_reason(task1_scene):
-    d = task1_scene.to_dict()
-    d["invariants"]["link_speed"] = 0.01
-    env = TaskEnv(rd.Scene.from_dict(d))
-    env.reset(seed=0)
-    for _ in range(20):
-        _, _, terminated, _, info = env.step(np.array([0.1, 0, 0], np.float32))
-        if terminated:
-            break
-    assert terminated and "speed" in info["failure"] and not info["is_success"]
-
-
-def test_breaking_the_rope_never_scores_better_than_carrying_on(task1_scene):
-    # The same failure as above, charged its error for every step the episode had left: its
-    # last reward is what holding that error to the task's duration would have earned.
-    d = task1_scene.to_dict()
-    d["invariants"]["link_speed"] = 0.01
+def _an_episode_that_breaks(scene_dict):
+    """Task 1 with a link speed bound no motion keeps, driven until it breaks: the last
+    step's reward, whether it terminated, and its info."""
+    d = dict(scene_dict, invariants=dict(scene_dict["invariants"], link_speed=0.01))
     env = TaskEnv(rd.Scene.from_dict(d))
     env.reset(seed=0)
     for _ in range(20):
         _, reward, terminated, _, info = env.step(np.array([0.1, 0, 0], np.float32))
         if terminated:
             break
+    return reward, terminated, info
+
+
+def test_a_physics_failure_terminates_with_the_reason(task1_scene):
+    _, terminated, info = _an_episode_that_breaks(task1_scene.to_dict())
+    assert terminated and "speed" in info["failure"] and not info["is_success"]
+
+
+def test_breaking_the_rope_never_scores_better_than_carrying_on(task1_scene):
+    # The failure is charged its error for every step the episode had left: its last reward
+    # is what holding that error to the task's duration would have earned.
+    d = task1_scene.to_dict()
+    reward, _, info = _an_episode_that_breaks(d)
     assert "failure" in info
     steps_left = round(d["task"]["duration"] * d["control_rate_hz"]) - info["steps"]
     assert steps_left > 300
