@@ -266,3 +266,57 @@ fn a_rod_laid_stretched_as_it_hangs_starts_in_equilibrium() {
     );
     assert!(hi - lo < 0.05 * expected, "swings {} m", hi - lo);
 }
+
+#[test]
+fn a_rope_laid_stretched_around_a_curve_starts_on_it() {
+    // A quarter circle of radius 0.2 m, 20 links, each span 2% longer than its link: every
+    // joint, halfway across its stretch, starts on its polyline point. A joint slides along
+    // its parent's axis, so links laid along their chords with the stretch between centres
+    // drifted inwards (0.9 mm over a half-turn of a 50-link cable at 1.3%).
+    let (links, radius, strain) = (20, 0.2_f32, 0.02_f32);
+    let link = LENGTH / links as f32;
+    let point = |k: usize| {
+        let turn = (1.0 + strain) * k as f32 * link / radius;
+        Vector::new(radius * turn.sin(), 0.0, 0.8 - radius * (1.0 - turn.cos()))
+    };
+    let polyline: Vec<String> = (1..=links)
+        .map(|k| {
+            let p = point(k);
+            format!("({}, {}, {})", p.x, p.y, p.z)
+        })
+        .collect();
+    let rest: Vec<String> = (1..=links)
+        .map(|k| format!("{}", k as f32 * link))
+        .collect();
+    let text = format!(
+        "(
+            dlo: (radius: 0.002, stretch: AxialRigidity({AXIAL_RIGIDITY}), fixed_end: (0.0, 0.0, 0.8),
+                  direction: (1.0, 0.0, 0.0), shape: Polyline([{}]), rest_arc_length: [{}]),
+            gripper: None,
+        )",
+        polyline.join(", "),
+        rest.join(", ")
+    );
+    let laid = Scene::from_ron_str("curve.ron", &text).unwrap_or_else(|e| panic!("{e}"));
+    let mut scene = hanging_rod(links, 0.0, 0.0);
+    scene.settle_seconds = NonNegative::new(0.0).unwrap();
+    scene.dlo.fixed_end = laid.dlo.fixed_end;
+    scene.dlo.direction = laid.dlo.direction;
+    scene.dlo.shape = laid.dlo.shape;
+    scene.dlo.rest_arc_length = laid.dlo.rest_arc_length;
+    let world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let poses = world.link_poses();
+    let ends = |k: usize| {
+        let p = &poses[7 * k..7 * k + 7];
+        let rotation = rapier3d::math::Rotation::from_xyzw(p[3], p[4], p[5], p[6]);
+        let axis = rotation * Vector::X * (0.5 * link);
+        let centre = Vector::new(p[0], p[1], p[2]);
+        (centre - axis, centre + axis)
+    };
+    let mut worst: f32 = 0.0;
+    for k in 1..links {
+        let midpoint = 0.5 * (ends(k - 1).1 + ends(k).0);
+        worst = worst.max(midpoint.distance(point(k)));
+    }
+    assert!(worst < 5e-6, "a joint starts {worst} m off its point");
+}

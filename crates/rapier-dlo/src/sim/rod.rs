@@ -1130,7 +1130,11 @@ fn v(a: Vec3) -> Vector {
 /// rotation vector in its parent's frame (joint 0's parent is the root).
 fn initial_frames(spec: &DloSpec) -> (Rotation, Vec<Vector>) {
     if let Some(points) = crate::scene::curve::joint_points(spec) {
-        return frames_along(&points);
+        let tangents = match stretched_layout(spec, &points) {
+            Some((tangents, _)) => tangents,
+            None => chord_tangents(&points),
+        };
+        return frames_along(&tangents);
     }
     let chord = v(spec.direction).normalize();
     let (tangent, turn_towards, bend) = match &spec.shape {
@@ -1160,36 +1164,74 @@ fn initial_frames(spec: &DloSpec) -> (Rotation, Vec<Vector>) {
     (rotation, turns)
 }
 
-/// How far each joint starts stretched, m: the span between the centres of the links it joins
-/// (the clamp's: from the fixed end to the first centre) less its rest length, for a rope laid
-/// stretched (`dlo.rest_arc_length`); zeros otherwise.
+/// How far each joint starts stretched, m, for a rope laid stretched (`dlo.rest_arc_length`,
+/// see [`stretched_layout`]); zeros otherwise.
 fn initial_stretch(spec: &DloSpec) -> Vec<f32> {
-    let links = spec.links.get();
-    let points = match spec.rest_arc_length.is_empty() {
+    let layout = match spec.rest_arc_length.is_empty() {
         true => None,
-        false => crate::scene::curve::joint_points(spec),
+        false => crate::scene::curve::joint_points(spec)
+            .and_then(|points| stretched_layout(spec, &points)),
     };
-    let Some(points) = points else {
-        return vec![0.0; links];
-    };
+    match layout {
+        Some((_, stretch)) => stretch,
+        None => vec![0.0; spec.links.get()],
+    }
+}
+
+/// Each link's axis and each joint's stretch for a rope laid stretched through the joint
+/// positions `points` (`dlo.rest_arc_length`); `None` for a rope not laid stretched.
+///
+/// A joint slides along its parent's axis, so the link after it starts `stretch` beyond the
+/// parent's end, on the parent's line. Laid link by link from the fixed end, each joint's
+/// midpoint (halfway across its stretch) lands exactly on its point: link `k` points from its
+/// start to point `k + 1`, and joint `k + 1`'s stretch is twice what is left of that span past
+/// the link. Pointing each link along
+/// its chord instead, with each joint's stretch between link centres, pulls a bent rope
+/// inwards by about half its strain times each joint's turn, summed along the curve (0.9 mm
+/// over a half-turn of a 50-link cable at 1.3% strain).
+fn stretched_layout(spec: &DloSpec, points: &[Vector]) -> Option<(Vec<Vector>, Vec<f32>)> {
+    if spec.rest_arc_length.is_empty() {
+        return None;
+    }
+    let links = spec.links.get();
     let link = spec.length.get() / links as f32;
-    let centre = |k: usize| (points[k] + points[k + 1]) * 0.5;
-    (0..links)
-        .map(|j| match j {
-            0 => centre(0).distance(points[0]) - 0.5 * link,
-            _ => centre(j).distance(centre(j - 1)) - link,
-        })
+    let span = |k: usize| points[k + 1].distance(points[k]);
+    // Joint 1 stretched by its two spans' mean strain, which the rest follow: each later
+    // joint's stretch is fixed by where its midpoint must land, and an error in one comes back
+    // with its sign turned in the next, not grown. The clamp takes what joint 1 leaves of the
+    // first span.
+    let second = if links > 1 {
+        0.5 * (span(0) + span(1)) - link
+    } else {
+        span(0) - link
+    };
+    let mut stretch = vec![span(0) - link - 0.5 * second];
+    let mut tangents = Vec::with_capacity(links);
+    let mut start = points[0] + (points[1] - points[0]).normalize() * stretch[0];
+    for k in 0..links {
+        let tangent = (points[k + 1] - start).normalize();
+        tangents.push(tangent);
+        if k + 1 < links {
+            let joint = 2.0 * (points[k + 1].distance(start) - link);
+            stretch.push(joint);
+            start = points[k + 1] + tangent * (0.5 * joint);
+        }
+    }
+    Some((tangents, stretch))
+}
+
+/// The unit tangent of each link laid from joint point to joint point.
+fn chord_tangents(points: &[Vector]) -> Vec<Vector> {
+    points
+        .windows(2)
+        .map(|p| (p[1] - p[0]).normalize())
         .collect()
 }
 
-/// The frames of links laid along the joint positions `points`: the root along the first
-/// link, then each link's frame carried to the next by the smallest rotation between their
-/// tangents (parallel transport, so the rope starts without twist).
-fn frames_along(points: &[Vector]) -> (Rotation, Vec<Vector>) {
-    let tangents: Vec<Vector> = points
-        .windows(2)
-        .map(|p| (p[1] - p[0]).normalize())
-        .collect();
+/// The frames of links with unit axes `tangents`: the root along the first link, then each
+/// link's frame carried to the next by the smallest rotation between their tangents (parallel
+/// transport, so the rope starts without twist).
+fn frames_along(tangents: &[Vector]) -> (Rotation, Vec<Vector>) {
     let x = tangents[0];
     let y = x.any_orthonormal_vector();
     let root = Rotation::from_mat3(&rapier3d::glamx::Mat3::from_cols(x, y, x.cross(y)));
