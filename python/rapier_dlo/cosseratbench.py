@@ -225,8 +225,8 @@ class RapierDloSolver:
             loads.append(f"(at: {'Far' if at else 'Near'}, force: {_vec(load.force)})")
         held_far = layout.far is EndCondition.CLAMPED
         # A driven near clamp is a gripper holding the near end (the multibody's root welded
-        # to it); a still one is the fixed root itself.
-        # Unlimited: the scenario prescribes the motion, whatever it takes.
+        # to it); a still one is the fixed root itself. Grippers are unlimited: the scenario
+        # prescribes their motion, whatever it takes.
         gripper = (
             "(kind: SixDof, speed_limit: None, angular_speed_limit: None, "
             "max_force: None, max_torque: None)"
@@ -293,14 +293,8 @@ class RapierDloSolver:
         if layout.reversed:
             directors_0 = directors_0[::-1]
         positions, directors = [], []
-        frame_time = [0.0]
 
-        def near_displacement() -> np.ndarray:
-            if layout.near_motion is None:
-                return np.zeros(3)
-            return layout.near_motion.pose(frame_time[0])[0]
-
-        def record() -> None:
+        def record(time: float) -> None:
             poses = world.link_poses
             rotations = _rotations(poses)
             axes = rotations[:, :, 0]  # each link's local x runs along the rope
@@ -313,7 +307,9 @@ class RapierDloSolver:
             if layout.near is not EndCondition.FREE:
                 # The held end is the root's point (fixed, or where its gripper has taken
                 # it); the first link slides off it by the first joint's stretch.
-                nodes[0] = held_point + near_displacement()
+                nodes[0] = held_point
+                if layout.near_motion is not None:
+                    nodes[0] = held_point + layout.near_motion.pose(time)[0]
             # A director is a material line: it turns with its link.
             turned = np.einsum(
                 "kij,kjl,kl->ki", rotations, start_rotations.transpose(0, 2, 1), directors_0
@@ -323,15 +319,14 @@ class RapierDloSolver:
             positions.append(nodes.astype(float))
             directors.append(turned.astype(float))
 
-        record()
+        record(0.0)
         for frame in range(1, n_frames):
             try:
                 first = (frame - 1) * steps_per_frame
                 world.step_many(commands[first : first + steps_per_frame])
             except SimulationError as error:
                 raise Diverged(f"rapier-dlo: {error}", time=frame * steps_per_frame * dt) from error
-            frame_time[0] = frame * steps_per_frame * dt
-            record()
+            record(frame * steps_per_frame * dt)
         times = np.linspace(0.0, scenario.duration, n_frames)
         return Trajectory(times, (np.stack(positions),), (np.stack(directors),))
 
