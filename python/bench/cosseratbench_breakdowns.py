@@ -1,7 +1,7 @@
 """The breakdowns cosseratbench's authors report for other engines, tried with rapier-dlo and,
 for comparison on the same scenarios, with the suite's MuJoCo adapter where it installs.
 
-    python python/bench/cosseratbench_breakdowns.py [--solvers rapier-dlo mujoco]
+    python python/bench/cosseratbench_breakdowns.py [--solvers rapier-dlo mujoco pyelastica]
 
 1. **Twisted several turns.** A cable clamped at both ends (1 m, 1 cm thick, E 1 MPa, no
    gravity), its far clamp turned steadily about the cable's axis by four turns over 8 s and
@@ -98,7 +98,7 @@ def _reached(name: str, trajectory) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--solvers", nargs="+", default=["rapier-dlo", "mujoco"])
+    parser.add_argument("--solvers", nargs="+", default=["rapier-dlo", "mujoco", "pyelastica"])
     args = parser.parse_args()
     tries = {
         "twisted": (twisted_cable(), 40, 201),
