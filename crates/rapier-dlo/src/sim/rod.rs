@@ -417,8 +417,7 @@ impl Dlo {
             return Err(DloError::SolverUnavailable);
         }
         let c = RodConstants::from_spec(spec);
-        let (root_rotation, joint_turns) = initial_frames(spec);
-        let joint_stretch = initial_stretch(spec);
+        let (root_rotation, joint_turns, joint_stretch) = initial_layout(spec);
         let mprops = c.link_mass_properties();
         // A held near end: the clamp's body is free, welded to a kinematic gripper (a
         // kinematic multibody root would move the rod without its velocity). A free near end:
@@ -1126,15 +1125,19 @@ fn v(a: Vec3) -> Vector {
     Vector::new(a[0], a[1], a[2])
 }
 
-/// The root frame (local x along the DLO's first tangent) and each joint's initial rotation, a
-/// rotation vector in its parent's frame (joint 0's parent is the root).
-fn initial_frames(spec: &DloSpec) -> (Rotation, Vec<Vector>) {
+/// The root frame (local x along the DLO's first tangent), each joint's initial rotation (a
+/// rotation vector in its parent's frame; joint 0's parent is the root), and how far each
+/// joint starts stretched, m (zero but for a rope laid stretched, `dlo.rest_arc_length`: see
+/// [`stretched_layout`]).
+fn initial_layout(spec: &DloSpec) -> (Rotation, Vec<Vector>, Vec<f32>) {
+    let unstretched = vec![0.0; spec.links.get()];
     if let Some(points) = crate::scene::curve::joint_points(spec) {
-        let tangents = match stretched_layout(spec, &points) {
-            Some((tangents, _)) => tangents,
-            None => chord_tangents(&points),
+        let (tangents, stretch) = match spec.rest_arc_length.is_empty() {
+            true => (chord_tangents(&points), unstretched),
+            false => stretched_layout(spec, &points),
         };
-        return frames_along(&tangents);
+        let (root, turns) = frames_along(&tangents);
+        return (root, turns, stretch);
     }
     let chord = v(spec.direction).normalize();
     let (tangent, turn_towards, bend) = match &spec.shape {
@@ -1161,38 +1164,20 @@ fn initial_frames(spec: &DloSpec) -> (Rotation, Vec<Vector>) {
     let turns = (0..spec.links.get())
         .map(|j| Vector::new(0.0, 0.0, if j == 0 { 0.5 } else { 1.0 } * turn))
         .collect();
-    (rotation, turns)
-}
-
-/// How far each joint starts stretched, m, for a rope laid stretched (`dlo.rest_arc_length`,
-/// see [`stretched_layout`]); zeros otherwise.
-fn initial_stretch(spec: &DloSpec) -> Vec<f32> {
-    let layout = match spec.rest_arc_length.is_empty() {
-        true => None,
-        false => crate::scene::curve::joint_points(spec)
-            .and_then(|points| stretched_layout(spec, &points)),
-    };
-    match layout {
-        Some((_, stretch)) => stretch,
-        None => vec![0.0; spec.links.get()],
-    }
+    (rotation, turns, unstretched)
 }
 
 /// Each link's axis and each joint's stretch for a rope laid stretched through the joint
-/// positions `points` (`dlo.rest_arc_length`); `None` for a rope not laid stretched.
+/// positions `points` (`dlo.rest_arc_length`).
 ///
 /// A joint slides along its parent's axis, so the link after it starts `stretch` beyond the
 /// parent's end, on the parent's line. Laid link by link from the fixed end, each joint's
 /// midpoint (halfway across its stretch) lands exactly on its point: link `k` points from its
 /// start to point `k + 1`, and joint `k + 1`'s stretch is twice what is left of that span past
-/// the link. Pointing each link along
-/// its chord instead, with each joint's stretch between link centres, pulls a bent rope
-/// inwards by about half its strain times each joint's turn, summed along the curve (0.9 mm
-/// over a half-turn of a 50-link cable at 1.3% strain).
-fn stretched_layout(spec: &DloSpec, points: &[Vector]) -> Option<(Vec<Vector>, Vec<f32>)> {
-    if spec.rest_arc_length.is_empty() {
-        return None;
-    }
+/// the link. Pointing each link along its chord instead, with each joint's stretch between
+/// link centres, pulls a bent rope inwards by about half its strain times each joint's turn,
+/// summed along the curve (0.9 mm over a half-turn of a 50-link cable at 1.3% strain).
+fn stretched_layout(spec: &DloSpec, points: &[Vector]) -> (Vec<Vector>, Vec<f32>) {
     let links = spec.links.get();
     let link = spec.length.get() / links as f32;
     let span = |k: usize| points[k + 1].distance(points[k]);
@@ -1217,7 +1202,7 @@ fn stretched_layout(spec: &DloSpec, points: &[Vector]) -> Option<(Vec<Vector>, V
             start = points[k + 1] + tangent * (0.5 * joint);
         }
     }
-    Some((tangents, stretch))
+    (tangents, stretch)
 }
 
 /// The unit tangent of each link laid from joint point to joint point.
