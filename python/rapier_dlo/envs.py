@@ -161,6 +161,11 @@ class TaskEnv(gym.Env):
         return None
 
 
+def _task_control_steps(scene: "_native.Scene") -> int:
+    """Control steps in the task's duration: where the environment truncates an episode."""
+    return round(scene.to_dict()["task"]["duration"] / scene.control_period)
+
+
 def _register() -> None:
     for env_id, scene in ENVIRONMENTS.items():
         if env_id in gym.registry:
@@ -170,6 +175,9 @@ def _register() -> None:
             entry_point="rapier_dlo.envs:TaskEnv",
             vector_entry_point="rapier_dlo.vector:TaskVectorEnv",
             kwargs={"scene": scene},
+            # The environment truncates there itself; the spec says so for wrappers and
+            # trainers that read it. With another `scene=`, pass its own `max_episode_steps=`.
+            max_episode_steps=_task_control_steps(_native.builtin_scene(scene)),
             disable_env_checker=False,
         )
 

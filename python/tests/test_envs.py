@@ -22,6 +22,13 @@ def test_every_registered_environment_passes_the_checker(env_id):
     env.close()
 
 
+@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+def test_the_registered_time_limit_is_where_the_task_truncates(env_id):
+    env = gym.make(env_id)
+    assert gym.spec(env_id).max_episode_steps == env.unwrapped.native.max_steps > 0
+    env.close()
+
+
 def test_the_flattening_wrapper_works():
     env = FlattenObservation(gym.make("rapier_dlo/Reach-v0"))
     obs, _ = env.reset(seed=0)

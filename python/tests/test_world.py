@@ -161,9 +161,12 @@ def test_a_gripper_pulled_past_the_rope_stalls_and_reads_its_tension(task1_scene
     for _ in range(20):
         world.step([0.1, 0.0, 0.0])
     a_second_ago = world.gripper_poses[0]
+    stalled_periods = 0
     for _ in range(10):
         world.step([0.1, 0.0, 0.0])
-    assert world.stalled == [True]
+        stalled_periods += world.stalled[0]
+    # Stalled over the last second but for its retries, one every seven or eight periods.
+    assert stalled_periods >= 7
     assert world.time_at_limit[0] > 2.0
     # Commanded 10 cm further out over the last second, it moved under a tenth of that: now
     # and then it tries its command again, a few millimetres, and is pulled back.
