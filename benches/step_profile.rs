@@ -173,90 +173,41 @@ fn profile(scene: &Scene, steps: usize) -> anyhow::Result<Profile> {
         + totals.jacobians
         + totals.factorization
         + totals.free_acceleration;
+    let stage = |name, depth, seconds| Stage {
+        name,
+        depth,
+        us_per_step: per_step(seconds),
+    };
     let stages = vec![
-        Stage {
-            name: "rapier-dlo around Rapier's step",
-            depth: 0,
-            us_per_step: per_step(totals.step - totals.rapier),
-        },
-        Stage {
-            name: "user changes (with forward kinematics)",
-            depth: 0,
-            us_per_step: per_step(
-                totals.rapier
-                    - totals.broad_phase
-                    - totals.narrow_phase
-                    - totals.islands
-                    - totals.body_update
-                    - totals.solver
-                    - totals.ccd,
-            ),
-        },
-        Stage {
-            name: "broad phase",
-            depth: 0,
-            us_per_step: per_step(totals.broad_phase),
-        },
-        Stage {
-            name: "narrow phase",
-            depth: 0,
-            us_per_step: per_step(totals.narrow_phase),
-        },
-        Stage {
-            name: "islands",
-            depth: 0,
-            us_per_step: per_step(totals.islands),
-        },
-        Stage {
-            name: "body update",
-            depth: 0,
-            us_per_step: per_step(totals.body_update),
-        },
-        Stage {
-            name: "solver",
-            depth: 0,
-            us_per_step: per_step(totals.solver),
-        },
-        Stage {
-            name: "assembly (with each row's M⁻¹Jᵀ solve)",
-            depth: 1,
-            us_per_step: per_step(totals.assembly),
-        },
-        Stage {
-            name: "iterations and position update",
-            depth: 1,
-            us_per_step: per_step(totals.resolution),
-        },
-        Stage {
-            name: "CCD",
-            depth: 0,
-            us_per_step: per_step(totals.ccd),
-        },
-        Stage {
-            name: "multibody stages, wherever they run",
-            depth: 0,
-            us_per_step: per_step(multibody_stages),
-        },
-        Stage {
-            name: "forward kinematics (poses)",
-            depth: 1,
-            us_per_step: per_step(totals.forward_kinematics),
-        },
-        Stage {
-            name: "body Jacobians",
-            depth: 1,
-            us_per_step: per_step(totals.jacobians),
-        },
-        Stage {
-            name: "mass factorisation",
-            depth: 1,
-            us_per_step: per_step(totals.factorization),
-        },
-        Stage {
-            name: "free accelerations",
-            depth: 1,
-            us_per_step: per_step(totals.free_acceleration),
-        },
+        stage(
+            "rapier-dlo around Rapier's step",
+            0,
+            totals.step - totals.rapier,
+        ),
+        stage(
+            "user changes (with forward kinematics)",
+            0,
+            totals.rapier
+                - totals.broad_phase
+                - totals.narrow_phase
+                - totals.islands
+                - totals.body_update
+                - totals.solver
+                - totals.ccd,
+        ),
+        stage("broad phase", 0, totals.broad_phase),
+        stage("narrow phase", 0, totals.narrow_phase),
+        stage("islands", 0, totals.islands),
+        stage("body update", 0, totals.body_update),
+        stage("solver", 0, totals.solver),
+        stage("assembly (with each row's M⁻¹Jᵀ solve)", 1, totals.assembly),
+        stage("iterations and position update", 1, totals.resolution),
+        stage("CCD", 0, totals.ccd),
+        stage("multibody stages, wherever they run", 0, multibody_stages),
+        stage("forward kinematics (poses)", 1, totals.forward_kinematics),
+        stage("body Jacobians", 1, totals.jacobians),
+        stage("mass factorisation", 1, totals.factorization),
+        stage("free accelerations", 1, totals.free_acceleration),
     ];
     let ndofs = world
         .physics
