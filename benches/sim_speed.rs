@@ -45,7 +45,7 @@ use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::beam::{self, BeamSetting};
 use rapier_dlo_experiments::intervals::median;
 use rapier_dlo_experiments::plot::{Mark, Panel, Series, colors, draw_grid};
-use rapier_dlo_experiments::scripted::{feature_rms_distance, run_scripted};
+use rapier_dlo_experiments::scripted::{feature_rms_distance, run_scripted, with_links};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -83,13 +83,8 @@ struct Run {
 /// The free-motion scene with `links` links (thinner when a link would be shorter than the
 /// rope is thick), cut to `seconds` of motion.
 fn scene(base: &Scene, links: usize, seconds: f32) -> Scene {
-    let mut scene = base.clone();
+    let mut scene = with_links(base, links);
     scene.duration = NonNegative::new(seconds).expect("a duration");
-    scene.dlo.links = Count::new(links).expect("links");
-    let fits = 0.4 * scene.dlo.length.get() / links as f32;
-    if scene.dlo.radius.get() > fits {
-        scene.dlo.radius = Positive::new(fits).expect("a radius");
-    }
     scene
 }
 

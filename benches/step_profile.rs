@@ -22,10 +22,10 @@
 //! links only). `--json FILE` writes the rows.
 
 use rapier_dlo::Scene;
-use rapier_dlo::scene::{Count, NonNegative, Positive};
+use rapier_dlo::scene::{NonNegative, Positive};
 use rapier_dlo::sim::DloWorld;
 use rapier_dlo::sim::Script;
-use rapier_dlo_experiments::scripted::translating_command;
+use rapier_dlo_experiments::scripted::{translating_command, with_links};
 use rapier3d::counters::Counters;
 use rapier3d::math::Vector;
 use serde::Serialize;
@@ -124,15 +124,10 @@ fn flop_estimate(links: usize, ndofs: usize, rows: f64, iterations: usize) -> f6
     2.0 * (factorization + solves + kinematics + iterations)
 }
 
-/// The free-motion scene with `links` links, thinner where a link would be shorter than the
-/// rope is thick (as `sim_speed` makes it), read every physics step.
+/// The free-motion scene with `links` links (`with_links`, as `sim_speed` makes it), read every
+/// physics step.
 fn scene(base: &Scene, links: usize, self_collision: bool) -> Scene {
-    let mut scene = base.clone();
-    scene.dlo.links = Count::new(links).expect("links");
-    let fits = 0.4 * scene.dlo.length.get() / links as f32;
-    if scene.dlo.radius.get() > fits {
-        scene.dlo.radius = Positive::new(fits).expect("a radius");
-    }
+    let mut scene = with_links(base, links);
     scene.physics.self_collision = self_collision;
     scene.control_rate_hz = Positive::new(1.0 / scene.physics.dt.get()).expect("a rate");
     scene.settle_seconds = NonNegative::new(0.5).expect("a settling time");

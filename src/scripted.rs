@@ -9,7 +9,7 @@ use super::render3d::{
 };
 use super::report::draw_shape_sequence;
 use super::task_log::link_poses_header;
-use rapier_dlo::scene::Scene;
+use rapier_dlo::scene::{Count, Positive, Scene};
 use rapier_dlo::sim::RunOptions;
 use rapier_dlo::sim::{DloWorld, InvariantReading, Script, SimError};
 use rapier3d::math::Vector;
@@ -302,4 +302,20 @@ pub fn run_to_dir(
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
     std::fs::write(&json_path, json).map_err(io(&json_path))?;
     Ok(summary)
+}
+
+/// `base` with its rope cut into `links` links, made thinner where a link would be shorter
+/// than 2.5 rope radii (so that a link stays longer than the rope is thick); the speed benches'
+/// ropes from 20 to 200 links.
+///
+/// # Panics
+/// For `links == 0`.
+pub fn with_links(base: &Scene, links: usize) -> Scene {
+    let mut scene = base.clone();
+    scene.dlo.links = Count::new(links).expect("at least one link");
+    let fits = 0.4 * scene.dlo.length.get() / links as f32;
+    if scene.dlo.radius.get() > fits {
+        scene.dlo.radius = Positive::new(fits).expect("a positive radius");
+    }
+    scene
 }
