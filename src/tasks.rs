@@ -383,7 +383,7 @@ impl TaskRunner {
         };
         let mut snapshot_times: Vec<f64> = task.snapshots.iter().map(|t| *t as f64).collect();
         snapshot_times.sort_by(f64::total_cmp);
-        let steps = (task.duration.get() as f64 / period).round() as usize;
+        let steps = scene.task_control_steps().expect("the scene has a task");
         Ok(TaskRunner {
             kind: task.kind.clone(),
             // Validation has made sure every peg is a cylinder.

@@ -79,6 +79,11 @@ def wandering_actions(scene, steps, seed=0):
     return actions
 
 
+def env_actions(scene, steps):
+    """The wandering velocities as the environment's normalised actions."""
+    return TaskEnv(scene).to_action(wandering_actions(scene, steps))
+
+
 def alternating(scene, steps, repeats=7):
     """The same trajectory stepped three ways, one after the other in each of `repeats` rounds
     so that the machine's drift falls on all three: in a Rust loop (`World.step_many`), by a
@@ -100,9 +105,11 @@ def alternating(scene, steps, repeats=7):
         for a in actions:
             world.step(a)
 
+    normalised = env.to_action(actions)  # the environment's actions are normalised
+
     def env_loop():
         env.reset(seed=0)
-        for a in actions:
+        for a in normalised:
             _, _, terminated, truncated, _ = env.step(a)
             if terminated or truncated:
                 env.reset()
@@ -173,8 +180,9 @@ class MujocoCableReach(gym.Env):
         self.substeps = int(round(0.1 / dt))
         self.dt = dt
         self.goal = np.array([[0.155, 0.04, 0.16]], np.float32)
-        self.observation_space = observation_space(10, 3, 1)
-        self.action_space = gym.spaces.Box(-0.1, 0.1, (3,), np.float32)
+        self.observation_space = observation_space(make_scene("task1_fixed_target"), 1)
+        # Normalised as rapier-dlo's environment's actions: 1 is the speed limit, 0.1 m/s.
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (3,), np.float32)
         mujoco.mj_forward(self.model, self.data)
         for _ in range(int(round(2.0 / dt))):  # settle, as the scene does
             mujoco.mj_step(self.model, self.data)
@@ -196,7 +204,7 @@ class MujocoCableReach(gym.Env):
             "feature_velocities": ((features - self.previous) / 0.1).astype(np.float32),
             "gripper_poses": self.data.mocap_pos[self.mocap].astype(np.float32),
             "goal": self.goal,
-            "target": np.array([4]),
+            "target": np.array([5]),
         }
 
     def reset(self, *, seed=None, options=None):
@@ -209,7 +217,7 @@ class MujocoCableReach(gym.Env):
         return self.observation(self.previous), {}
 
     def step(self, action):
-        u = np.clip(np.asarray(action, np.float64), -0.1, 0.1)
+        u = 0.1 * np.clip(np.asarray(action, np.float64), -1.0, 1.0)
         speed = np.linalg.norm(u)
         if speed > 0.1:
             u *= 0.1 / speed
@@ -250,11 +258,11 @@ def main():
 
         env = MujocoCableReach()
         reach = make_scene("task1_fixed_target")
-        mujoco_rates["single"] = single_env(env, wandering_actions(reach, max(20, steps // 10)))
+        mujoco_rates["single"] = single_env(env, env_actions(reach, max(20, steps // 10)))
         rows.append({"what": f"MuJoCo {mujoco.__version__} cable env", "solver": "dt 1/2000",
                      "rate": mujoco_rates["single"], "accuracy": f"{ACCURACY_MM['MuJoCo dt 1/2000']} mm"})
         vec = gym.vector.AsyncVectorEnv([MujocoCableReach] * 16)
-        mujoco_rates["vector"] = vector_env(vec, wandering_actions(reach, max(5, steps // 40)))
+        mujoco_rates["vector"] = vector_env(vec, env_actions(reach, max(5, steps // 40)))
         vec.close()
         rows.append({"what": "MuJoCo cable, AsyncVectorEnv of 16", "solver": "dt 1/2000",
                      "rate": mujoco_rates["vector"], "accuracy": f"{ACCURACY_MM['MuJoCo dt 1/2000']} mm"})
@@ -272,7 +280,7 @@ def main():
             row["vs_mujoco"] = rate / mujoco_rates["single"]
         rows.append(row)
         for n in (16, 64):
-            rate = vector_env(TaskVectorEnv(n, scene=scene), wandering_actions(scene, max(5, steps // n * 4)))
+            rate = vector_env(TaskVectorEnv(n, scene=scene), env_actions(scene, max(5, steps // n * 4)))
             row = {"what": f"TaskVectorEnv of {n}", "solver": solver, "rate": rate, "vs_rust": rate / base, "accuracy": accuracy}
             if mujoco_rates and n == 16:
                 row["vs_mujoco"] = rate / mujoco_rates["vector"]
@@ -283,7 +291,7 @@ def main():
     d["physics"]["dt"] = 1 / 30
     coarse = rd.Scene.from_dict(d)
     for n in (16, 64):
-        rate = vector_env(TaskVectorEnv(n, scene=coarse), wandering_actions(coarse, max(5, steps // n * 4)))
+        rate = vector_env(TaskVectorEnv(n, scene=coarse), env_actions(coarse, max(5, steps // n * 4)))
         row = {"what": f"TaskVectorEnv of {n}", "solver": "Articulated, dt 1/30", "rate": rate,
                "accuracy": f"{ACCURACY_MM['Articulated, dt 1/30']} mm"}
         if mujoco_rates and n == 16:

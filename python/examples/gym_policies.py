@@ -10,7 +10,6 @@ action space. Prints each episode's return, length and outcome.
 import argparse
 
 import gymnasium as gym
-import numpy as np
 
 import rapier_dlo as rd
 
@@ -46,7 +45,7 @@ def main():
 
     def adaptive(obs):
         u = controller.command(native.controller_observation(), native.controller_goal())
-        return np.clip(u, env.action_space.low, env.action_space.high)
+        return env.unwrapped.to_action(u)  # m/s made the normalised action
 
     print("adaptive controller")
     run(env, adaptive, args.episodes, seed=0)

@@ -1,17 +1,43 @@
 """Type stubs of the native module (`python/src/*.rs`); the docstrings there are the reference."""
 
 from os import PathLike
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Mapping, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "SimulationError",
+    "TrainingError",
+    "Scene",
+    "World",
+    "WorldState",
+    "Dataset",
+    "Model",
+    "Controller",
+    "TaskEnv",
+    "VecTaskEnv",
+    "collect",
+    "train",
+    "run_task",
+    "run_benchmark",
+    "benchmark_model_jobs",
+    "benchmark_train",
+    "benchmark_shard",
+    "benchmark_merge",
+    "builtin_scene_names",
+    "builtin_scene",
+    "_raise_rust_panic",
+    "__version__",
+    "__revision__",
+]
+
 __version__: str
 __revision__: str
 
-FloatArray = npt.NDArray[np.float32]
-ArrayLike = Union[npt.ArrayLike, Sequence[float]]
-Path = Union[str, PathLike]
+_FloatArray = npt.NDArray[np.float32]
+_ArrayLike = Union[npt.ArrayLike, Sequence[float]]
+_Path = Union[str, PathLike]
 
 class SimulationError(RuntimeError):
     """The physics failed (non-finite state, broken invariant, engine failure)."""
@@ -19,10 +45,11 @@ class SimulationError(RuntimeError):
 class TrainingError(RuntimeError):
     """Training diverged or its threads could not start."""
 
+@final
 class Scene:
     def __init__(self) -> None: ...
     @staticmethod
-    def load(path: Path) -> Scene: ...
+    def load(path: _Path) -> Scene: ...
     @staticmethod
     def from_ron(text: str, name: str = "<string>") -> Scene: ...
     @staticmethod
@@ -41,49 +68,55 @@ class Scene:
     def task_name(self) -> Optional[str]: ...
     @property
     def task_model(self) -> Optional[PathLike]: ...
+    @property
+    def task_control_steps(self) -> Optional[int]: ...
+    def __reduce__(self) -> tuple[Any, tuple[str]]: ...
 
+@final
 class WorldState: ...
 
+@final
 class World:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scene: Scene,
         randomize: Optional[Mapping[str, tuple[float, float]]] = None,
         seed: Optional[int] = None,
-    ) -> None: ...
+    ) -> World: ...
     def reset(self, seed: Optional[int] = None) -> None: ...
-    def step(self, command: ArrayLike) -> FloatArray:
+    def step(self, command: _ArrayLike) -> _FloatArray:
         """Shape (n,) in, the applied command (n,) out."""
-    def step_many(self, command: ArrayLike, count: int) -> None: ...
+    def step_many(self, commands: _ArrayLike, count: Optional[int] = None) -> None:
+        """Rows of `commands` (N, n), or `count` periods of one command (n,)."""
     @property
-    def features(self) -> FloatArray:
+    def features(self) -> _FloatArray:
         """(m, 3), m."""
     @property
-    def feature_velocities(self) -> FloatArray:
+    def feature_velocities(self) -> _FloatArray:
         """(m, 3), m/s."""
     @property
-    def gripper_poses(self) -> FloatArray:
+    def gripper_poses(self) -> _FloatArray:
         """(p,)."""
     @property
-    def link_poses(self) -> FloatArray:
+    def link_poses(self) -> _FloatArray:
         """(links, 7): centre, quaternion x, y, z, w."""
     @property
-    def command(self) -> FloatArray: ...
+    def command(self) -> _FloatArray: ...
     @property
-    def achieved_command(self) -> FloatArray:
+    def achieved_command(self) -> _FloatArray:
         """(n,): the grippers' motion over the last period; less than `command` where one stalled."""
     @property
-    def gripper_wrenches(self) -> FloatArray:
+    def gripper_wrenches(self) -> _FloatArray:
         """(g, 6): each gripper's force (N) then torque (N m) on the rope, world axes."""
     @property
-    def tension(self) -> FloatArray:
+    def tension(self) -> _FloatArray:
         """(g,), N."""
     @property
     def stalled(self) -> list[bool]: ...
     @property
     def time_at_limit(self) -> list[float]: ...
     @property
-    def arc_lengths(self) -> FloatArray: ...
+    def arc_lengths(self) -> _FloatArray: ...
     @property
     def time(self) -> float: ...
     @property
@@ -105,47 +138,49 @@ class World:
     def nail_at(self, s: float) -> int: ...
     def release(self, nail: int) -> None: ...
     def nail_drift(self, nail: int) -> float: ...
-    def oracle_jacobian(self, feature: Union[int, Sequence[int]]) -> FloatArray:
+    def oracle_jacobian(self, feature: Union[int, Sequence[int]]) -> _FloatArray:
         """(3, n) for one feature, (3 k, n) stacked for k: a column per command component."""
 
+@final
 class Dataset:
     @staticmethod
-    def load(path: Path) -> Dataset: ...
-    def save(self, path: Path) -> None: ...
+    def load(path: _Path) -> Dataset: ...
+    def save(self, path: _Path) -> None: ...
     @staticmethod
     def from_arrays(
-        features: ArrayLike,
-        feature_velocities: ArrayLike,
-        commands: ArrayLike,
-        poses: ArrayLike,
+        features: _ArrayLike,
+        feature_velocities: _ArrayLike,
+        commands: _ArrayLike,
+        poses: _ArrayLike,
         sample_period: float,
         grippers: Optional[Sequence[str]] = None,
-        t: Optional[ArrayLike] = None,
+        t: Optional[_ArrayLike] = None,
         episode: Optional[Sequence[int]] = None,
         description: str = "external data",
     ) -> Dataset: ...
     def __len__(self) -> int: ...
     @property
-    def t(self) -> FloatArray: ...
+    def t(self) -> _FloatArray: ...
     @property
     def episode(self) -> npt.NDArray[np.uint32]: ...
     @property
-    def poses(self) -> FloatArray: ...
+    def poses(self) -> _FloatArray: ...
     @property
-    def commands(self) -> FloatArray: ...
+    def commands(self) -> _FloatArray: ...
     @property
-    def features(self) -> FloatArray: ...
+    def features(self) -> _FloatArray: ...
     @property
-    def feature_velocities(self) -> FloatArray: ...
+    def feature_velocities(self) -> _FloatArray: ...
     @property
     def meta(self) -> dict[str, Any]: ...
 
 def collect(scene: Scene, minutes: float, seed: Optional[int] = None) -> Dataset: ...
 
+@final
 class Model:
     @staticmethod
-    def load(path: Path) -> Model: ...
-    def save(self, path: Path) -> None: ...
+    def load(path: _Path) -> Model: ...
+    def save(self, path: _Path) -> None: ...
     @property
     def m(self) -> int: ...
     @property
@@ -160,7 +195,7 @@ class Model:
     def input(self) -> str: ...
     @property
     def prior(self) -> str: ...
-    def jacobians(self, features: ArrayLike, poses: Optional[ArrayLike] = None) -> FloatArray:
+    def jacobians(self, features: _ArrayLike, poses: Optional[_ArrayLike] = None) -> _FloatArray:
         """(..., m, 3) and (..., p) in, (..., m, 3, n) out."""
     def evaluate(self, data: Dataset, target: int) -> dict[str, float]: ...
 
@@ -170,6 +205,7 @@ def train(
     settings: Optional[Mapping[str, Any]] = None,
 ) -> tuple[Model, dict[str, Any]]: ...
 
+@final
 class Controller:
     @staticmethod
     def adaptive(
@@ -189,8 +225,8 @@ class Controller:
     ) -> Controller: ...
     @staticmethod
     def given(kp: float = 0.2, truncation: float = 0.01) -> Controller: ...
-    def command(self, observation: Mapping[str, Any], goal: Mapping[str, Any]) -> FloatArray: ...
-    def set_jacobian(self, jacobian: ArrayLike) -> None: ...
+    def command(self, observation: Mapping[str, Any], goal: Mapping[str, Any]) -> _FloatArray: ...
+    def set_jacobian(self, jacobian: _ArrayLike) -> None: ...
     @property
     def name(self) -> str: ...
     @property
@@ -201,27 +237,29 @@ class Controller:
     def online_update(self) -> Optional[bool]: ...
     def set_online_update(self, on: bool) -> None: ...
     def jacobian(
-        self, feature: int, features: Optional[ArrayLike] = None, gripper_poses: Optional[ArrayLike] = None
-    ) -> Optional[FloatArray]: ...
+        self, feature: int, features: Optional[_ArrayLike] = None, gripper_poses: Optional[_ArrayLike] = None
+    ) -> Optional[_FloatArray]: ...
 
+@final
 class TaskEnv:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scene: Scene,
         randomize: Optional[Mapping[str, tuple[float, float]]] = None,
         tension_weight: float = 0.0,
-    ) -> None: ...
+        goal_offset: Optional[Sequence[tuple[float, float]]] = None,
+    ) -> TaskEnv: ...
     def reset(self, seed: Optional[int] = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]: ...
-    def step(self, action: ArrayLike) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]: ...
+    def step(self, action: _ArrayLike) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]: ...
     def observation(self) -> dict[str, np.ndarray]: ...
     def controller_observation(self) -> dict[str, Any]: ...
     def controller_goal(self) -> dict[str, Any]: ...
-    def oracle_jacobian(self, feature: Union[int, Sequence[int]]) -> FloatArray: ...
+    def oracle_jacobian(self, feature: Union[int, Sequence[int]]) -> _FloatArray: ...
     def render_rgb(self, width: int = 480, height: int = 360) -> npt.NDArray[np.uint8]: ...
     @property
     def is_ready(self) -> bool: ...
     @property
-    def action_bounds(self) -> FloatArray: ...
+    def action_bounds(self) -> _FloatArray: ...
     @property
     def feature_count(self) -> int: ...
     @property
@@ -239,19 +277,21 @@ class TaskEnv:
     @property
     def scene(self) -> Scene: ...
 
+@final
 class VecTaskEnv:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         scene: Scene,
         num_envs: int,
         randomize: Optional[Mapping[str, tuple[float, float]]] = None,
         tension_weight: float = 0.0,
-    ) -> None: ...
+        goal_offset: Optional[Sequence[tuple[float, float]]] = None,
+    ) -> VecTaskEnv: ...
     @property
     def num_envs(self) -> int: ...
     def reset(self, seed: Optional[int] = None) -> dict[str, np.ndarray]: ...
     def step(
-        self, actions: ArrayLike
+        self, actions: _ArrayLike
     ) -> tuple[
         dict[str, np.ndarray],
         np.ndarray,
@@ -263,6 +303,7 @@ class VecTaskEnv:
         np.ndarray,
         list[Optional[str]],
     ]: ...
+    def reset_envs(self, indices: Sequence[int]) -> dict[str, np.ndarray]: ...
     def observe(self) -> dict[str, np.ndarray]: ...
 
 def run_task(
@@ -310,7 +351,7 @@ def benchmark_shard(
     seed: Optional[int] = None,
     seeds: Optional[int] = None,
 ) -> str: ...
-def benchmark_merge(dirs: Sequence[PathLike[str]], out: PathLike[str]) -> list[Path]: ...
+def benchmark_merge(dirs: Sequence[PathLike[str]], out: PathLike[str]) -> list[_Path]: ...
 def builtin_scene_names() -> list[str]: ...
 def builtin_scene(name: str) -> Scene: ...
 def _raise_rust_panic() -> None: ...

@@ -11,7 +11,7 @@ seeds environment i with ``s + i``, so environment i runs exactly what a
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any, Optional, Sequence
 
 import numpy as np
 from gymnasium import spaces
@@ -19,14 +19,24 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _native
-from .envs import SceneLike, make_scene, observation_space
+from .envs import (
+    GoalOffset,
+    SceneLike,
+    _action_scale,
+    _checked_goal_offset,
+    _to_action,
+    _to_command,
+    make_scene,
+    observation_space,
+)
 
 __all__ = ["TaskVectorEnv"]
 
 
 class TaskVectorEnv(VectorEnv):
     """``num_envs`` copies of a task environment (see :class:`rapier_dlo.envs.TaskEnv` for
-    the scene, ``randomize``, ``solver`` and ``tension_weight`` arguments)."""
+    the scene, ``randomize``, ``solver``, ``tension_weight`` and ``goal_offset`` arguments,
+    and for the actions, normalised to [-1, 1])."""
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
 
@@ -37,19 +47,23 @@ class TaskVectorEnv(VectorEnv):
         randomize: Optional[dict] = None,
         solver: Optional[str] = None,
         tension_weight: float = 0.0,
+        goal_offset: Optional[GoalOffset] = None,
         **kwargs: Any,
     ):
         if kwargs.get("render_mode") is not None:
             raise ValueError("render_mode: the vector environment does not render")
         self._scene = make_scene(scene, solver)
-        self._env = _native.VecTaskEnv(self._scene, num_envs, randomize, tension_weight)
-        one = _native.TaskEnv(self._scene, randomize, tension_weight)
+        offset = _checked_goal_offset(goal_offset)
+        self._env = _native.VecTaskEnv(self._scene, num_envs, randomize, tension_weight, offset)
+        one = _native.TaskEnv(self._scene, randomize, tension_weight, offset)
         self.num_envs = num_envs
         self.single_observation_space = observation_space(
-            one.feature_count, one.pose_dim, one.goal_count
+            self._scene, one.goal_count, randomize, offset
         )
-        bound = one.action_bounds
-        self.single_action_space = spaces.Box(-bound, bound, dtype=np.float32)
+        self._action_scale = _action_scale(one)
+        self.single_action_space = spaces.Box(
+            -1.0, 1.0, shape=self._action_scale.shape, dtype=np.float32
+        )
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.render_mode = None
@@ -68,9 +82,19 @@ class TaskVectorEnv(VectorEnv):
         self._ready = True
         return obs, {}
 
+    @property
+    def action_scale(self) -> np.ndarray:
+        """The physical command of action 1 per component (see ``TaskEnv.action_scale``)."""
+        return self._action_scale.copy()
+
+    def to_action(self, commands: Any) -> np.ndarray:
+        """Actions in [-1, 1] for physical gripper velocities (see ``TaskEnv.to_action``)."""
+        return _to_action(commands, self._action_scale)
+
     def step(self, actions: Any):
+        commands = _to_command(actions, self._action_scale, "actions")
         (obs, rewards, terminated, truncated, errors, successes, tensions, stalled,
-         failures) = self._env.step(actions)
+         failures) = self._env.step(commands)
         every = np.ones(self.num_envs, dtype=bool)
         infos: dict = {
             "error": errors,
@@ -87,6 +111,13 @@ class TaskVectorEnv(VectorEnv):
             infos["failure"] = np.array([f or "" for f in failures], dtype=object)
             infos["_failure"] = failed
         return obs, rewards, terminated, truncated, infos
+
+    def reset_envs(self, indices: Sequence[int]) -> dict:
+        """Starts a new episode now in each environment of ``indices`` (from its own
+        generator, as its autoreset would on its next step) and returns the batched
+        observation: a same-step autoreset on top of this vector (stable-baselines3's, see
+        :mod:`rapier_dlo.sb3`)."""
+        return self._env.reset_envs([int(i) for i in indices])
 
     def close_extras(self, **kwargs: Any) -> None:
         pass

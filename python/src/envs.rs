@@ -110,7 +110,7 @@ impl Batch {
 /// `reset(seed)` starts an episode and returns the observation; `step(action)` returns
 /// `(observation, reward, terminated, truncated, info)`. Observations are dicts of float32
 /// arrays `features` (m, 3), `feature_velocities` (m, 3), `gripper_poses` (p,), `goal` (k, 3)
-/// and int64 `target` (k,) (the goal's features, 0-based). The reward is minus the largest
+/// and int64 `target` (k,) (the goal's features, numbered from 1). The reward is minus the largest
 /// distance of a target feature from its goal point, m, less `tension_weight` per N of the
 /// rope's largest tension at a gripper; a step whose physics fails is charged its error for
 /// every step the episode had left.
@@ -172,6 +172,22 @@ fn info<'py>(
     Ok(info)
 }
 
+/// An environment of `scene` with the constructor's options (see `PyTaskEnv::new`).
+fn build_env(
+    scene: &rapier_dlo::scene::Scene,
+    ranges: crate::randomize::Randomization,
+    tension_weight: f64,
+    goal_offset: Option<[(f64, f64); 3]>,
+) -> PyResult<TaskEnv> {
+    let env = TaskEnv::new(scene.clone(), ranges)
+        .and_then(|env| env.with_tension_weight(tension_weight))
+        .map_err(env_error)?;
+    match goal_offset {
+        Some(ranges) => env.with_goal_offset(ranges).map_err(env_error),
+        None => Ok(env),
+    }
+}
+
 fn action_values(env: &TaskEnv, action: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
     Ok(float_array(action, "action", &[Dim::Is(env.command_dim())])?.0)
 }
@@ -188,18 +204,18 @@ impl PyTaskEnv {
 #[pymethods]
 impl PyTaskEnv {
     /// An environment on `scene`'s task, its rope drawn per episode from `randomize` (see
-    /// `World`).
+    /// `World`) and its goal moved by an offset drawn in `goal_offset`, `((low, high),) * 3`
+    /// in m per axis.
     #[new]
-    #[pyo3(signature = (scene, randomize = None, tension_weight = 0.0))]
+    #[pyo3(signature = (scene, randomize = None, tension_weight = 0.0, goal_offset = None))]
     fn new(
         scene: &PyScene,
         randomize: Option<&Bound<'_, PyAny>>,
         tension_weight: f64,
+        goal_offset: Option<[(f64, f64); 3]>,
     ) -> PyResult<PyTaskEnv> {
         let ranges = randomization_arg(randomize, &scene.inner)?;
-        let env = TaskEnv::new(scene.inner.clone(), ranges)
-            .and_then(|env| env.with_tension_weight(tension_weight))
-            .map_err(env_error)?;
+        let env = build_env(&scene.inner, ranges, tension_weight, goal_offset)?;
         Ok(PyTaskEnv { env, first: None })
     }
 
@@ -405,24 +421,21 @@ pub struct PyVecTaskEnv {
 #[pymethods]
 impl PyVecTaskEnv {
     #[new]
-    #[pyo3(signature = (scene, num_envs, randomize = None, tension_weight = 0.0))]
+    #[pyo3(signature = (scene, num_envs, randomize = None, tension_weight = 0.0, goal_offset = None))]
     fn new(
         scene: &PyScene,
         num_envs: usize,
         randomize: Option<&Bound<'_, PyAny>>,
         tension_weight: f64,
+        goal_offset: Option<[(f64, f64); 3]>,
     ) -> PyResult<PyVecTaskEnv> {
         if num_envs == 0 {
             return Err(value_error("num_envs: must be at least 1"));
         }
         let ranges = randomization_arg(randomize, &scene.inner)?;
         let envs = (0..num_envs)
-            .map(|_| {
-                TaskEnv::new(scene.inner.clone(), ranges.clone())
-                    .and_then(|env| env.with_tension_weight(tension_weight))
-            })
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(env_error)?;
+            .map(|_| build_env(&scene.inner, ranges.clone(), tension_weight, goal_offset))
+            .collect::<PyResult<Vec<_>>>()?;
         let sizes = Sizes::of(&envs[0]);
         Ok(PyVecTaskEnv {
             needs_reset: vec![false; num_envs],
@@ -449,6 +462,39 @@ impl PyVecTaskEnv {
         })
         .map_err(env_error)?;
         self.needs_reset.fill(false);
+        self.observe(py)
+    }
+
+    /// Starts a new episode in each environment of `indices` now (from its own generator, as
+    /// an autoreset does), so that it skips the autoreset its next step would have made;
+    /// returns the batched observation. This is the same-step autoreset of
+    /// stable-baselines3's vector environments.
+    fn reset_envs<'py>(
+        &mut self,
+        py: Python<'py>,
+        indices: Vec<usize>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.envs.len();
+        if let Some(&bad) = indices.iter().find(|&&i| i >= n) {
+            return Err(value_error(format!(
+                "indices: {bad} is not an environment of the {n}"
+            )));
+        }
+        let mut chosen = vec![false; n];
+        indices.iter().for_each(|&i| chosen[i] = true);
+        let envs = &mut self.envs;
+        let needs_reset = &mut self.needs_reset;
+        py.detach(|| {
+            envs.par_iter_mut()
+                .zip(needs_reset.par_iter_mut())
+                .zip(chosen.par_iter())
+                .filter(|(_, chosen)| **chosen)
+                .try_for_each(|((env, reset), _)| {
+                    *reset = false;
+                    env.reset(None)
+                })
+        })
+        .map_err(env_error)?;
         self.observe(py)
     }
 

@@ -80,6 +80,42 @@ pub enum EnvError {
     NotReset,
 }
 
+/// What an episode's task asks, read from its scene's `task` section.
+#[derive(Clone, Debug)]
+struct TaskGoal {
+    kind: TaskKind,
+    tolerance: f64,
+    hold: Option<f64>,
+    max_steps: usize,
+    targets: Vec<(Feature, Vec3)>,
+}
+
+impl TaskGoal {
+    fn of(scene: &Scene) -> Result<TaskGoal, EnvError> {
+        let task = scene.task.as_ref().ok_or_else(|| {
+            EnvError::Scene("the scene has no `task` section: an environment needs one".into())
+        })?;
+        Ok(TaskGoal {
+            targets: task_targets(&task.kind),
+            hold: match &task.kind {
+                TaskKind::Sequence { hold_seconds, .. } => Some(hold_seconds.get() as f64),
+                _ => None,
+            },
+            kind: task.kind.clone(),
+            tolerance: task.tolerance.get() as f64,
+            max_steps: scene.task_control_steps().expect("the scene has a task"),
+        })
+    }
+
+    /// Goal points at once: every target of a shape, one otherwise.
+    fn targets_at_once(&self) -> usize {
+        match self.kind {
+            TaskKind::Shape { .. } => self.targets.len(),
+            _ => 1,
+        }
+    }
+}
+
 /// One episode of a task scene at a time.
 pub struct TaskEnv {
     base: Scene,
@@ -89,11 +125,9 @@ pub struct TaskEnv {
     template: Option<DloWorld>,
     scene: Scene,
     world: Option<DloWorld>,
-    kind: TaskKind,
-    tolerance: f64,
-    hold: Option<f64>,
-    max_steps: usize,
-    targets: Vec<(Feature, Vec3)>,
+    /// The task of the current episode (the base scene's until the first reset).
+    goal: TaskGoal,
+    /// Goal points at once, the same in every episode (the observation's `k`).
     goal_count: usize,
     active: usize,
     within_since: Option<f64>,
@@ -103,6 +137,8 @@ pub struct TaskEnv {
     error: f64,
     command_dim: usize,
     tension_weight: f64,
+    /// Per axis, the range of the goal's translation drawn per episode.
+    goal_offset: Option<[(f64, f64); 3]>,
 }
 
 impl TaskEnv {
@@ -112,32 +148,16 @@ impl TaskEnv {
     /// # Errors
     /// [`EnvError::Scene`] for a scene without a task or without a gripper.
     pub fn new(scene: Scene, randomization: Randomization) -> Result<TaskEnv, EnvError> {
-        let task = scene.task.clone().ok_or_else(|| {
-            EnvError::Scene("the scene has no `task` section: an environment needs one".into())
-        })?;
+        let goal = TaskGoal::of(&scene)?;
         if scene.grippers().is_empty() {
             return Err(EnvError::Scene(
                 "the scene has no gripper: an environment's action moves one".into(),
             ));
         }
-        let targets = task_targets(&task.kind);
-        let goal_count = match task.kind {
-            TaskKind::Shape { .. } => targets.len(),
-            _ => 1,
-        };
-        let hold = match &task.kind {
-            TaskKind::Sequence { hold_seconds, .. } => Some(hold_seconds.get() as f64),
-            _ => None,
-        };
-        let period = 1.0 / scene.control_rate_hz.get() as f64;
         let command_dim = gripper_kinds::command_dim(&scene.gripper_kinds());
         Ok(TaskEnv {
-            max_steps: (task.duration.get() as f64 / period).round() as usize,
-            tolerance: task.tolerance.get() as f64,
-            kind: task.kind,
-            hold,
-            targets,
-            goal_count,
+            goal_count: goal.targets_at_once(),
+            goal,
             scene: scene.clone(),
             base: scene,
             randomization,
@@ -152,11 +172,14 @@ impl TaskEnv {
             error: f64::NAN,
             command_dim,
             tension_weight: 0.0,
+            goal_offset: None,
         })
     }
 
     /// Starts an episode: a settled world of a rope drawn from the randomisation (the base
-    /// scene's when there is none), reseeding the generator first when `seed` is given.
+    /// scene's when there is none), and the task drawn with it (its goal moved by the goal
+    /// offset, and any field of `task` a range names), reseeding the generator first when `seed` is given. The base
+    /// scene's settled world is forked, not rebuilt, when only the task was drawn.
     ///
     /// # Errors
     /// [`EnvError::Sim`] when the world cannot be built; [`EnvError::Scene`] when a drawn
@@ -165,17 +188,25 @@ impl TaskEnv {
         if let Some(seed) = seed {
             self.rng = Rng::new(seed);
         }
-        let world = if self.randomization.is_empty() {
+        self.scene = self
+            .randomization
+            .draw(&self.base, &mut self.rng)
+            .map_err(EnvError::Scene)?;
+        if let (Some(ranges), Some(task)) = (self.goal_offset, self.scene.task.as_mut()) {
+            let offset = ranges.map(|(low, high)| self.rng.range(low, high) as f32);
+            task.kind.translate(offset);
+        }
+        self.goal = TaskGoal::of(&self.scene)?;
+        let same_rope = Scene {
+            task: self.base.task.clone(),
+            ..self.scene.clone()
+        } == self.base;
+        let world = if same_rope {
             if self.template.is_none() {
                 self.template = Some(DloWorld::new(&self.base)?);
             }
-            self.scene = self.base.clone();
             self.template.as_ref().expect("built above").fork()
         } else {
-            self.scene = self
-                .randomization
-                .draw(&self.base, &mut self.rng)
-                .map_err(EnvError::Scene)?;
             DloWorld::new(&self.scene)?
         };
         self.world = Some(world);
@@ -247,6 +278,24 @@ impl TaskEnv {
         Ok(self)
     }
 
+    /// The same environment translating the task's goal (every goal point together,
+    /// [`TaskKind::translate`]) per episode by an offset drawn uniformly in `ranges`, one
+    /// `(low, high)` per axis in m, from the episode's generator after the rope's fields.
+    ///
+    /// # Errors
+    /// [`EnvError::Scene`] for a range that is not finite with `low <= high`.
+    pub fn with_goal_offset(mut self, ranges: [(f64, f64); 3]) -> Result<TaskEnv, EnvError> {
+        for (axis, (low, high)) in ["x", "y", "z"].iter().zip(ranges) {
+            if !(low.is_finite() && high.is_finite() && low <= high) {
+                return Err(EnvError::Scene(format!(
+                    "goal_offset[{axis}]: ({low}, {high}) is not a finite range with low <= high"
+                )));
+            }
+        }
+        self.goal_offset = Some(ranges);
+        Ok(self)
+    }
+
     /// The weight of the tension penalty, per N.
     pub fn tension_weight(&self) -> f64 {
         self.tension_weight
@@ -254,12 +303,12 @@ impl TaskEnv {
 
     /// Control steps before truncation.
     pub fn max_steps(&self) -> usize {
-        self.max_steps
+        self.goal.max_steps
     }
 
     /// The task's tolerance, m.
     pub fn tolerance(&self) -> f64 {
-        self.tolerance
+        self.goal.tolerance
     }
 
     /// Control steps taken in this episode.
@@ -274,7 +323,7 @@ impl TaskEnv {
 
     /// The index of the active target (sequences; 0 otherwise).
     pub fn active_target(&self) -> usize {
-        self.active.min(self.targets.len() - 1)
+        self.active.min(self.goal.targets.len() - 1)
     }
 
     /// The points nailed so far.
@@ -303,10 +352,10 @@ impl TaskEnv {
     /// The goal's features (0-based indices) and points now, and the goal velocity of a path.
     pub fn goal(&self) -> (Vec<usize>, Vec<Vec3>, Vec3) {
         let t = self.world.as_ref().map_or(0.0, |w| w.time());
-        match &self.kind {
+        match &self.goal.kind {
             TaskKind::Shape { .. } => (
-                self.targets.iter().map(|t| t.0.index()).collect(),
-                self.targets.iter().map(|t| t.1).collect(),
+                self.goal.targets.iter().map(|t| t.0.index()).collect(),
+                self.goal.targets.iter().map(|t| t.1).collect(),
                 Vec3::ZERO,
             ),
             TaskKind::Path { feature, waypoints } => {
@@ -314,7 +363,7 @@ impl TaskEnv {
                 (vec![feature.index()], vec![p], v)
             }
             _ => {
-                let (f, p) = self.targets[self.active_target()];
+                let (f, p) = self.goal.targets[self.active_target()];
                 (vec![f.index()], vec![p], Vec3::ZERO)
             }
         }
@@ -370,8 +419,8 @@ impl TaskEnv {
         self.steps += 1;
         let t = world.time();
         let error = self.current_error();
-        let within = error < self.tolerance;
-        match &self.kind {
+        let within = error < self.goal.tolerance;
+        match &self.goal.kind {
             TaskKind::FixedTarget { .. } | TaskKind::Shape { .. } => outcome.success = within,
             TaskKind::Path { waypoints, .. } => {
                 let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
@@ -380,9 +429,9 @@ impl TaskEnv {
             TaskKind::Sequence { .. } => {
                 if within {
                     let since = *self.within_since.get_or_insert(t);
-                    let hold = self.hold.unwrap_or(0.0);
+                    let hold = self.goal.hold.unwrap_or(0.0);
                     if t - since >= hold - 1e-9 {
-                        let (feature, _) = self.targets[self.active];
+                        let (feature, _) = self.goal.targets[self.active];
                         let world = self.world.as_mut().expect("checked above");
                         if let Err(e) = world.nail_feature(feature) {
                             // A nail that cannot be placed ends the episode as broken physics
@@ -400,7 +449,7 @@ impl TaskEnv {
                         outcome.nailed = Some(self.active);
                         self.within_since = None;
                         self.active += 1;
-                        outcome.success = self.active == self.targets.len();
+                        outcome.success = self.active == self.goal.targets.len();
                     }
                 } else {
                     self.within_since = None;
@@ -416,7 +465,7 @@ impl TaskEnv {
         outcome.error = self.error;
         outcome.reward = -self.error - penalty;
         outcome.terminated = outcome.success;
-        outcome.truncated = !outcome.terminated && self.steps >= self.max_steps;
+        outcome.truncated = !outcome.terminated && self.steps >= self.goal.max_steps;
         self.over = outcome.terminated || outcome.truncated;
         Ok(outcome)
     }
@@ -424,7 +473,7 @@ impl TaskEnv {
     /// The charge of a failure with `error` after `self.steps` steps: the error for each step
     /// left before the episode's duration.
     fn failure_charge(&self, error: f64) -> f64 {
-        -error * self.max_steps.saturating_sub(self.steps) as f64
+        -error * self.goal.max_steps.saturating_sub(self.steps) as f64
     }
 
     /// Feature positions, `3 m` values.
@@ -443,7 +492,8 @@ impl TaskEnv {
     }
 
     /// Writes the observation into the flat buffers of a batch row: features and their
-    /// velocities (`3 m` each), gripper poses, goal points (`3 k`) and goal features (`k`).
+    /// velocities (`3 m` each), gripper poses, goal points (`3 k`) and goal features (`k`,
+    /// numbered from 1).
     pub fn observe(&self, out: ObservationRow<'_>) {
         out.features.copy_from_slice(self.features());
         out.feature_velocities
@@ -454,7 +504,7 @@ impl TaskEnv {
             out.goal[3 * k..3 * k + 3].copy_from_slice(&p.to_array());
         }
         for (o, f) in out.target.iter_mut().zip(features) {
-            *o = f as i64;
+            *o = f as i64 + 1;
         }
     }
 }
@@ -469,6 +519,6 @@ pub struct ObservationRow<'a> {
     pub gripper_poses: &'a mut [f32],
     /// `3 k` goal points.
     pub goal: &'a mut [f32],
-    /// `k` goal features, 0-based.
+    /// `k` goal features, numbered from 1 as everywhere in the Python API.
     pub target: &'a mut [i64],
 }

@@ -16,16 +16,20 @@ use rapier_dlo::learn::train::TrainError;
 use rapier_dlo::scene::SceneError;
 use rapier_dlo::sim::SimError;
 
+// Named by their full module path, so that pickle finds them again (a worker process of a
+// vector environment or of Ray sends its exceptions back pickled).
 pyo3::create_exception!(
-    _native,
+    rapier_dlo._native,
     SimulationError,
     PyRuntimeError,
     "The physics of a simulation failed: a non-finite state, a broken invariant or an engine \
      failure, at the step the message names. The world must be reset before it steps again."
 );
 
+// Named by their full module path, so that pickle finds them again (a worker process of a
+// vector environment or of Ray sends its exceptions back pickled).
 pyo3::create_exception!(
-    _native,
+    rapier_dlo._native,
     TrainingError,
     PyRuntimeError,
     "Training could not finish: it diverged (the message names the epoch) or its threads \

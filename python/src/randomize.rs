@@ -1,8 +1,9 @@
 //! Domain randomisation: ranges on any numeric field of a scene, drawn per episode.
 //!
 //! A range names its field by the dotted path of the scene's dict (`"dlo.length"`,
-//! `"dlo.mass.Total"`, `"dlo.stiffness.Rigidities.bending"`), so anything a scene file can
-//! say can be varied, and the drawn scene is validated as a file is. Fields are drawn in the
+//! `"dlo.mass.Total"`, `"dlo.stiffness.Rigidities.bending"`; a number indexes a list, as in
+//! the goal's `"task.kind.FixedTarget.position.0"`), so anything a scene file can say can be
+//! varied, the task's goal included, and the drawn scene is validated as a file is. Fields are drawn in the
 //! order of their paths from the episode's seeded generator, so a seed gives the same ropes.
 
 use rapier_dlo::common::rng::Rng;
@@ -16,8 +17,12 @@ pub struct Randomization {
     ranges: Vec<(String, f64, f64)>,
 }
 
+/// The value at a dotted path; a number in the path indexes a list (`task.kind.FixedTarget.position.0`).
 fn field<'a>(root: &'a mut Value, path: &str) -> Option<&'a mut Value> {
-    path.split('.').try_fold(root, |v, key| v.get_mut(key))
+    path.split('.').try_fold(root, |v, key| match v {
+        Value::Array(items) => items.get_mut(key.parse::<usize>().ok()?),
+        v => v.get_mut(key),
+    })
 }
 
 impl Randomization {
@@ -57,7 +62,7 @@ impl Randomization {
                 None => {
                     return Err(format!(
                         "randomize[{path:?}]: the scene has no such field (paths are the keys \
-                         of Scene.to_dict(), joined by dots)"
+                         of Scene.to_dict(), joined by dots; a list's items by their index)"
                     ));
                 }
             }

@@ -154,6 +154,19 @@ impl PyScene {
         self.inner.task.as_ref().map(|t| PathBuf::from(&t.model))
     }
 
+    /// Control steps in the task's duration (where a task run ends and an environment
+    /// truncates its episode), or None for a scene without a task.
+    #[getter]
+    fn task_control_steps(&self) -> Option<usize> {
+        self.inner.task_control_steps()
+    }
+
+    /// Pickles as its RON text (`Scene.from_ron` reads it back, equal to this one).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_ron = py.get_type::<PyScene>().getattr("from_ron")?;
+        Ok((from_ron, (self.to_ron()?,)))
+    }
+
     fn __eq__(&self, other: &PyScene) -> bool {
         self.inner == other.inner
     }

@@ -43,7 +43,7 @@ def rollout(env, seed, steps):
     out = [obs["features"].copy()]
     for _ in range(steps):
         obs, reward, terminated, truncated, info = env.step(
-            rng.uniform(-0.1, 0.1, 3).astype(np.float32)
+            rng.uniform(-1.0, 1.0, 3).astype(np.float32)
         )
         out.append(obs["features"].copy())
         if terminated or truncated:
@@ -61,7 +61,8 @@ def test_reset_with_a_seed_is_reproducible_bit_for_bit(task1_scene):
 def oracle_step(env, controller):
     goal = env.native.controller_goal()
     controller.set_jacobian(env.native.oracle_jacobian(goal["feature"]))
-    return env.step(controller.command(env.native.controller_observation(), goal))
+    command = controller.command(env.native.controller_observation(), goal)
+    return env.step(env.to_action(command))
 
 
 def test_the_goal_terminates_and_the_time_limit_truncates(task1_scene):
@@ -91,7 +92,7 @@ def _an_episode_that_breaks(scene_dict):
     env = TaskEnv(rd.Scene.from_dict(d))
     env.reset(seed=0)
     for _ in range(20):
-        _, reward, terminated, _, info = env.step(np.array([0.1, 0, 0], np.float32))
+        _, reward, terminated, _, info = env.step(np.array([1.0, 0, 0], np.float32))
         if terminated:
             break
     return reward, terminated, info
@@ -156,7 +157,7 @@ def test_a_taut_rope_is_a_state_with_its_tension_in_info_and_reward(task1_scene)
     charged.reset(seed=0)
     stalled = 0
     for _ in range(40):
-        away = np.array([0.1, 0.0, 0.0], np.float32)
+        away = np.array([1.0, 0.0, 0.0], np.float32)
         _, reward, terminated, truncated, info = plain.step(away)
         _, charged_reward, *_, charged_info = charged.step(away)
         # Pulling the rope taut ends nothing.
@@ -172,3 +173,111 @@ def test_a_taut_rope_is_a_state_with_its_tension_in_info_and_reward(task1_scene)
 def test_a_bad_tension_weight_is_a_value_error(task1_scene, weight):
     with pytest.raises(ValueError, match="tension_weight"):
         TaskEnv(task1_scene, tension_weight=weight)
+
+
+def test_actions_are_normalised_to_the_speed_limit_and_clipped_there(task1_scene):
+    env = TaskEnv(task1_scene)
+    assert (env.action_space.low == -1).all() and (env.action_space.high == 1).all()
+    limit = task1_scene.to_dict()["gripper"]["speed_limit"]
+    np.testing.assert_array_equal(env.action_scale, np.full(3, limit, np.float32))
+    # Action 1 commands the speed limit: the gripper moves one limit's period along y.
+    start, _ = env.reset(seed=0)
+    obs, *_ = env.step(np.array([0.0, 1.0, 0.0], np.float32))
+    moved = obs["gripper_poses"] - start["gripper_poses"]
+    np.testing.assert_allclose(moved, [0.0, limit * task1_scene.control_period, 0.0], atol=1e-6)
+    # Beyond [-1, 1] an action is clipped, so it commands what 1 does, to the last bit.
+    env.reset(seed=0)
+    clipped, *_ = env.step(np.array([0.0, 7.0, 0.0], np.float32))
+    np.testing.assert_array_equal(clipped["features"], obs["features"])
+    # A controller's physical command becomes the action that commands it.
+    np.testing.assert_allclose(env.to_action([0.5 * limit, -limit, 9.0]), [0.5, -1.0, 1.0])
+
+
+def test_the_goals_features_are_numbered_from_1_as_the_controllers_goal(task1_scene):
+    env = TaskEnv(task1_scene)
+    obs, _ = env.reset(seed=0)
+    feature = task1_scene.to_dict()["task"]["kind"]["FixedTarget"]["feature"]
+    assert obs["target"].tolist() == [feature] == [env.native.controller_goal()["feature"]]
+    shape = TaskEnv("dual_arm_shape")
+    obs, _ = shape.reset(seed=0)
+    assert obs["target"].tolist() == shape.native.controller_goal()["features"]
+    assert obs["target"].min() == 1
+
+
+def test_the_seed_draws_the_goal_offset_and_the_rope_stays_settled(task1_scene):
+    offset = ((-0.02, 0.02), (-0.01, 0.01), (0.0, 0.03))
+    env = TaskEnv(task1_scene, goal_offset=offset)
+    plain = TaskEnv(task1_scene)
+    nominal = np.array(task1_scene.to_dict()["task"]["kind"]["FixedTarget"]["position"])
+    goals = []
+    for seed in range(8):
+        obs, info = env.reset(seed=seed)
+        plain_obs, _ = plain.reset(seed=seed)
+        # Only the goal moved: the same settled rope (the base world forked, not rebuilt).
+        np.testing.assert_array_equal(obs["features"], plain_obs["features"])
+        d = obs["goal"][0] - nominal
+        assert all(low - 1e-6 <= x <= high + 1e-6 for x, (low, high) in zip(d, offset)), d
+        assert info["error"] == pytest.approx(np.linalg.norm(obs["features"][4] - obs["goal"][0]), abs=1e-6)
+        # The goal a controller is given, and the episode's scene, moved with it.
+        np.testing.assert_array_equal(env.native.controller_goal()["position"], obs["goal"][0])
+        scene_goal = env.native.scene.to_dict()["task"]["kind"]["FixedTarget"]["position"]
+        np.testing.assert_allclose(scene_goal, obs["goal"][0])
+        goals.append(obs["goal"][0].copy())
+    assert len({tuple(g) for g in goals}) == 8
+    again, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(again["goal"][0], goals[3])
+
+
+def test_a_path_and_a_shape_move_whole():
+    d = rd.builtin_scene("task2_cylinder_path").to_dict()
+    waypoints = np.array([w[1] for w in d["task"]["kind"]["Path"]["waypoints"]])
+    env = TaskEnv("task2_cylinder_path", goal_offset=((0.0, 0.0), (0.0, 0.0), (0.01, 0.02)))
+    env.reset(seed=1)
+    moved = env.native.scene.to_dict()["task"]["kind"]["Path"]["waypoints"]
+    shift = np.array([w[1] for w in moved]) - waypoints
+    np.testing.assert_allclose(shift, np.broadcast_to(shift[0], shift.shape), atol=1e-6)
+    assert 0.01 - 1e-6 <= shift[0, 2] <= 0.02 + 1e-6 and shift[0, 0] == shift[0, 1] == 0.0
+
+
+@pytest.mark.parametrize(
+    "offset", [((0.0, 0.1),) * 2, ((0.1, 0.0),) * 3, ((0.0, float("nan")),) * 3, ((0.0,),) * 3]
+)
+def test_a_bad_goal_offset_is_a_value_error(task1_scene, offset):
+    with pytest.raises(ValueError, match="goal_offset"):
+        TaskEnv(task1_scene, goal_offset=offset)
+
+
+def test_the_observation_space_bounds_the_goal_and_the_quaternions(task1_scene):
+    env = TaskEnv(task1_scene, goal_offset=((-0.02, 0.02),) * 3)
+    goal = env.observation_space["goal"]
+    nominal = np.array(task1_scene.to_dict()["task"]["kind"]["FixedTarget"]["position"])
+    np.testing.assert_allclose(goal.low[0], nominal - 0.02, atol=1e-5)
+    np.testing.assert_allclose(goal.high[0], nominal + 0.02, atol=1e-5)
+    dual = TaskEnv("dual_arm_shape", goal_offset=((-0.01, 0.01),) * 3)
+    poses = dual.observation_space["gripper_poses"]
+    assert np.isinf(poses.high[[0, 1, 2, 7, 8, 9]]).all()
+    np.testing.assert_allclose(poses.high[[3, 4, 5, 6, 10, 11, 12, 13]], 1.0, atol=1e-5)
+    # Random actions in every direction: every observation stays in the space.
+    rng = np.random.default_rng(0)
+    for e in (env, dual):
+        obs, _ = e.reset(seed=0)
+        for _ in range(60):
+            action = rng.choice([-1.0, 1.0], e.action_space.shape).astype(np.float32)
+            obs, _, terminated, truncated, _ = e.step(action)
+            assert e.observation_space.contains(obs)
+            if terminated or truncated:
+                break
+    # A randomised task field leaves the goal unbounded.
+    loose = TaskEnv(task1_scene, randomize={"task.kind.FixedTarget.position.2": (0.1, 0.2)})
+    assert np.isinf(loose.observation_space["goal"].high).all()
+    obs, _ = loose.reset(seed=0)
+    assert 0.1 <= obs["goal"][0, 2] <= 0.2
+
+
+@pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
+def test_a_registered_environments_seed_draws_its_goal(env_id):
+    env = gym.make(env_id)
+    goals = [env.reset(seed=seed)[0]["goal"] for seed in range(3)]
+    assert not np.array_equal(goals[0], goals[1]) and not np.array_equal(goals[1], goals[2])
+    np.testing.assert_array_equal(env.reset(seed=1)[0]["goal"], goals[1])
+    env.close()

@@ -28,7 +28,7 @@ def rss_bytes() -> int:
 def test_no_memory_growth_over_100000_steps():
     env = TaskEnv(rd.Scene.from_ron(TINY))
     env.reset(seed=0)
-    action = np.array([0.01, 0.0, 0.0], np.float32)
+    action = env.to_action([0.01, 0.0, 0.0])
     steps, start = 0, None
     while steps < 100_000:
         _, _, terminated, truncated, _ = env.step(action)

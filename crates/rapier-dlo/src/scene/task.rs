@@ -40,6 +40,27 @@ pub enum TaskKind {
     },
 }
 
+impl TaskKind {
+    /// Moves every goal point by `offset`: the fixed target, each of a path's waypoints (its
+    /// times kept), each target of a sequence or a shape. A shape or a path keeps its form,
+    /// so what was reachable stays so wherever the rope can follow. Obstacles and a route's
+    /// pegs stay where they are.
+    pub fn translate(&mut self, offset: Vec3) {
+        let moved = |p: &mut Vec3| {
+            for (x, d) in p.iter_mut().zip(offset) {
+                *x += d;
+            }
+        };
+        match self {
+            TaskKind::FixedTarget { position, .. } => moved(position),
+            TaskKind::Path { waypoints, .. } => waypoints.iter_mut().for_each(|w| moved(&mut w.1)),
+            TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
+                targets.iter_mut().for_each(|t| moved(&mut t.1))
+            }
+        }
+    }
+}
+
 /// The units of the online update law, as written in scene files (see
 /// [`crate::control::UpdateLaw`]).
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
@@ -158,4 +179,39 @@ fn default_model_minutes() -> Positive {
 
 fn default_tolerance() -> Positive {
     Positive::lit(0.005)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn translating_a_task_moves_every_goal_point_and_keeps_the_times() {
+        let f = Feature::new(3).unwrap();
+        let mut path = TaskKind::Path {
+            feature: f,
+            waypoints: vec![(0.0, [0.1, 0.2, 0.3]), (2.5, [0.4, 0.5, 0.6])],
+        };
+        path.translate([0.01, -0.02, 0.5]);
+        let TaskKind::Path { waypoints, .. } = &path else {
+            unreachable!()
+        };
+        assert_eq!(waypoints[1].0, 2.5);
+        assert_eq!(waypoints[0].1, [0.1 + 0.01, 0.2 - 0.02, 0.3 + 0.5]);
+        assert_eq!(waypoints[1].1, [0.4 + 0.01, 0.5 - 0.02, 0.6 + 0.5]);
+
+        let mut shape = TaskKind::Shape {
+            targets: vec![(f, [0.0; 3]), (Feature::new(4).unwrap(), [1.0; 3])],
+        };
+        shape.translate([0.0, 0.0, -1.0]);
+        assert_eq!(
+            shape,
+            TaskKind::Shape {
+                targets: vec![
+                    (f, [0.0, 0.0, -1.0]),
+                    (Feature::new(4).unwrap(), [1.0, 1.0, 0.0])
+                ],
+            }
+        );
+    }
 }
