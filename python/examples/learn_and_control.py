@@ -1,5 +1,6 @@
 """Collect open-loop data on one rope, train the RBFN, and drive a rope it has not seen.
 
+    pip install "./python[examples]"      # matplotlib, for the plot
     python python/examples/learn_and_control.py [--minutes 5] [--out errors.png]
 
 The model learns on the paper's task-1 rope (0.5 m); the task runs on a 0.6 m rope

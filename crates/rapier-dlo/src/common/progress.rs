@@ -60,7 +60,3 @@ impl ProgressSink for () {
 
 /// How long computations take their [`ProgressSink`].
 pub type ProgressFn<'a> = &'a dyn ProgressSink;
-
-/// A [`ProgressFn`] that ignores every report.
-#[deprecated(since = "0.2.0", note = "pass `&()`, the sink that hears nothing")]
-pub const NO_PROGRESS: ProgressFn<'static> = &();

@@ -41,6 +41,4 @@ pub use rod::{
 };
 pub use script::Script;
 pub use stepper::DloStepper;
-#[allow(deprecated)]
-pub use world::NO_SETUP;
 pub use world::{DloWorld, RunOptions, WorldSetup, integration_parameters};

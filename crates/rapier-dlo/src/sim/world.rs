@@ -47,10 +47,6 @@ impl WorldSetup for () {
     fn add_to(&self, _: &mut RapierSets<'_>) {}
 }
 
-/// A [`WorldSetup`] that adds nothing.
-#[deprecated(since = "0.2.0", note = "pass `&()`, the setup that adds nothing")]
-pub const NO_SETUP: &dyn WorldSetup = &();
-
 /// What an app adds to a headless run (data collection, and the experiment harness's tasks and
 /// benchmark): its own bodies and colliders in every world the run builds, and where progress
 /// reports go.
@@ -220,29 +216,6 @@ impl DloWorld {
             return Err(self.stepper.engine_failure(message));
         }
         self.stepper.check_health(&self.physics.bodies)
-    }
-
-    /// One control period of the paper's translating gripper: applies the linear velocity
-    /// `command` (after its [`super::CommandLimits`]), steps the physics, then reads features
-    /// and updates their velocities. Returns the command applied. A world without a gripper
-    /// ignores the command.
-    ///
-    /// # Errors
-    /// [`SimError::NonFinite`] naming the physics step where the DLO blew up,
-    /// [`SimError::Invariant`] when the physics broke an invariant by the end of the period,
-    /// [`SimError::CommandDimension`] when the grippers take other than 3 components.
-    #[deprecated(
-        since = "0.2.0",
-        note = "use `step_command(&command.to_array())`, which takes any grippers' command \
-                (an empty one without a gripper)"
-    )]
-    pub fn step_control(&mut self, command: Vector) -> Result<Vector, SimError> {
-        if self.stepper.grippers().is_empty() {
-            self.step_command(&[])?;
-            return Ok(Vector::ZERO);
-        }
-        let applied = self.step_command(&command.to_array())?;
-        Ok(Vector::new(applied[0], applied[1], applied[2]))
     }
 
     /// One control period for any grippers: applies `command` (`n` values in the order of
