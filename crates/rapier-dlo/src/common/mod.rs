@@ -8,6 +8,8 @@
 //! - [`progress`]: how long computations report progress (the library never prints).
 //! - [`fs`]: atomic file writes, so no reader ever sees a half-written output.
 //! - [`hash`]: the stable content hash behind data-file checks and provenance fingerprints.
+//! - [`UpdateLaw`] and [`adaptive_defaults`]: the adaptive controller's settings a scene states,
+//!   shared by the scene and control layers.
 
 mod feature;
 pub mod fs;
@@ -17,7 +19,9 @@ pub mod hash;
 pub mod progress;
 pub mod rng;
 mod timing;
+mod update_law;
 
 pub use feature::Feature;
 pub use gripper::GripperKind;
 pub use timing::{ControlRateError, steps_per_control};
+pub use update_law::{UpdateLaw, adaptive_defaults};

@@ -8,12 +8,14 @@
 use super::servo::{ServoGains, servo_command, servo_command_stacked, v3};
 use super::{ControlError, Controller, Goal, Observation, ShapeGoal};
 use crate::common::Feature;
+pub use crate::common::UpdateLaw;
+use crate::common::adaptive_defaults as defaults;
 use crate::common::gripper_kinds;
 use crate::learn::Layout;
 use crate::learn::input::feature_polyline_length;
 use crate::learn::linalg::dot4;
 use crate::learn::rbfn::{Rbfn, neuron_exp};
-use crate::scene::{ControllerSpec, UpdateLawSpec};
+use crate::scene::ControllerSpec;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -36,24 +38,6 @@ pub struct AdaptiveParams {
     pub max_feature_speed: f64,
     /// In which units eq. 12 runs (see [`UpdateLaw`]).
     pub update_law: UpdateLaw,
-}
-
-/// The units and scaling of the online update law (eq. 12). `L` and `lambda` mean different
-/// things in each: the law adds `dy` (a length) to `lambda e_w` (a velocity), so their
-/// relative weight depends on the units the law is written in.
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
-pub enum UpdateLaw {
-    /// SI units, the step divided by `1 + theta^T theta` (a normalised adaptive law). The raw
-    /// law moves `J_hat` by `theta^T theta` (15-79 for the default 256 wide neurons) times the
-    /// weight step; this keeps the step bounded whatever the network's width.
-    #[default]
-    EnergyNormalised,
-    /// Eq. 12 literally, in SI units (m, m/s, s).
-    Raw,
-    /// Eq. 12 in the network's own normalised units, where the paper trained and adapted:
-    /// `r_dot` divided by the RMS command, `dy` by the shape scale and `e_w` by the RMS
-    /// feature speed of the training data; the weight step is then mapped back to SI.
-    NetworkUnits,
 }
 
 impl AdaptiveParams {
@@ -82,11 +66,7 @@ impl AdaptiveParams {
             online_update,
             truncation: spec.truncation.get() as f64,
             max_feature_speed: spec.max_feature_speed.get() as f64,
-            update_law: match spec.update_law {
-                UpdateLawSpec::EnergyNormalised => UpdateLaw::EnergyNormalised,
-                UpdateLawSpec::Raw => UpdateLaw::Raw,
-                UpdateLawSpec::NetworkUnits => UpdateLaw::NetworkUnits,
-            },
+            update_law: spec.update_law,
         }
     }
 }
@@ -94,13 +74,13 @@ impl AdaptiveParams {
 impl Default for AdaptiveParams {
     fn default() -> Self {
         AdaptiveParams {
-            kp: 0.2,
-            l_gain: 20.0,
-            lambda: 10.0,
+            kp: defaults::KP,
+            l_gain: defaults::L_GAIN,
+            lambda: defaults::LAMBDA,
             online_update: true,
-            truncation: 0.01,
-            max_feature_speed: 0.3,
-            update_law: UpdateLaw::EnergyNormalised,
+            truncation: defaults::TRUNCATION,
+            max_feature_speed: defaults::MAX_FEATURE_SPEED,
+            update_law: UpdateLaw::default(),
         }
     }
 }

@@ -47,7 +47,7 @@ pub use physics::{
     DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, SpringIntegration, multibody_pieces,
 };
 pub use provenance::Provenance;
-pub use task::{ControllerSpec, RouteSpec, Side, TaskKind, TaskSpec, UpdateLawSpec};
+pub use task::{ControllerSpec, RouteSpec, Side, TaskKind, TaskSpec};
 pub use validate::bounds;
 pub use values::{Aabb, Count, NonNegative, Positive, ValueError, Vec3};
 

@@ -1,7 +1,8 @@
 //! Manipulation tasks and the controller settings they run with.
 
 use super::{NonNegative, Positive, Vec3};
-use crate::common::Feature;
+use crate::common::adaptive_defaults as defaults;
+use crate::common::{Feature, UpdateLaw};
 use serde::{Deserialize, Serialize};
 
 /// What the controlled feature(s) must do. Feature numbers are 1-based, as in the paper.
@@ -61,19 +62,6 @@ impl TaskKind {
     }
 }
 
-/// The units of the online update law, as written in scene files (see
-/// [`crate::control::UpdateLaw`]).
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
-pub enum UpdateLawSpec {
-    /// SI units, the step divided by `1 + theta^T theta`.
-    #[default]
-    EnergyNormalised,
-    /// Eq. 12 literally, in SI units.
-    Raw,
-    /// Eq. 12 in the network's normalised units.
-    NetworkUnits,
-}
-
 /// The adaptive controller's parameters (eqs. 11-12 and the paper's remarks).
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -88,19 +76,20 @@ pub struct ControllerSpec {
     pub truncation: NonNegative,
     /// Feature speed (m/s) at and above which the online update is skipped.
     pub max_feature_speed: Positive,
-    /// The units eq. 12 runs in (see [`crate::control::UpdateLaw`]).
-    pub update_law: UpdateLawSpec,
+    /// The units eq. 12 runs in.
+    pub update_law: UpdateLaw,
 }
 
 impl Default for ControllerSpec {
     fn default() -> Self {
+        // The one set of defaults, also `control::AdaptiveParams::default()`'s.
         ControllerSpec {
-            kp: Positive::lit(0.2),
-            l_gain: Positive::lit(20.0),
-            lambda: Positive::lit(10.0),
-            truncation: NonNegative::lit(0.01),
-            max_feature_speed: Positive::lit(0.3),
-            update_law: UpdateLawSpec::EnergyNormalised,
+            kp: Positive::lit(defaults::KP as f32),
+            l_gain: Positive::lit(defaults::L_GAIN as f32),
+            lambda: Positive::lit(defaults::LAMBDA as f32),
+            truncation: NonNegative::lit(defaults::TRUNCATION as f32),
+            max_feature_speed: Positive::lit(defaults::MAX_FEATURE_SPEED as f32),
+            update_law: UpdateLaw::default(),
         }
     }
 }
