@@ -33,8 +33,9 @@ its last target is nailed) or the physics truly failed (``info["failure"]`` says
 ``truncated`` at the task's duration. A taut rope is a state, not an end: a gripper pulled
 past the rope's reach stalls at its force limit, or where its grasp slips, and follows its
 command again once it eases off. ``info`` has ``error``, ``time``, ``steps``,
-``active_target``, ``is_success``, and after a step ``tension`` (N), ``stalled`` and
-``reward_tension`` and ``reward_failure`` (the penalty terms, already in the reward).
+``active_target``, ``is_success``, and after a step ``tension`` (N), ``stalled``, and the
+reward's terms ``reward_error``, ``reward_tension`` and ``reward_failure`` (their sum is the
+reward).
 
 Episodes differ by their seed: ``goal_offset=((-0.03, 0.03),) * 3`` moves the task's goal
 (all its points together, so a shape or a path keeps its form) by an offset drawn per episode,

@@ -166,6 +166,7 @@ fn info<'py>(
         }
         info.set_item("tension", o.tension)?;
         info.set_item("stalled", o.stalled)?;
+        info.set_item("reward_error", -o.error)?;
         info.set_item("reward_tension", -env.tension_weight() * o.tension)?;
         info.set_item("reward_failure", o.failure_charge)?;
     }

@@ -113,6 +113,8 @@ def test_breaking_the_rope_never_scores_better_than_carrying_on(task1_scene):
     assert steps_left > 300
     assert info["reward_failure"] == pytest.approx(-info["error"] * steps_left)
     assert reward == pytest.approx(-info["error"] * (1 + steps_left))
+    terms = info["reward_error"] + info["reward_tension"] + info["reward_failure"]
+    assert reward == pytest.approx(terms, rel=1e-12)
 
 
 def test_a_sequence_nails_its_target_and_moves_to_the_next():
@@ -166,6 +168,9 @@ def test_a_taut_rope_is_a_state_with_its_tension_in_info_and_reward(task1_scene)
         assert info["tension"] >= 0.0 and info["reward_tension"] == 0.0
         assert charged_info["reward_tension"] == pytest.approx(-0.5 * info["tension"])
         assert charged_reward == pytest.approx(reward - 0.5 * info["tension"])
+        terms = ("reward_error", "reward_tension", "reward_failure")
+        assert charged_reward == pytest.approx(sum(charged_info[t] for t in terms), rel=1e-12)
+        assert charged_info["reward_error"] == -charged_info["error"]
     assert stalled > 20
 
 
