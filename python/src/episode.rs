@@ -178,8 +178,9 @@ impl TaskEnv {
 
     /// Starts an episode: a settled world of a rope drawn from the randomisation (the base
     /// scene's when there is none), and the task drawn with it (its goal moved by the goal
-    /// offset, and any field of `task` a range names), reseeding the generator first when `seed` is given. The base
-    /// scene's settled world is forked, not rebuilt, when only the task was drawn.
+    /// offset, and any field of `task` a range names), reseeding the generator first when
+    /// `seed` is given. The base scene's settled world is forked, not rebuilt, when only the
+    /// task was drawn.
     ///
     /// # Errors
     /// [`EnvError::Sim`] when the world cannot be built; [`EnvError::Scene`] when a drawn

@@ -45,6 +45,13 @@ def test_it_runs_the_episodes_of_the_environments_stepped_one_by_one(task1_scene
         assert ends >= 2
 
 
+def test_a_reset_of_an_environment_it_does_not_have_is_a_value_error(task1_scene):
+    vec = SameStepVector(2, scene=task1_scene)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="indices: 2 is not an environment of the 2"):
+        vec.vector.reset_envs([0, 2])
+
+
 def test_ppo_trains_on_it_and_evaluates_with_the_task_success():
     sb3 = pytest.importorskip("stable_baselines3")
     from stable_baselines3.common.evaluation import evaluate_policy
