@@ -3,7 +3,7 @@ evaluated with the adaptive controller and the classic Jacobian estimators on th
 and ropes.
 
     python python/bench/rl_benchmark.py [--env rapier_dlo/Reach-v0] [--ppo-steps 500000]
-        [--sac-steps 20000] [--episodes 20] [--json FILE]
+        [--sac-steps 20000] [--episodes 20] [--fixed-goal] [--json FILE]
 
 Needs stable-baselines3 and torch, which are not dependencies of the package
 (``pip install stable-baselines3``).
