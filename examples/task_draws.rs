@@ -5,8 +5,8 @@
 //! ```
 //! Draw `k` collects its data and trains its network with the scene's `collect.seed` and
 //! `training.seed` plus `k` (draw 0 is the scene's own model), each model made once and cached
-//! like a task's. Prints, per draw and run, whether it succeeded (routed around every peg for
-//! a routing task, the target within tolerance at the end otherwise, and no physics failure),
+//! like a task's. Prints, per draw and run, whether it succeeded (the task's verdict,
+//! `rapier_dlo::task`: for a routing task, routed around every peg once the path has ended),
 //! the final and RMS tracking errors and the first time within tolerance, then the successes
 //! out of the draws; `--json FILE` writes every run's summary.
 
@@ -40,7 +40,6 @@ fn main() -> anyhow::Result<()> {
     };
     let base = Scene::load(&args.scene)?;
     let task = tasks::task_of(&base)?;
-    let tolerance = task.tolerance.get() as f64;
     let mm = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1}", 1e3 * v));
     println!(
         "{}: {} draws\n{:>4} {:<8} {:>9} {:>9} {:>9} {:>9}  failure",
@@ -57,7 +56,7 @@ fn main() -> anyhow::Result<()> {
         let runs = tasks::run_both(&scene, &model, &options).with_context(context)?;
         for (k, run) in runs.iter().enumerate() {
             let s = &run.summary;
-            let ok = s.succeeded(tolerance);
+            let ok = s.succeeded();
             successes[k] += ok as usize;
             println!(
                 "{draw:>4} {:<8} {:>9} {:>9} {:>9} {:>9}  {}",

@@ -254,7 +254,7 @@ fn draw_overlays(viewer: &mut TestbedViewer, scene: &Scene, run: &Run) {
                 .iter()
                 .map(|(f, p)| (*f, Vector::from(*p)))
                 .collect(),
-            _ => vec![runner.goal(run.time())],
+            _ => vec![runner.goal()],
         };
         for (feature, desired) in goals {
             window.draw_point(v(world.features()[feature.index()] + lift), TARGET, 12.0);
@@ -268,7 +268,7 @@ fn draw_overlays(viewer: &mut TestbedViewer, scene: &Scene, run: &Run) {
             );
         }
         for nail in runner.nail_points() {
-            window.draw_point(v(*nail), NAIL, 14.0);
+            window.draw_point(v(nail), NAIL, 14.0);
         }
     }
 }
@@ -284,7 +284,7 @@ fn draw_panel(viewer: &mut TestbedViewer, run: &mut Run) {
         runner, controller, ..
     } = &mut run.driver
     {
-        let (feature, desired) = runner.goal(t);
+        let (feature, desired) = runner.goal();
         let error = (world.features()[feature.index()] - desired).length();
         lines.push(format!("task error: {:.2} mm ({feature})", 1e3 * error));
         if let Some(row) = runner.log().last() {

@@ -11,10 +11,11 @@ use super::render3d::{
     centre_line_from_poses,
 };
 use super::task_log::{write_link_poses, write_log};
-use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, path_goal, task_of};
+use super::tasks::{LogRow, Snapshot, TaskError, TaskRun, TaskRunSummary, task_of};
 use glam::Vec3;
 use rapier_dlo::learn::Layout;
 use rapier_dlo::scene::{Obstacle, Scene, TaskKind, TaskSpec};
+use rapier_dlo::task::path_goal;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 

@@ -6,16 +6,17 @@
 //! run measured. It drives a [`DloWorld`] and any [`Controller`] through their public APIs; the
 //! model comes from [`super::model_cache`], the log format lives in [`super::task_log`].
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use rapier_dlo::common::Feature;
 use rapier_dlo::control::{
-    AdaptiveController, AdaptiveParams, ControlError, Controller, Goal, Observation, ShapeGoal,
+    AdaptiveController, AdaptiveParams, ControlError, Controller, Objective, Observation,
 };
+use rapier_dlo::episode::CENTRE_LINE_POINTS;
 use rapier_dlo::learn::rbfn::Rbfn;
-use rapier_dlo::scene::curve::pass_by;
-use rapier_dlo::scene::{Obstacle, RouteSpec, Scene, Side, TaskKind, TaskSpec, Vec3 as SceneVec3};
+use rapier_dlo::scene::{Scene, TaskKind, TaskSpec};
 use rapier_dlo::sim::RunOptions;
 use rapier_dlo::sim::{DloWorld, InvariantReading, SimError};
+use rapier_dlo::task::{PegCheck, TaskEnd, TaskRuntime, TraceRow};
 use serde::Serialize;
 
 /// An error while preparing or running a task.
@@ -31,6 +32,9 @@ pub enum TaskError {
     /// The controller failed.
     #[error(transparent)]
     Control(#[from] ControlError),
+    /// The scene's task cannot run.
+    #[error(transparent)]
+    Task(#[from] rapier_dlo::task::TaskError),
 }
 
 /// The task of a scene.
@@ -51,39 +55,6 @@ pub fn adaptive_params(scene: &Scene, online_update: bool) -> Result<AdaptivePar
         &task_of(scene)?.controller,
         online_update,
     ))
-}
-
-fn dvec(a: SceneVec3) -> DVec3 {
-    DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64)
-}
-
-/// The desired position and velocity of a path at time `t` (see [`TaskKind::Path`]).
-pub fn path_goal(waypoints: &[(f32, SceneVec3)], t: f64) -> (Vec3, Vec3) {
-    let first = waypoints[0];
-    if t <= first.0 as f64 {
-        return (Vec3::from(first.1), Vec3::ZERO);
-    }
-    for pair in waypoints.windows(2) {
-        let ((t0, p0), (t1, p1)) = (pair[0], pair[1]);
-        if t <= t1 as f64 {
-            let velocity = (dvec(p1) - dvec(p0)) / (t1 - t0) as f64;
-            let position = dvec(p0) + velocity * (t - t0 as f64);
-            return (position.as_vec3(), velocity.as_vec3());
-        }
-    }
-    (Vec3::from(waypoints[waypoints.len() - 1].1), Vec3::ZERO)
-}
-
-/// The target features of a task and their points: the fixed point, a path's first waypoint,
-/// a sequence's targets in order, or a shape's targets.
-pub fn task_targets(kind: &TaskKind) -> Vec<(Feature, Vec3)> {
-    match kind {
-        TaskKind::FixedTarget { feature, position } => vec![(*feature, Vec3::from(*position))],
-        TaskKind::Path { feature, waypoints } => vec![(*feature, Vec3::from(waypoints[0].1))],
-        TaskKind::Sequence { targets, .. } | TaskKind::Shape { targets } => {
-            targets.iter().map(|(f, p)| (*f, Vec3::from(*p))).collect()
-        }
-    }
 }
 
 /// One control step of a task run.
@@ -198,68 +169,17 @@ pub struct TaskRunSummary {
     /// Whether the rope ended routed around every peg (routing tasks only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub routed: Option<bool>,
+    /// The task's verdict ([`rapier_dlo::task`]): its goal reached, with no physics failure
+    /// before. The run may go on after it to its duration; the verdict stays.
+    pub success: bool,
+    /// Why the task ended and when, s (`None`: the run stopped before its task ended).
+    pub ended: Option<(TaskEnd, f64)>,
 }
 
 impl TaskRunSummary {
-    /// Whether the run did its task: no physics failure, and the rope routed around every peg
-    /// (a routing task) or the target within `tolerance` at the end (any other).
-    pub fn succeeded(&self, tolerance: f64) -> bool {
-        self.blow_up.is_none() && self.routed.unwrap_or(self.final_error_m <= tolerance)
-    }
-}
-
-/// Where the rope ended against one peg of a routing task ([`rapier_dlo::scene::RouteSpec`]).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct PegCheck {
-    /// The peg's index among the scene's obstacles.
-    pub obstacle: usize,
-    /// The side of the rope the peg had to be on.
-    pub wanted: Side,
-    /// The side it is on.
-    pub side: Side,
-    /// The gap between the rope's surface and the peg's, seen from above, m (negative: the
-    /// rope presses into the peg's outline, e.g. where it is on top of it).
-    pub standoff_m: f64,
-    /// On the wanted side, and no farther off than the task's `slack`.
-    pub routed: bool,
-}
-
-/// A peg of the scene's routing task: its axis (x, y), what the rope's centre line may stand
-/// off its axis and still touch it (peg radius plus rope radius), the slack and the side.
-#[derive(Clone, Copy, Debug)]
-struct Peg {
-    obstacle: usize,
-    axis: [f32; 2],
-    contact: f32,
-    slack: f32,
-    side: Side,
-}
-
-impl Peg {
-    fn of(scene: &Scene, route: &RouteSpec) -> Option<Peg> {
-        let Some(Obstacle::Cylinder { center, radius, .. }) = scene.obstacles.get(route.obstacle)
-        else {
-            return None;
-        };
-        Some(Peg {
-            obstacle: route.obstacle,
-            axis: *center,
-            contact: radius.get() + scene.dlo.radius.get(),
-            slack: route.slack.get(),
-            side: route.side,
-        })
-    }
-
-    fn check(&self, centre_line: &[Vec3]) -> Option<PegCheck> {
-        let (distance, side) = pass_by(centre_line, self.axis)?;
-        let standoff = distance - self.contact;
-        Some(PegCheck {
-            obstacle: self.obstacle,
-            wanted: self.side,
-            side,
-            standoff_m: standoff as f64,
-            routed: side == self.side && standoff <= self.slack,
-        })
+    /// Whether the run did its task: the task runtime's verdict ([`rapier_dlo::task`]).
+    pub fn succeeded(&self) -> bool {
+        self.success
     }
 }
 
@@ -272,18 +192,14 @@ pub struct TaskRun {
     pub snapshots: Vec<Snapshot>,
     /// The summary.
     pub summary: TaskRunSummary,
+    /// The task runtime's record: one row per observation, from time 0.
+    pub trace: Vec<TraceRow>,
 }
 
-/// 41 points along the DLO's centre line now, from the fixed end, for pictures.
+/// 41 points along the DLO's centre line now, from the fixed end: what pictures draw and
+/// routes are checked on.
 pub fn centre_line(world: &DloWorld) -> Vec<Vec3> {
-    let length = world.dlo().constants().length;
-    (0..=40)
-        .map(|k| {
-            world
-                .dlo()
-                .point_at(&world.physics.bodies, length * k as f32 / 40.0)
-        })
-        .collect()
+    world.centre_line(CENTRE_LINE_POINTS)
 }
 
 fn snapshot(world: &DloWorld, target: (Feature, Vec3), nails: &[Vec3]) -> Snapshot {
@@ -317,17 +233,13 @@ pub fn run_task(
 }
 
 /// The task loop one control period at a time, for a caller that owns the loop (a viewer, a
-/// debugger); [`run_task`] is `new`, `step` until it returns `false`, then `finish`.
+/// debugger); [`run_task`] is `new`, `step` until it returns `false`, then `finish`. The task
+/// (goal, nails, verdict) is a [`TaskRuntime`]; this loop adds the controller, the log and the
+/// run's measurements, and goes on after the verdict to the task's duration while a goal is
+/// left to hold (not after a sequence's last nail or a physics failure).
 pub struct TaskRunner {
-    kind: TaskKind,
-    pegs: Vec<Peg>,
-    steps: usize,
-    tolerance: f64,
+    task: TaskRuntime,
     period: f64,
-    targets: Vec<(Feature, Vec3)>,
-    hold: Option<f64>,
-    /// The whole of `targets` at once (a shape task).
-    shape: Option<ShapeGoal>,
     locked: Vec<bool>,
     /// Which command components are linear velocities, for the command-speed summary.
     linear_blocks: Vec<usize>,
@@ -336,9 +248,6 @@ pub struct TaskRunner {
     log: Vec<LogRow>,
     snapshots: Vec<Snapshot>,
     nails: Vec<rapier_dlo::sim::NailId>,
-    nail_points: Vec<Vec3>,
-    active: usize,
-    within_since: Option<f64>,
     last_command: Vec<f32>,
     command: Vec<f32>,
     tracking_sq: f64,
@@ -353,23 +262,16 @@ impl TaskRunner {
     /// Starts the scene's task on `world` (settled, at time 0).
     ///
     /// # Errors
-    /// [`TaskError::NoTask`] when the scene has no task.
+    /// [`TaskError::NoTask`] when the scene has no task, [`TaskError::Task`] when it cannot
+    /// run.
     pub fn new(
         scene: &Scene,
         world: &DloWorld,
         controller: &dyn Controller,
         online_update: bool,
     ) -> Result<Self, TaskError> {
-        let task = task_of(scene)?;
-        let period = world.control_period() as f64;
-        let targets = task_targets(&task.kind);
-        let shape = match &task.kind {
-            TaskKind::Shape { .. } => Some(ShapeGoal::new(
-                targets.iter().map(|t| t.0).collect(),
-                targets.iter().map(|t| t.1).collect(),
-            )?),
-            _ => None,
-        };
+        let spec = task_of(scene)?;
+        let task = TaskRuntime::of_scene(scene)?;
         let n = world.command().len();
         let mut linear_blocks = Vec::new();
         let mut at = 0;
@@ -377,27 +279,12 @@ impl TaskRunner {
             linear_blocks.push(at);
             at += g.kind.command_dim();
         }
-        let hold = match &task.kind {
-            TaskKind::Sequence { hold_seconds, .. } => Some(hold_seconds.get() as f64),
-            _ => None,
-        };
-        let mut snapshot_times: Vec<f64> = task.snapshots.iter().map(|t| *t as f64).collect();
+        let mut snapshot_times: Vec<f64> = spec.snapshots.iter().map(|t| *t as f64).collect();
         snapshot_times.sort_by(f64::total_cmp);
-        let steps = scene.task_control_steps().expect("the scene has a task");
         Ok(TaskRunner {
-            kind: task.kind.clone(),
-            // Validation has made sure every peg is a cylinder.
-            pegs: task
-                .route
-                .iter()
-                .filter_map(|r| Peg::of(scene, r))
-                .collect(),
-            steps,
-            tolerance: task.tolerance.get() as f64,
-            period,
-            targets,
-            hold,
-            shape,
+            log: Vec::with_capacity(task.max_steps() + 1),
+            task,
+            period: world.control_period() as f64,
             locked: world.locked(),
             linear_blocks,
             snapshot_times,
@@ -406,12 +293,8 @@ impl TaskRunner {
                 online_update,
                 ..TaskRunSummary::default()
             },
-            log: Vec::with_capacity(steps + 1),
             snapshots: Vec::new(),
             nails: Vec::new(),
-            nail_points: Vec::new(),
-            active: 0,
-            within_since: None,
             last_command: vec![0.0; n],
             command: vec![0.0; n],
             tracking_sq: 0.0,
@@ -423,13 +306,18 @@ impl TaskRunner {
         })
     }
 
-    /// The active target feature and where it should be now (a path's point moves).
-    pub fn goal(&self, t: f64) -> (Feature, Vec3) {
-        let (feature, desired) = self.targets[self.active.min(self.targets.len() - 1)];
-        match &self.kind {
-            TaskKind::Path { waypoints, .. } => (feature, path_goal(waypoints, t).0),
-            _ => (feature, desired),
+    /// The active target feature and where it should be at the last observation (a path's
+    /// point moves; a shape's target is the one furthest from its point).
+    pub fn goal(&self) -> (Feature, Vec3) {
+        match self.task.objective() {
+            Some(Objective::Point(goal)) => (goal.feature, goal.position),
+            _ => self.task.targets()[self.task.active_target()],
         }
+    }
+
+    /// The task: its goal, verdict and record.
+    pub fn task(&self) -> &TaskRuntime {
+        &self.task
     }
 
     /// The log so far.
@@ -438,8 +326,8 @@ impl TaskRunner {
     }
 
     /// The nailed points so far.
-    pub fn nail_points(&self) -> &[Vec3] {
-        &self.nail_points
+    pub fn nail_points(&self) -> Vec<Vec3> {
+        self.task.nails().iter().map(|n| n.point).collect()
     }
 
     /// The summary so far (times and errors filled in as the run goes).
@@ -447,9 +335,10 @@ impl TaskRunner {
         &self.summary
     }
 
-    /// One control period: checks the goal, nails a held target, asks `controller` for a
-    /// command and steps `world`. Returns `false` once the run is over (duration reached,
-    /// last target nailed, or the physics failed, which the summary records).
+    /// One control period: the task observes the world (and nails a held target), the
+    /// controller is asked for a command and `world` steps. Returns `false` once the run is
+    /// over (duration reached, last target nailed, or the physics failed, which the summary
+    /// records).
     ///
     /// # Errors
     /// [`TaskError::Sim`] when a nail fails, [`TaskError::Control`] when the controller
@@ -473,76 +362,41 @@ impl TaskRunner {
         controller: &mut dyn Controller,
     ) -> Result<bool, TaskError> {
         let t = world.time();
-        if self.shape.is_some() {
-            // The shape's error is its worst feature's: log and judge that one.
-            let errors = self
-                .targets
-                .iter()
-                .map(|(f, p)| (world.features()[f.index()] - *p).as_dvec3().length());
-            self.active = errors
-                .enumerate()
-                .fold(
-                    (0, f64::MIN),
-                    |best, (k, e)| if e > best.1 { (k, e) } else { best },
-                )
-                .0;
+        let nailed = self
+            .task
+            .observe(t, world.features(), &self.last_command, || {
+                centre_line(world)
+            });
+        for feature in &nailed {
+            self.nails.push(world.nail_feature(*feature)?);
         }
-        let (feature, mut desired) = self.targets[self.active];
-        let mut desired_velocity = Vec3::ZERO;
-        if let TaskKind::Path { waypoints, .. } = &self.kind {
-            (desired, desired_velocity) = path_goal(waypoints, t);
+        if !nailed.is_empty() {
+            // The DLO is now shorter and its last motion says nothing about the next target:
+            // the next target starts from this same moment, from rest.
+            self.last_command.fill(0.0);
         }
-        let y = world.features()[feature.index()];
-        let dy = y - desired;
-        let error = dy.as_dvec3().length();
-
-        if let TaskKind::Path { waypoints, .. } = &self.kind
+        let row = *self.task.trace().last().expect("observed above");
+        self.summary.final_error_m = row.error;
+        if let TaskKind::Path { waypoints, .. } = self.task.kind()
             && t >= waypoints[0].0 as f64
         {
-            self.tracking_sq += error * error;
+            self.tracking_sq += row.error * row.error;
             self.tracking_n += 1;
         }
-        if error < self.tolerance && self.summary.time_to_goal_s.is_none() && self.hold.is_none() {
-            self.summary.time_to_goal_s = Some(t);
-        }
+        let goal = self.goal();
         if self
             .snapshot_times
             .first()
             .is_some_and(|&s| t >= s - 0.5 * self.period)
         {
             self.snapshot_times.remove(0);
-            self.snapshots
-                .push(snapshot(world, (feature, desired), &self.nail_points));
+            let nails = self.nail_points();
+            self.snapshots.push(snapshot(world, goal, &nails));
         }
-        // Sequences: nail the active target once it has stayed within tolerance.
-        if let Some(hold) = self.hold {
-            if error < self.tolerance {
-                let since = *self.within_since.get_or_insert(t);
-                if t - since >= hold - 1e-9 {
-                    self.nails.push(world.nail_feature(feature)?);
-                    self.nail_points.push(y);
-                    self.summary.per_target_error_m.push(error);
-                    self.summary.nail_times_s.push(t);
-                    self.within_since = None;
-                    self.active += 1;
-                    if self.active == self.targets.len() {
-                        self.summary.time_to_goal_s = Some(t);
-                        self.summary.final_error_m = error;
-                        return Ok(false);
-                    }
-                    // The DLO is now shorter and its last motion says nothing about the next
-                    // target: the next target starts from this same moment, from rest.
-                    self.last_command.fill(0.0);
-                    return Ok(true);
-                }
-            } else {
-                self.within_since = None;
-            }
-        }
-        self.summary.final_error_m = error;
-        if self.log.len() >= self.steps {
+        if !self.task.goal_left() || self.log.len() >= self.task.max_steps() {
             return Ok(false);
         }
+        let objective = self.task.objective().expect("a goal is left").clone();
         let poses = world.gripper_poses();
         let obs = Observation {
             time: t,
@@ -555,26 +409,19 @@ impl TaskRunner {
             gripper_wrenches: &world.gripper_wrenches(),
         };
         let call = std::time::Instant::now();
-        match &self.shape {
-            Some(shape) => controller.command_shape(&obs, shape, &mut self.command)?,
-            None => {
-                let goal = Goal {
-                    feature,
-                    position: desired,
-                    velocity: desired_velocity,
-                };
-                controller.command(&obs, &goal, &mut self.command)?
-            }
-        }
+        controller.pursue(&obs, &objective, &mut self.command)?;
         self.controller_seconds += call.elapsed().as_secs_f64();
         let model_error = controller.model_error().unwrap_or(0.0);
         self.model_sq += model_error * model_error;
         let features = world.flat_features().to_vec();
+        let (feature, desired) = goal;
+        let dy = world.features()[feature.index()] - desired;
         match world.step_command(&self.command) {
             Ok(applied) => self.last_command.copy_from_slice(applied),
             Err(e) if e.is_physics_failure() => {
                 self.summary.nan_detected = matches!(e, SimError::NonFinite { .. });
                 self.summary.blow_up = Some(e.to_string());
+                self.task.fail(world.time(), e.to_string());
                 return Ok(false);
             }
             Err(e) => return Err(e.into()),
@@ -603,7 +450,7 @@ impl TaskRunner {
         }
         self.log.push(LogRow {
             t,
-            target: self.active,
+            target: row.target,
             desired,
             dy,
             command: self.last_command.clone(),
@@ -617,7 +464,7 @@ impl TaskRunner {
         Ok(true)
     }
 
-    /// Ends the run: the final snapshot and the summary's totals.
+    /// Ends the run: the final snapshot and the summary's totals and verdict.
     pub fn finish(mut self, world: &DloWorld) -> TaskRun {
         // The end of the run is always drawn.
         if self
@@ -625,16 +472,23 @@ impl TaskRunner {
             .last()
             .is_none_or(|s| s.t < world.time() - 1e-6)
         {
-            let goal = self.goal(world.time());
-            self.snapshots
-                .push(snapshot(world, goal, &self.nail_points));
+            let goal = self.goal();
+            let nails = self.nail_points();
+            self.snapshots.push(snapshot(world, goal, &nails));
         }
+        let task = &self.task;
         let summary = &mut self.summary;
-        if !self.pegs.is_empty() {
-            let line = centre_line(world);
-            summary.route = self.pegs.iter().filter_map(|p| p.check(&line)).collect();
-            summary.routed = Some(summary.route.iter().all(|p| p.routed));
+        if task.has_route() {
+            summary.route = task.check_route(&centre_line(world));
+            summary.routed = Some(
+                summary.route.len() == task.pegs().len() && summary.route.iter().all(|p| p.routed),
+            );
         }
+        summary.success = task.succeeded();
+        summary.ended = task.end().cloned().zip(task.ended_at());
+        summary.time_to_goal_s = task.first_within();
+        summary.per_target_error_m = task.nails().iter().map(|n| n.error).collect();
+        summary.nail_times_s = task.nails().iter().map(|n| n.time).collect();
         summary.sim_seconds = world.time();
         summary.invariants = world.invariants().run_maxima();
         summary.time_at_limit_s = world.time_at_limit();
@@ -648,6 +502,7 @@ impl TaskRunner {
             log: self.log,
             snapshots: self.snapshots,
             summary: self.summary,
+            trace: self.task.trace().to_vec(),
         }
     }
 }

@@ -14,12 +14,14 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("sim", &["common", "scene"]),
     ("learn", &["common", "scene"]),
     ("control", &["common", "scene", "learn"]),
+    ("task", &["common", "scene", "control"]),
     ("collect", &["common", "scene", "sim", "learn"]),
+    ("episode", &["common", "scene", "sim", "control", "task"]),
     ("plugin", &["common", "scene", "sim", "learn", "control"]),
 ];
 
 /// Layers that must not depend on the physics engine.
-const NO_PHYSICS: &[&str] = &["common", "scene", "learn", "control"];
+const NO_PHYSICS: &[&str] = &["common", "scene", "learn", "control", "task"];
 
 struct Source {
     /// `layer` or `layer::module`.

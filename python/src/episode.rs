@@ -1,67 +1,30 @@
-//! The episodes of the gymnasium environments, in Rust: a task scene's world, its goal, reward
-//! and termination, reset from a seed. The Python `Env` classes and the vector environment are
-//! thin shells around [`TaskEnv`], so one environment stepped alone and many stepped in
-//! parallel run exactly this code.
+//! The episodes of the gymnasium environments: a task scene's [`Episode`] (the library's
+//! world, task runtime and reward) reset from a seed, with the rope drawn from a
+//! randomisation and the goal moved by a drawn offset. The Python `Env` classes and the
+//! vector environment are thin shells around [`TaskEnv`], so one environment stepped alone
+//! and many stepped in parallel run exactly this code, and an episode's verdict is the task
+//! runtime's ([`rapier_dlo::task`]), as the harness's runs are.
 //!
-//! Goal, reward and termination, per kind of task (the scene's `task.kind`):
-//! - the goal is `k` points for `k` target features: the fixed point (`FixedTarget`), the
-//!   path's point at the current time (`Path`), the active target (`Sequence`), or every
-//!   target at once (`Shape`);
-//! - the reward of a step is minus the error after it: the largest distance, in metres, of a
-//!   target feature from its goal point, less an optional tension penalty (its weight per N of
-//!   the rope's largest tension at a gripper, [`TaskEnv::with_tension_weight`]);
-//! - a step whose physics fails is also charged its error for every step the episode had left
-//!   ([`StepOutcome::failure_charge`]), so ending an episode by breaking the rope never scores
-//!   better than carrying on at the same error until the end;
-//! - a taut rope is a state, not an end: a gripper pulled past the rope's reach stalls
-//!   ([`rapier_dlo::sim::stall`]) and the step reports its tension and stall;
-//! - an episode terminates when its goal is reached: the error below the task's `tolerance`
-//!   (`FixedTarget`, `Shape`; a `Path` once its last waypoint's time has passed), or, for a
-//!   `Sequence`, when its last target is nailed (each target is nailed where it is once it
-//!   has stayed within tolerance for `hold_seconds`); and when the physics truly fails (a
-//!   non-finite state or a broken invariant), with the reason in [`StepOutcome::failure`];
-//! - it is truncated at the task's `duration`.
+//! Goal, reward and termination are the library's ([`rapier_dlo::episode`]): the goal is `k`
+//! points for `k` target features (the fixed point, the path's point at the current time, the
+//! active target of a sequence, or every target of a shape); the reward of a step is minus
+//! the error after it, less the tension penalty, plus the failure charge of a failed step;
+//! an episode terminates when the task is done or fails and is truncated at its duration.
 
 use crate::randomize::Randomization;
 use glam::Vec3;
+use rapier_dlo::common::gripper_kinds;
 use rapier_dlo::common::rng::Rng;
-use rapier_dlo::common::{Feature, gripper_kinds};
+pub use rapier_dlo::episode::StepOutcome;
+use rapier_dlo::episode::{Episode, EpisodeError};
 use rapier_dlo::scene::{GripperKind, Scene, TaskKind};
 use rapier_dlo::sim::{DloWorld, SimError};
-use rapier_dlo_experiments::tasks::{path_goal, task_targets};
+use rapier_dlo::task::{TaskError, TaskRuntime};
 
 /// The command bound of a translating axis without a speed limit, m/s.
 pub const DEFAULT_SPEED_BOUND: f32 = 1.0;
 /// The command bound of a rotating axis without an angular speed limit, rad/s.
 pub const DEFAULT_ANGULAR_BOUND: f32 = std::f32::consts::PI;
-
-/// What one step of an episode did.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct StepOutcome {
-    /// Minus the error after the step, m, less the tension penalty
-    /// ([`TaskEnv::with_tension_weight`]), plus the failure charge.
-    pub reward: f64,
-    /// When the physics failed in this step: minus its error for each step the episode had
-    /// left before its duration (already in `reward`); 0 otherwise.
-    pub failure_charge: f64,
-    /// The goal was reached or the physics failed.
-    pub terminated: bool,
-    /// The task's duration passed.
-    pub truncated: bool,
-    /// The largest distance of a target feature from its goal point after the step, m.
-    pub error: f64,
-    /// The goal was reached.
-    pub success: bool,
-    /// Why the physics failed, if it did.
-    pub failure: Option<String>,
-    /// The index of the target nailed in this step (sequences).
-    pub nailed: Option<usize>,
-    /// The rope's largest tension at a gripper after the step, N.
-    pub tension: f64,
-    /// Whether a gripper was stalled (at its force limit, or its grasp slipping) in the last
-    /// physics step: a taut rope, a state of the episode, not its end.
-    pub stalled: bool,
-}
 
 /// An error that ends the environment's use until it is reset or rebuilt.
 #[derive(Debug, thiserror::Error)]
@@ -80,42 +43,6 @@ pub enum EnvError {
     NotReset,
 }
 
-/// What an episode's task asks, read from its scene's `task` section.
-#[derive(Clone, Debug)]
-struct TaskGoal {
-    kind: TaskKind,
-    tolerance: f64,
-    hold: Option<f64>,
-    max_steps: usize,
-    targets: Vec<(Feature, Vec3)>,
-}
-
-impl TaskGoal {
-    fn of(scene: &Scene) -> Result<TaskGoal, EnvError> {
-        let task = scene.task.as_ref().ok_or_else(|| {
-            EnvError::Scene("the scene has no `task` section: an environment needs one".into())
-        })?;
-        Ok(TaskGoal {
-            targets: task_targets(&task.kind),
-            hold: match &task.kind {
-                TaskKind::Sequence { hold_seconds, .. } => Some(hold_seconds.get() as f64),
-                _ => None,
-            },
-            kind: task.kind.clone(),
-            tolerance: task.tolerance.get() as f64,
-            max_steps: scene.task_control_steps().expect("the scene has a task"),
-        })
-    }
-
-    /// Goal points at once: every target of a shape, one otherwise.
-    fn targets_at_once(&self) -> usize {
-        match self.kind {
-            TaskKind::Shape { .. } => self.targets.len(),
-            _ => 1,
-        }
-    }
-}
-
 /// One episode of a task scene at a time.
 pub struct TaskEnv {
     base: Scene,
@@ -124,21 +51,25 @@ pub struct TaskEnv {
     /// The settled world of `base`, forked at each reset when nothing is randomised.
     template: Option<DloWorld>,
     scene: Scene,
-    world: Option<DloWorld>,
-    /// The task of the current episode (the base scene's until the first reset).
-    goal: TaskGoal,
+    /// The current episode; `None` until the first reset.
+    episode: Option<Episode>,
+    /// The base scene's task, for what is asked before the first reset.
+    base_task: TaskRuntime,
     /// Goal points at once, the same in every episode (the observation's `k`).
     goal_count: usize,
-    active: usize,
-    within_since: Option<f64>,
-    nail_points: Vec<Vec3>,
-    steps: usize,
-    over: bool,
-    error: f64,
     command_dim: usize,
     tension_weight: f64,
     /// Per axis, the range of the goal's translation drawn per episode.
     goal_offset: Option<[(f64, f64); 3]>,
+}
+
+fn task_of(scene: &Scene) -> Result<TaskRuntime, EnvError> {
+    TaskRuntime::of_scene(scene).map_err(|e| match e {
+        TaskError::NoTask => {
+            EnvError::Scene("the scene has no `task` section: an environment needs one".into())
+        }
+        e => EnvError::Scene(e.to_string()),
+    })
 }
 
 impl TaskEnv {
@@ -148,28 +79,26 @@ impl TaskEnv {
     /// # Errors
     /// [`EnvError::Scene`] for a scene without a task or without a gripper.
     pub fn new(scene: Scene, randomization: Randomization) -> Result<TaskEnv, EnvError> {
-        let goal = TaskGoal::of(&scene)?;
+        let base_task = task_of(&scene)?;
         if scene.grippers().is_empty() {
             return Err(EnvError::Scene(
                 "the scene has no gripper: an environment's action moves one".into(),
             ));
         }
         let command_dim = gripper_kinds::command_dim(&scene.gripper_kinds());
+        let goal_count = match base_task.kind() {
+            TaskKind::Shape { .. } => base_task.targets().len(),
+            _ => 1,
+        };
         Ok(TaskEnv {
-            goal_count: goal.targets_at_once(),
-            goal,
+            goal_count,
+            base_task,
             scene: scene.clone(),
             base: scene,
             randomization,
             rng: Rng::new(0),
             template: None,
-            world: None,
-            active: 0,
-            within_since: None,
-            nail_points: Vec::new(),
-            steps: 0,
-            over: false,
-            error: f64::NAN,
+            episode: None,
             command_dim,
             tension_weight: 0.0,
             goal_offset: None,
@@ -184,7 +113,7 @@ impl TaskEnv {
     ///
     /// # Errors
     /// [`EnvError::Sim`] when the world cannot be built; [`EnvError::Scene`] when a drawn
-    /// rope is invalid.
+    /// rope or task is invalid.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         if let Some(seed) = seed {
             self.rng = Rng::new(seed);
@@ -197,7 +126,7 @@ impl TaskEnv {
             let offset = ranges.map(|(low, high)| self.rng.range(low, high) as f32);
             task.kind.translate(offset);
         }
-        self.goal = TaskGoal::of(&self.scene)?;
+        let task = task_of(&self.scene)?;
         let same_rope = Scene {
             task: self.base.task.clone(),
             ..self.scene.clone()
@@ -210,23 +139,22 @@ impl TaskEnv {
         } else {
             DloWorld::new(&self.scene)?
         };
-        self.world = Some(world);
-        self.active = 0;
-        self.within_since = None;
-        self.nail_points.clear();
-        self.steps = 0;
-        self.over = false;
-        self.error = self.current_error();
+        self.episode = Some(Episode::new(world, task, self.tension_weight));
         Ok(())
     }
 
-    fn world(&self) -> &DloWorld {
-        self.world.as_ref().expect("reset before use")
+    fn episode(&self) -> &Episode {
+        self.episode.as_ref().expect("reset before use")
+    }
+
+    /// The task now: the episode's, or the base scene's before the first reset.
+    fn task(&self) -> &TaskRuntime {
+        self.episode.as_ref().map_or(&self.base_task, |e| e.task())
     }
 
     /// Whether the environment has been reset at least once.
     pub fn is_ready(&self) -> bool {
-        self.world.is_some()
+        self.episode.is_some()
     }
 
     /// The scene of the current episode (the randomised rope).
@@ -241,7 +169,7 @@ impl TaskEnv {
 
     /// The world of the current episode.
     pub fn current_world(&self) -> Option<&DloWorld> {
-        self.world.as_ref()
+        self.episode.as_ref().map(|e| e.world())
     }
 
     /// Number of features m.
@@ -304,32 +232,35 @@ impl TaskEnv {
 
     /// Control steps before truncation.
     pub fn max_steps(&self) -> usize {
-        self.goal.max_steps
+        self.task().max_steps()
     }
 
     /// The task's tolerance, m.
     pub fn tolerance(&self) -> f64 {
-        self.goal.tolerance
+        self.task().tolerance()
     }
 
     /// Control steps taken in this episode.
     pub fn steps(&self) -> usize {
-        self.steps
+        self.episode.as_ref().map_or(0, |e| e.steps())
     }
 
     /// The error now, m.
     pub fn error(&self) -> f64 {
-        self.error
+        self.episode.as_ref().map_or(f64::NAN, |e| e.error())
     }
 
     /// The index of the active target (sequences; 0 otherwise).
     pub fn active_target(&self) -> usize {
-        self.active.min(self.goal.targets.len() - 1)
+        match self.task().kind() {
+            TaskKind::Shape { .. } => 0,
+            _ => self.task().active_target(),
+        }
     }
 
     /// The points nailed so far.
-    pub fn nail_points(&self) -> &[Vec3] {
-        &self.nail_points
+    pub fn nail_points(&self) -> Vec<Vec3> {
+        self.task().nails().iter().map(|n| n.point).collect()
     }
 
     /// Per command component, the bound of the action space: a translating axis's speed
@@ -352,32 +283,28 @@ impl TaskEnv {
 
     /// The goal's features (0-based indices) and points now, and the goal velocity of a path.
     pub fn goal(&self) -> (Vec<usize>, Vec<Vec3>, Vec3) {
-        let t = self.world.as_ref().map_or(0.0, |w| w.time());
-        match &self.goal.kind {
-            TaskKind::Shape { .. } => (
-                self.goal.targets.iter().map(|t| t.0.index()).collect(),
-                self.goal.targets.iter().map(|t| t.1).collect(),
-                Vec3::ZERO,
-            ),
-            TaskKind::Path { feature, waypoints } => {
-                let (p, v) = path_goal(waypoints, t);
-                (vec![feature.index()], vec![p], v)
+        match &self.episode {
+            Some(episode) => {
+                let (features, points, velocity) = episode.goal();
+                (
+                    features.iter().map(|f| f.index()).collect(),
+                    points,
+                    velocity,
+                )
             }
-            _ => {
-                let (f, p) = self.goal.targets[self.active_target()];
-                (vec![f.index()], vec![p], Vec3::ZERO)
+            None => {
+                let task = self.task();
+                let targets = match task.kind() {
+                    TaskKind::Shape { .. } => task.targets(),
+                    _ => &task.targets()[..1],
+                };
+                (
+                    targets.iter().map(|t| t.0.index()).collect(),
+                    targets.iter().map(|t| t.1).collect(),
+                    Vec3::ZERO,
+                )
             }
         }
-    }
-
-    fn current_error(&self) -> f64 {
-        let (features, points, _) = self.goal();
-        let y = self.world().features();
-        features
-            .iter()
-            .zip(&points)
-            .map(|(&f, p)| (y[f] - *p).as_dvec3().length())
-            .fold(0.0, f64::max)
     }
 
     /// One control period with `action` (n values, finite; limited by the grippers' speed
@@ -388,108 +315,27 @@ impl TaskEnv {
     /// the wrong length. A physics failure or a nail that cannot be placed is not an error: it
     /// terminates the episode with its reason.
     pub fn step(&mut self, action: &[f32]) -> Result<StepOutcome, EnvError> {
-        let Some(world) = self.world.as_mut() else {
-            return Err(EnvError::NotReset);
-        };
-        if self.over {
-            return Err(EnvError::EpisodeOver);
-        }
-        let mut outcome = StepOutcome::default();
-        let stepped = world.step_command(action).map(|_| ());
-        let loads = world.gripper_loads();
-        outcome.tension = loads
-            .iter()
-            .map(|l| l.force.length() as f64)
-            .fold(0.0, f64::max);
-        outcome.stalled = loads.iter().any(|l| l.stalled);
-        let penalty = self.tension_weight * outcome.tension;
-        match stepped {
-            Ok(_) => {}
-            Err(e) if e.is_physics_failure() => {
-                self.over = true;
-                self.steps += 1;
-                outcome.failure = Some(e.to_string());
-                outcome.terminated = true;
-                outcome.error = self.error;
-                outcome.failure_charge = self.failure_charge(self.error);
-                outcome.reward = -self.error - penalty + outcome.failure_charge;
-                return Ok(outcome);
-            }
-            Err(e) => return Err(e.into()),
-        }
-        self.steps += 1;
-        let t = world.time();
-        let error = self.current_error();
-        let within = error < self.goal.tolerance;
-        match &self.goal.kind {
-            TaskKind::FixedTarget { .. } | TaskKind::Shape { .. } => outcome.success = within,
-            TaskKind::Path { waypoints, .. } => {
-                let end = waypoints.last().map_or(0.0, |w| w.0 as f64);
-                outcome.success = within && t >= end;
-            }
-            TaskKind::Sequence { .. } => {
-                if within {
-                    let since = *self.within_since.get_or_insert(t);
-                    let hold = self.goal.hold.unwrap_or(0.0);
-                    if t - since >= hold - 1e-9 {
-                        let (feature, _) = self.goal.targets[self.active];
-                        let world = self.world.as_mut().expect("checked above");
-                        if let Err(e) = world.nail_feature(feature) {
-                            // A nail that cannot be placed ends the episode as broken physics
-                            // does, so a vector of environments keeps stepping the others.
-                            self.over = true;
-                            outcome.failure = Some(format!("nailing target {}: {e}", self.active));
-                            outcome.terminated = true;
-                            outcome.error = error;
-                            outcome.failure_charge = self.failure_charge(error);
-                            outcome.reward = -error - penalty + outcome.failure_charge;
-                            self.error = error;
-                            return Ok(outcome);
-                        }
-                        self.nail_points.push(world.features()[feature.index()]);
-                        outcome.nailed = Some(self.active);
-                        self.within_since = None;
-                        self.active += 1;
-                        outcome.success = self.active == self.goal.targets.len();
-                    }
-                } else {
-                    self.within_since = None;
-                }
-            }
-        }
-        // After a nail the next target is the goal: report its error.
-        self.error = if outcome.nailed.is_some() && !outcome.success {
-            self.current_error()
-        } else {
-            error
-        };
-        outcome.error = self.error;
-        outcome.reward = -self.error - penalty;
-        outcome.terminated = outcome.success;
-        outcome.truncated = !outcome.terminated && self.steps >= self.goal.max_steps;
-        self.over = outcome.terminated || outcome.truncated;
-        Ok(outcome)
-    }
-
-    /// The charge of a failure with `error` after `self.steps` steps: the error for each step
-    /// left before the episode's duration.
-    fn failure_charge(&self, error: f64) -> f64 {
-        -error * self.goal.max_steps.saturating_sub(self.steps) as f64
+        let episode = self.episode.as_mut().ok_or(EnvError::NotReset)?;
+        episode.step(action).map_err(|e| match e {
+            EpisodeError::Over => EnvError::EpisodeOver,
+            EpisodeError::Sim(e) => EnvError::Sim(e),
+            EpisodeError::Task(e) => EnvError::Scene(e.to_string()),
+        })
     }
 
     /// Feature positions, `3 m` values.
     pub fn features(&self) -> &[f32] {
-        self.world().flat_features()
+        self.episode().world().flat_features()
     }
 
     /// Feature velocities over the last period, `3 m` values.
     pub fn feature_velocities(&self) -> &[f32] {
-        self.world().flat_feature_velocities()
+        self.episode().world().flat_feature_velocities()
     }
 
     /// The grippers' poses, [`TaskEnv::pose_dim`] values.
     pub fn gripper_poses(&self) -> Vec<f32> {
-        self.world().gripper_poses()
+        self.episode().world().gripper_poses()
     }
 
     /// Writes the observation into the flat buffers of a batch row: features and their

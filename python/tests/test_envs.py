@@ -135,6 +135,26 @@ def test_a_sequence_nails_its_target_and_moves_to_the_next():
     assert env.native.controller_observation()["features"].shape == (10, 3)
 
 
+def test_a_routing_environments_success_requires_the_route():
+    # The routing scene with its goal where the 8th feature already is: within tolerance from
+    # the start, but the settled cable is not routed around the pegs, so the task is not done.
+    # Without the route the same goal is done at once.
+    d = rd.builtin_scene("task_routing").to_dict()
+    obs, _ = TaskEnv(rd.Scene.from_dict(d)).reset(seed=0)
+    d["task"]["kind"] = {"FixedTarget": {"feature": 8, "position": obs["features"][7].tolist()}}
+    routed = TaskEnv(rd.Scene.from_dict(d))
+    routed.reset(seed=0)
+    for _ in range(3):
+        _, _, terminated, _, info = routed.step(np.zeros(3, np.float32))
+        assert info["error"] < routed.native.tolerance
+        assert not terminated and not info["is_success"]
+    d["task"]["route"] = []
+    plain = TaskEnv(rd.Scene.from_dict(d))
+    plain.reset(seed=0)
+    _, _, terminated, _, info = plain.step(np.zeros(3, np.float32))
+    assert terminated and info["is_success"]
+
+
 def test_bad_actions_and_options_are_value_errors():
     env = gym.make("rapier_dlo/Reach-v0").unwrapped
     env.reset(seed=0)

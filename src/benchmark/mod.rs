@@ -26,18 +26,22 @@ mod variants;
 
 pub use output::{Cell, Comparison, Summary, merge, read_runs, runs_csv, summarise, write_outputs};
 pub use provenance::{DrawSeeds, ModelFingerprint, RunInfo, Settings};
-pub use runs::{BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one};
+pub use runs::{
+    BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one,
+    run_one_traced,
+};
 pub use variants::{Camera, ControllerKind, RopeChange, Variant};
 
 use glam::Vec3;
 use rapier_dlo::collect::{CollectError, collect};
+use rapier_dlo::common::Feature;
 use rapier_dlo::common::fs::WriteError;
 use rapier_dlo::common::progress::{Progress, Stage};
 use rapier_dlo::common::rng::derive_seed;
 use rapier_dlo::control::ControlError;
 use rapier_dlo::learn::rbfn::{ModelError, Rbfn};
 use rapier_dlo::learn::train::{TrainError, train};
-use rapier_dlo::scene::{InputRepresentation, PriorKind, Scene, SceneError, ValueError};
+use rapier_dlo::scene::{InputRepresentation, PriorKind, Scene, SceneError, TaskKind, ValueError};
 use rapier_dlo::sim::RunOptions;
 use rapier_dlo::sim::SimError;
 use rayon::prelude::*;
@@ -94,6 +98,14 @@ pub enum BenchmarkError {
         run: usize,
         /// What the controller said.
         source: ControlError,
+    },
+    /// A run's goal does not make a task (no target, a feature twice).
+    #[error("run {run}: {source}")]
+    Task {
+        /// The run's index.
+        run: usize,
+        /// What the task runtime said.
+        source: rapier_dlo::task::TaskError,
     },
     /// The model does not fit the rope.
     #[error(transparent)]
@@ -307,8 +319,30 @@ impl Goalpost {
             Goalpost::Path(w) => {
                 let as_scene: Vec<(f32, [f32; 3])> =
                     w.iter().map(|(t, p)| (*t, p.to_array())).collect();
-                super::tasks::path_goal(&as_scene, t)
+                rapier_dlo::task::path_goal(&as_scene, t)
             }
+        }
+    }
+
+    /// The task of this goal for `feature` (a shape's targets are every feature in order), as
+    /// a scene would state it: what the benchmark's task runtime judges.
+    pub fn task_kind(&self, feature: Feature) -> TaskKind {
+        match self {
+            Goalpost::Point(p) => TaskKind::FixedTarget {
+                feature,
+                position: p.to_array(),
+            },
+            Goalpost::Path(w) => TaskKind::Path {
+                feature,
+                waypoints: w.iter().map(|(t, p)| (*t, p.to_array())).collect(),
+            },
+            Goalpost::Shape(s) => TaskKind::Shape {
+                targets: s
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| (Feature::from_index(k), p.to_array()))
+                    .collect(),
+            },
         }
     }
 

@@ -9,11 +9,12 @@ use rapier_dlo::common::rng::Rng;
 use rapier_dlo::common::{Feature, GripperKind};
 use rapier_dlo::control::{
     AdaptiveController, AdaptiveParams, Broyden, ControlError, Controller, DiminishingRigidity,
-    GivenJacobian, Goal, Observation, ServoGains, ShapeGoal, UpdateLaw, WindowedLeastSquares,
+    GivenJacobian, Observation, ServoGains, UpdateLaw, WindowedLeastSquares,
 };
 use rapier_dlo::learn::rbfn::Rbfn;
 use rapier_dlo::scene::Scene;
 use rapier_dlo::sim::{DloWorld, SimError};
+use rapier_dlo::task::{GiveUp, TaskEnd, TaskRuntime};
 use std::time::Instant;
 
 /// The gripper speed of the oracle's finite differences, m/s: 1 mm per control period.
@@ -21,8 +22,6 @@ const ORACLE_PROBE_SPEED: f32 = 0.01;
 /// The gripper turn rate of the oracle's finite differences, rad/s: 0.01 rad per control
 /// period, which moves a feature 10 cm from the gripper by the linear probe's 1 mm.
 const ORACLE_PROBE_TURN_RATE: f32 = 0.1;
-/// Seconds within tolerance after which a fixed-target run counts as settled and stops.
-const SETTLED_S: f64 = 0.5;
 /// A fixed-target run is lost, and stops, once the target is this much further from its goal
 /// than at the start (m): no controller here recovers from that within the time limit.
 const LOST_BY_M: f64 = 0.1;
@@ -253,6 +252,20 @@ pub fn run_one(
     scene: &Scene,
     model: Option<&Rbfn>,
 ) -> Result<RunRecord, BenchmarkError> {
+    Ok(run_one_traced(plan, limits, variant, scene, model)?.0)
+}
+
+/// [`run_one`], with the run's task runtime: its verdict and per-step record.
+///
+/// # Errors
+/// As [`run_one`].
+pub fn run_one_traced(
+    plan: RunPlan<'_>,
+    limits: &RunLimits,
+    variant: &Variant,
+    scene: &Scene,
+    model: Option<&Rbfn>,
+) -> Result<(RunRecord, TaskRuntime), BenchmarkError> {
     let RunPlan {
         index,
         kind,
@@ -287,23 +300,26 @@ pub fn run_one(
         Goalpost::Point(_) | Goalpost::Shape(_) => time_limit_s,
         Goalpost::Path(p) => p.last().map_or(0.0, |w| w.0 as f64) + 2.0,
     };
-    let shape_goal = match goalpost {
-        Goalpost::Shape(shape) => Some(
-            ShapeGoal::new(
-                (0..shape.len()).map(Feature::from_index).collect(),
-                shape.clone(),
-            )
-            .map_err(|source| BenchmarkError::Control { run: index, source })?,
-        ),
-        _ => None,
-    };
-    // The features the oracle measures the Jacobian of.
-    let oracle_targets = match &shape_goal {
-        Some(shape) => shape.features.clone(),
-        None => vec![feature],
-    };
-    // Point-like goals end once settled, and are given up when lost.
+    let control_steps = (duration / period).round() as usize;
+    // Point-like goals end at the verdict, and are given up when lost; a path's run goes on
+    // to its duration for the tracking error, its verdict kept from when it was reached.
     let reaches = !matches!(goalpost, Goalpost::Path(_));
+    let mut task = TaskRuntime::new(goalpost.task_kind(feature), tolerance_m, control_steps)
+        .map_err(|e| BenchmarkError::Task {
+            run: index,
+            source: e,
+        })?;
+    if reaches {
+        task = task.with_give_up(GiveUp {
+            lost_by_m: LOST_BY_M,
+            stalled_s: STALLED_S,
+        });
+    }
+    // The features the oracle measures the Jacobian of.
+    let oracle_targets = match goalpost {
+        Goalpost::Shape(_) => task.targets().iter().map(|t| t.0).collect(),
+        _ => vec![feature],
+    };
     let mut record = RunRecord {
         index,
         controller: kind.name().into(),
@@ -312,9 +328,7 @@ pub fn run_one(
         target: goalpost.id(),
         ..RunRecord::default()
     };
-    let (mut nailed, mut within_since) = (false, None::<f64>);
-    let mut initial_error = None;
-    let mut idle_since = None::<f64>;
+    let mut nailed = false;
     let (mut model_sq, mut model_n, mut track_sq, mut steps) = (0.0, 0usize, 0.0, 0usize);
     let mut controller_seconds = 0.0;
     let n = world.command().len();
@@ -322,40 +336,18 @@ pub fn run_one(
     let mut command = vec![0.0f32; n];
     loop {
         let t = world.time();
-        let (desired, desired_velocity) = goalpost.at(t);
-        let error = match &shape_goal {
-            Some(goal) => goal.error(world.flat_features()).unwrap_or(f32::INFINITY) as f64,
-            None => {
-                let y = world.features()[feature.index()];
-                (y - desired).as_dvec3().length()
-            }
-        };
+        task.observe(t, world.features(), &last_command, Vec::new);
+        let error = task.error();
         record.final_error_m = error;
-        if let Goalpost::Path(_) = goalpost {
+        if !reaches {
             track_sq += error * error;
         }
-        if error < tolerance_m {
-            record.time_to_goal_s.get_or_insert(t);
-            let since = *within_since.get_or_insert(t);
-            if reaches && t - since >= SETTLED_S - 1e-9 {
-                break;
-            }
-        } else {
-            within_since = None;
-        }
-        let start = *initial_error.get_or_insert(error);
-        if t >= duration - 1e-9 {
-            break;
-        }
-        let idle = last_command.iter().all(|u| *u == 0.0) && error >= tolerance_m && steps > 0;
-        let idle_for = if idle {
-            t - *idle_since.get_or_insert(t)
-        } else {
-            idle_since = None;
-            0.0
+        let over = match task.end() {
+            None => false,
+            Some(TaskEnd::Succeeded) => reaches,
+            Some(_) => true,
         };
-        if reaches && (error > start + LOST_BY_M || idle_for >= STALLED_S - 1e-9) {
-            record.lost = true;
+        if over || steps >= control_steps {
             break;
         }
         if let Some(at) = variant.nail_midpoint_at_s
@@ -371,12 +363,15 @@ pub fn run_one(
             match oracle_jacobian(&world, &oracle_targets) {
                 Ok(j) => c.set_jacobian(j),
                 Err(e) if e.is_physics_failure() => {
-                    record.blow_up = Some(format!("oracle probe: {e}"));
+                    let reason = format!("oracle probe: {e}");
+                    task.fail(t, reason.clone());
+                    record.blow_up = Some(reason);
                     break;
                 }
                 Err(e) => return Err(e.into()),
             }
         }
+        let objective = task.objective().expect("observed above").clone();
         let (features, feature_velocities) = eyes.look(&world);
         let poses = world.gripper_poses();
         let obs = Observation {
@@ -389,21 +384,14 @@ pub fn run_one(
             locked: &locked,
             gripper_wrenches: &world.gripper_wrenches(),
         };
-        let goal = Goal {
-            feature,
-            position: desired,
-            velocity: desired_velocity,
-        };
         let clock = Instant::now();
-        let controller = driver.controller_mut();
-        match &shape_goal {
-            Some(shape) => controller.command_shape(&obs, shape, &mut command),
-            None => controller.command(&obs, &goal, &mut command),
-        }
-        .map_err(|e: ControlError| BenchmarkError::Control {
-            run: index,
-            source: e,
-        })?;
+        driver
+            .controller_mut()
+            .pursue(&obs, &objective, &mut command)
+            .map_err(|e: ControlError| BenchmarkError::Control {
+                run: index,
+                source: e,
+            })?;
         controller_seconds += clock.elapsed().as_secs_f64();
         if let Some(e) = driver.controller().model_error() {
             model_sq += e * e;
@@ -413,21 +401,17 @@ pub fn run_one(
         match world.step_command(&command) {
             Ok(applied) => last_command.copy_from_slice(applied),
             Err(e) if e.is_physics_failure() => {
+                task.fail(world.time(), e.to_string());
                 record.blow_up = Some(e.to_string());
                 break;
             }
             Err(e) => return Err(e.into()),
         };
     }
-    record.success = record.blow_up.is_none()
-        && match goalpost {
-            Goalpost::Point(_) | Goalpost::Shape(_) => record.time_to_goal_s.is_some(),
-            Goalpost::Path(_) => record.final_error_m < tolerance_m,
-        };
-    if let Goalpost::Path(_) = goalpost {
-        // A path starts where the feature is: "time to goal" means nothing there.
-        record.time_to_goal_s = None;
-    }
+    record.success = task.succeeded();
+    record.lost = matches!(task.end(), Some(TaskEnd::Lost | TaskEnd::Stalled));
+    // A path starts where the feature is: "time to goal" means nothing there.
+    record.time_to_goal_s = if reaches { task.first_within() } else { None };
     record.sim_seconds = world.time();
     record.stalled_s = world.time_at_limit().into_iter().fold(0.0, f64::max);
     record.ended_stalled = world.stalled_in_period();
@@ -437,5 +421,5 @@ pub fn run_one(
     if let Goalpost::Path(_) = goalpost {
         record.rms_tracking_error_m = Some((track_sq / (steps + 1) as f64).sqrt());
     }
-    Ok(record)
+    Ok((record, task))
 }

@@ -8,6 +8,7 @@ mod common;
 
 mod benchmark;
 mod embedding;
+mod one_task_definition;
 mod online_update;
 mod singular_jacobian;
 mod task_cylinder_path;

@@ -26,5 +26,5 @@ fn the_update_routes_the_cable_around_both_pegs() {
     let wanted: Vec<(usize, Side)> = s.route.iter().map(|p| (p.obstacle, p.wanted)).collect();
     assert_eq!(wanted, [(1, Side::Left), (2, Side::Right)]);
     assert_eq!(s.routed, Some(true), "{:?}", s.route);
-    assert!(s.succeeded(scene.task.as_ref().unwrap().tolerance.get() as f64));
+    assert!(s.succeeded(), "{:?}", s.ended);
 }

@@ -20,10 +20,12 @@
 //! | [`sim`] | the Rapier rod, obstacles, features, command limits, the stepping core, a headless world | `common`, `scene`, Rapier |
 //! | [`learn`] | the RBFN, its training and evaluation, data set and model files | `common`, `scene` |
 //! | [`control`] | the [`control::Controller`] trait, observations, goals, the adaptive controller | `common`, `scene`, `learn` |
+//! | [`task`] | a task's goal, verdict and record: the one definition of success | `common`, `scene`, `control` |
 //! | [`collect`] | open-loop data collection in simulation | `common`, `scene`, `sim`, `learn` |
+//! | [`episode`] | a task scene's episode: world, task runtime, reward (the environments' core) | `common`, `scene`, `sim`, `control`, `task` |
 //! | [`plugin`] | a DLO and a controller inside someone else's Rapier world | all of the above |
 //!
-//! `learn` and `control` never import Rapier; `sim` never imports `learn` or `control`.
+//! `learn`, `control` and `task` never import Rapier; `sim` never imports `learn` or `control`.
 //! The experiment harness is another crate, so nothing here can import it.
 //!
 //! ## Rapier
@@ -64,10 +66,12 @@
 pub mod collect;
 pub mod common;
 pub mod control;
+pub mod episode;
 pub mod learn;
 pub mod plugin;
 pub mod scene;
 pub mod sim;
+pub mod task;
 
 pub use common::Feature;
 pub use scene::{Scene, SceneError};

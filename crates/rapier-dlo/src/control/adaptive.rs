@@ -60,15 +60,23 @@ impl AdaptiveParams {
     /// ```
     pub fn from_spec(spec: &ControllerSpec, online_update: bool) -> AdaptiveParams {
         AdaptiveParams {
-            kp: spec.kp.get() as f64,
-            l_gain: spec.l_gain.get() as f64,
-            lambda: spec.lambda.get() as f64,
+            kp: decimal(spec.kp.get()),
+            l_gain: decimal(spec.l_gain.get()),
+            lambda: decimal(spec.lambda.get()),
             online_update,
-            truncation: spec.truncation.get() as f64,
-            max_feature_speed: spec.max_feature_speed.get() as f64,
+            truncation: decimal(spec.truncation.get()),
+            max_feature_speed: decimal(spec.max_feature_speed.get()),
             update_law: spec.update_law,
         }
     }
+}
+
+/// A scene's number as the decimal it was written as: `0.2` stored as an `f32` widens to the
+/// `f64` 0.2, not to 0.20000000298. So a scene's gains and the defaults, or a benchmark's
+/// `f64` gains, are the same numbers.
+fn decimal(x: f32) -> f64 {
+    // `f32`'s `Display` is the shortest decimal that reads back as `x`, so this never fails.
+    x.to_string().parse().unwrap_or(x as f64)
 }
 
 impl Default for AdaptiveParams {
@@ -505,6 +513,17 @@ impl Controller for AdaptiveController {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_default_scene_section_gives_the_default_parameters_exactly() {
+        let from_scene = AdaptiveParams::from_spec(&ControllerSpec::default(), true);
+        assert_eq!(from_scene, AdaptiveParams::default());
+        let spec = ControllerSpec {
+            kp: crate::scene::Positive::lit(0.7),
+            ..ControllerSpec::default()
+        };
+        assert_eq!(AdaptiveParams::from_spec(&spec, false).kp, 0.7);
+    }
 
     #[test]
     fn fast_activations_match_the_model() {

@@ -193,6 +193,62 @@ impl ShapeGoal {
     }
 }
 
+/// What a controller pursues at a control step: one feature's [`Goal`] or a [`ShapeGoal`].
+/// The one goal type of a task ([`crate::task::TaskRuntime::objective`]) and of the plugin.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Objective {
+    /// One feature at a (possibly moving) point.
+    Point(Goal),
+    /// Several features at their points at once.
+    Shape(ShapeGoal),
+}
+
+impl Objective {
+    /// The error of `features` (`3 m` positions) against the objective: the distance of the
+    /// goal's feature from its point, or for a shape the largest of its features', m, computed
+    /// in `f64` from the `f32` difference; `None` if a feature is missing.
+    pub fn error(&self, features: &[f32]) -> Option<f64> {
+        let distance = |f: Feature, p: Vec3| {
+            let y = features.get(3 * f.index()..3 * f.index() + 3)?;
+            Some((Vec3::new(y[0], y[1], y[2]) - p).as_dvec3().length())
+        };
+        match self {
+            Objective::Point(goal) => distance(goal.feature, goal.position),
+            Objective::Shape(shape) => {
+                let mut worst = 0.0f64;
+                for (f, p) in shape.features.iter().zip(&shape.positions) {
+                    worst = worst.max(distance(*f, *p)?);
+                }
+                Some(worst)
+            }
+        }
+    }
+
+    /// The features the objective is about, in its order.
+    pub fn features(&self) -> Vec<Feature> {
+        match self {
+            Objective::Point(goal) => vec![goal.feature],
+            Objective::Shape(shape) => shape.features.clone(),
+        }
+    }
+
+    /// The objective's points now, in the order of [`Objective::features`].
+    pub fn positions(&self) -> Vec<Vec3> {
+        match self {
+            Objective::Point(goal) => vec![goal.position],
+            Objective::Shape(shape) => shape.positions.clone(),
+        }
+    }
+
+    /// The desired velocity of a point goal (a path's); zero for a shape.
+    pub fn velocity(&self) -> Vec3 {
+        match self {
+            Objective::Point(goal) => goal.velocity,
+            Objective::Shape(_) => Vec3::ZERO,
+        }
+    }
+}
+
 /// An error of a controller.
 #[derive(Debug, thiserror::Error)]
 pub enum ControlError {
@@ -264,6 +320,23 @@ pub trait Controller {
             controller: self.name().to_string(),
             what: "shape goals",
         })
+    }
+
+    /// Writes the command for `objective`: [`Controller::command`] for a point goal,
+    /// [`Controller::command_shape`] for a shape.
+    ///
+    /// # Errors
+    /// As the method it calls.
+    fn pursue(
+        &mut self,
+        obs: &Observation<'_>,
+        objective: &Objective,
+        command: &mut [f32],
+    ) -> Result<(), ControlError> {
+        match objective {
+            Objective::Point(goal) => self.command(obs, goal, command),
+            Objective::Shape(goal) => self.command_shape(obs, goal, command),
+        }
     }
 
     /// The norm of the last model error `e_w = y_dot - J_hat r_dot` (eq. 8), if the controller

@@ -364,6 +364,19 @@ impl DloWorld {
         out
     }
 
+    /// `points` points (at least 2) evenly spaced along the rod's centre line now, from its
+    /// first end: what a task's route is checked on ([`crate::task::TaskRuntime::observe`]).
+    pub fn centre_line(&self, points: usize) -> Vec<Vector> {
+        let length = self.dlo().constants().length;
+        let last = points.max(2) - 1;
+        (0..=last)
+            .map(|k| {
+                self.dlo()
+                    .point_at(&self.physics.bodies, length * k as f32 / last as f32)
+            })
+            .collect()
+    }
+
     /// Feature velocities as one flat `3 m` array.
     pub fn flat_feature_velocities(&self) -> &[f32] {
         self.stepper.features().flat_velocities()
