@@ -391,7 +391,7 @@ fn shape_goal(scene: &Scene, features: &[Vec3]) -> Vec<(Vec3, Vec3)> {
 /// A run's log as animation frames, one every [`ANIMATION_FRAME_SECONDS`].
 fn animation_frames(scene: &Scene, run: &TaskRun) -> Vec<Moment> {
     let link_length = scene.dlo.length.get() / scene.dlo.links.get() as f32;
-    let period = 1.0 / scene.control_rate_hz.get();
+    let period = scene.control_period();
     let every = ((ANIMATION_FRAME_SECONDS / period).round() as usize).max(1);
     // Where each nail went: the nailed target's feature in the first row after its time.
     let nailed_features: Vec<usize> = match task_of(scene).map(|t| &t.kind) {

@@ -221,10 +221,10 @@ pub fn run_to_dir(
     let mut write_error = None;
     let (mut line, mut links_line) = (String::new(), String::new());
     // Six shapes over the run for the sequence figure, and the gripper's whole path.
-    let periods = (scene.duration.get() * scene.control_rate_hz.get()).round() as u64;
+    let period = scene.control_period();
+    let periods = (scene.duration.get() / period).round() as u64;
     let every = (periods / 5).max(1);
-    let frame_every =
-        ((ANIMATION_FRAME_SECONDS * scene.control_rate_hz.get()).round() as u64).max(1);
+    let frame_every = ((ANIMATION_FRAME_SECONDS / period).round() as u64).max(1);
     let (mut shapes, mut frames, mut gripper, mut sample) =
         (Vec::new(), Vec::new(), Vec::new(), 0u64);
     let summary = run_scripted(scene, options, |w| {

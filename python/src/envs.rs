@@ -399,7 +399,7 @@ impl PyTaskEnv {
     /// The control period, s.
     #[getter]
     fn control_period(&self) -> f64 {
-        1.0 / self.env.base_scene().control_rate_hz.get() as f64
+        self.env.base_scene().control_period() as f64
     }
 
     /// The scene of the current episode (the drawn rope).

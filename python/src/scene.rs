@@ -139,7 +139,7 @@ impl PyScene {
     /// The control period, s.
     #[getter]
     fn control_period(&self) -> f32 {
-        1.0 / self.inner.control_rate_hz.get()
+        self.inner.control_period()
     }
 
     /// The task's name, or None for a scene without a task.

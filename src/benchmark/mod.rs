@@ -299,7 +299,7 @@ impl BenchmarkSpec {
 }
 
 /// A goal of one run: a fixed point, a path of `(time s, position)` waypoints, or a desired
-/// shape of every feature.
+/// shape of every feature. A run judges it as the task [`Goalpost::task_kind`] states.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Goalpost {
     /// A fixed target.
@@ -311,19 +311,6 @@ pub enum Goalpost {
 }
 
 impl Goalpost {
-    /// The desired position and velocity at `t` (of the last feature, for a shape).
-    pub fn at(&self, t: f64) -> (Vec3, Vec3) {
-        match self {
-            Goalpost::Point(p) => (*p, Vec3::ZERO),
-            Goalpost::Shape(s) => (s.last().copied().unwrap_or(Vec3::ZERO), Vec3::ZERO),
-            Goalpost::Path(w) => {
-                let as_scene: Vec<(f32, [f32; 3])> =
-                    w.iter().map(|(t, p)| (*t, p.to_array())).collect();
-                rapier_dlo::task::path_goal(&as_scene, t)
-            }
-        }
-    }
-
     /// The task of this goal for `feature` (a shape's targets are every feature in order), as
     /// a scene would state it: what the benchmark's task runtime judges.
     pub fn task_kind(&self, feature: Feature) -> TaskKind {

@@ -54,7 +54,7 @@
 //! ```
 
 use crate::common::Feature;
-use crate::control::{ControlError, Controller, Goal, Observation, ShapeGoal};
+use crate::control::{ControlError, Controller, Goal, Objective, Observation, ShapeGoal};
 use crate::scene::{FeatureSpec, InvariantSpec, Scene};
 use crate::sim::{
     CommandLimits, ControlledGripper, Dlo, DloStepper, InvariantMonitor, SimError, scene_grippers,
@@ -155,13 +155,7 @@ impl<C: Controller> DloPluginBuilder<C> {
 pub struct DloPlugin<C> {
     stepper: DloStepper,
     controller: C,
-    goal: Option<PluginGoal>,
-}
-
-/// What the plugin's controller pursues.
-enum PluginGoal {
-    Point(Goal),
-    Shape(ShapeGoal),
+    goal: Option<Objective>,
 }
 
 impl<C: Controller> DloPlugin<C> {
@@ -179,12 +173,23 @@ impl<C: Controller> DloPlugin<C> {
 
     /// Sets what the controller should achieve; without a goal the gripper stays still.
     pub fn set_goal(&mut self, goal: Goal) {
-        self.goal = Some(PluginGoal::Point(goal));
+        self.goal = Some(Objective::Point(goal));
     }
 
     /// Sets a desired shape (several features at once) for the controller to achieve.
     pub fn set_shape_goal(&mut self, goal: ShapeGoal) {
-        self.goal = Some(PluginGoal::Shape(goal));
+        self.goal = Some(Objective::Shape(goal));
+    }
+
+    /// Sets what the controller should achieve, of either kind (e.g. a task runtime's
+    /// [`crate::task::TaskRuntime::objective`]).
+    pub fn set_objective(&mut self, objective: Objective) {
+        self.goal = Some(objective);
+    }
+
+    /// The current objective, of either kind.
+    pub fn objective(&self) -> Option<&Objective> {
+        self.goal.as_ref()
     }
 
     /// Drops the goal: the gripper stops at the next control step.
@@ -195,7 +200,7 @@ impl<C: Controller> DloPlugin<C> {
     /// The current goal, if it is one feature's.
     pub fn goal(&self) -> Option<&Goal> {
         match &self.goal {
-            Some(PluginGoal::Point(goal)) => Some(goal),
+            Some(Objective::Point(goal)) => Some(goal),
             _ => None,
         }
     }
@@ -203,7 +208,7 @@ impl<C: Controller> DloPlugin<C> {
     /// The current goal, if it is a shape.
     pub fn shape_goal(&self) -> Option<&ShapeGoal> {
         match &self.goal {
-            Some(PluginGoal::Shape(goal)) => Some(goal),
+            Some(Objective::Shape(goal)) => Some(goal),
             _ => None,
         }
     }
@@ -245,10 +250,7 @@ impl<C: Controller> DloPlugin<C> {
                 locked: &self.stepper.locked(),
                 gripper_wrenches: &wrenches,
             };
-            match goal {
-                PluginGoal::Point(goal) => self.controller.command(&obs, goal, &mut u)?,
-                PluginGoal::Shape(goal) => self.controller.command_shape(&obs, goal, &mut u)?,
-            }
+            self.controller.pursue(&obs, goal, &mut u)?;
         }
         Ok(Some(self.stepper.apply_command(bodies, &u)?.to_vec()))
     }
@@ -256,13 +258,8 @@ impl<C: Controller> DloPlugin<C> {
     /// Distance of the goal's feature from the goal position at the last control step (for
     /// a shape, the largest of its features'), m.
     pub fn error(&self) -> Option<f32> {
-        match self.goal.as_ref()? {
-            PluginGoal::Point(goal) => {
-                let p = self.feature(goal.feature)?;
-                Some((p - goal.position).length())
-            }
-            PluginGoal::Shape(goal) => goal.error(self.stepper.features().flat_positions()),
-        }
+        let features = self.stepper.features().flat_positions();
+        Some(self.goal.as_ref()?.error(features)? as f32)
     }
 
     /// The position of `feature` at the last control step.

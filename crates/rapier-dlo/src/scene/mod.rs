@@ -155,12 +155,12 @@ impl Scene {
         self.grippers().iter().map(|(_, g)| g.kind).collect()
     }
 
-    /// Control periods in the task's duration, rounded to the nearest (halves away from
-    /// zero): where a task run ends and an environment truncates its episode. `None` for a
-    /// scene without a task.
+    /// Control periods ([`Scene::control_period`]) in the task's duration, rounded to the
+    /// nearest (halves away from zero): where a task run ends and an environment truncates
+    /// its episode. `None` for a scene without a task.
     pub fn task_control_steps(&self) -> Option<usize> {
         let task = self.task.as_ref()?;
-        let periods = task.duration.get() as f64 * self.control_rate_hz.get() as f64;
+        let periods = task.duration.get() as f64 / self.control_period() as f64;
         Some(periods.round() as usize)
     }
 
