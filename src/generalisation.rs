@@ -11,7 +11,6 @@
 //! candidate carried to the summary is chosen on validation ropes, which are not the test
 //! ropes. Drives [`rapier_dlo::collect`] and [`rapier_dlo::learn`] only.
 
-use super::benchmark::{BenchmarkError, RopeChange};
 use super::intervals::Interval;
 use rapier_dlo::collect::{CollectError, collect};
 use rapier_dlo::common::Feature;
@@ -19,7 +18,7 @@ use rapier_dlo::learn::eval::{ConstantJacobian, DiminishingRigidity, JacobianMod
 use rapier_dlo::learn::rbfn::ModelError;
 use rapier_dlo::learn::train::{TrainError, train};
 use rapier_dlo::learn::{Dataset, InputRepresentation};
-use rapier_dlo::scene::{Count, PriorKind, Scene};
+use rapier_dlo::scene::{Count, PriorKind, RopeChange, RopeChangeError, Scene};
 use rapier_dlo::sim::RunOptions;
 use serde::Serialize;
 
@@ -32,7 +31,7 @@ pub enum GeneralisationError {
         /// The variant.
         name: String,
         /// Why.
-        source: BenchmarkError,
+        source: RopeChangeError,
     },
     /// Collecting a rope's data failed.
     #[error("collecting on rope {name}: {source}")]

@@ -41,8 +41,9 @@ Episodes differ by their seed: ``goal_offset=((-0.03, 0.03),) * 3`` moves the ta
 (all its points together, so a shape or a path keeps its form) by an offset drawn per episode,
 and the registered environments draw one (see ``GOAL_OFFSETS``); ``reset(seed=...)`` is
 reproducible bit for bit. ``randomize={"dlo.length": (0.4, 0.6), ...}``
-(dotted paths of :meth:`Scene.to_dict`, uniform ranges) draws a new rope each episode from the
-episode's seed; ``reset(options={"randomize": {...}})`` replaces the ranges.
+(dotted paths of :meth:`Scene.to_dict`, uniform ranges; ``"rope.length"``, ``"rope.stiffness"``,
+``"rope.mass"`` and ``"rope.damping"`` change the rope as the benchmark's variants do) draws a
+new rope each episode from the episode's seed; ``reset(options={"randomize": {...}})`` replaces the ranges.
 ``render_mode="rgb_array"`` renders with the crate's headless perspective renderer. An
 environment pickles as its constructor's arguments (``gymnasium.utils.EzPickle``): it is
 unpickled unreset, for subprocess vector environments and Ray workers to build their own.

@@ -3,12 +3,38 @@
 //! A range names its field by the dotted path of the scene's dict (`"dlo.length"`,
 //! `"dlo.mass.Total"`, `"dlo.stiffness.Rigidities.bending"`; a number indexes a list, as in
 //! the goal's `"task.kind.FixedTarget.position.0"`), so anything a scene file can say can be
-//! varied, the task's goal included, and the drawn scene is validated as a file is. Fields are drawn in the
-//! order of their paths from the episode's seeded generator, so a seed gives the same ropes.
+//! varied, the task's goal included, and the drawn scene is validated as a file is.
+//!
+//! The rope as a whole changes through `"rope.length"` (m) and the factors `"rope.stiffness"`,
+//! `"rope.mass"` and `"rope.damping"`: the library's [`RopeChange`], the benchmark's own
+//! perturbation, so a drawn length scales the workspaces with the rope and a stiffness factor
+//! applies to the rigidities or the moduli, whichever the scene gives. The field paths are set
+//! first, then the rope change is applied to the result.
+//!
+//! Fields are drawn in the order of their paths from the episode's seeded generator, so a seed
+//! gives the same ropes.
 
 use rapier_dlo::common::rng::Rng;
-use rapier_dlo::scene::Scene;
+use rapier_dlo::scene::{RopeChange, Scene};
 use serde_json::Value;
+
+/// How a drawn value sets a field of a [`RopeChange`].
+type SetRope = fn(&mut RopeChange, f32);
+
+/// The keys of a [`RopeChange`], with how a drawn value sets it.
+const ROPE_KEYS: [(&str, SetRope); 4] = [
+    ("rope.damping", |c, v| c.damping = v),
+    ("rope.length", |c, v| c.length = Some(v)),
+    ("rope.mass", |c, v| c.mass = v),
+    ("rope.stiffness", |c, v| c.stiffness = v),
+];
+
+fn rope_key(path: &str) -> Option<SetRope> {
+    ROPE_KEYS
+        .iter()
+        .find(|(k, _)| *k == path)
+        .map(|(_, set)| *set)
+}
 
 /// Uniform ranges on numeric scene fields.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -52,6 +78,17 @@ impl Randomization {
                     "randomize[{path:?}]: ({low}, {high}) is not a finite range with low <= high"
                 ));
             }
+            if path.starts_with("rope.") {
+                if rope_key(&path).is_none() {
+                    let known: Vec<&str> = ROPE_KEYS.iter().map(|(k, _)| *k).collect();
+                    return Err(format!(
+                        "randomize[{path:?}]: not a change of the rope; known: {}",
+                        known.join(", ")
+                    ));
+                }
+                ranges.push((path, low, high));
+                continue;
+            }
             match field(&mut scene, &path) {
                 Some(v) if v.is_number() => {}
                 Some(v) => {
@@ -88,8 +125,13 @@ impl Randomization {
             return Ok(base.clone());
         }
         let mut value = serde_json::to_value(base).map_err(|e| e.to_string())?;
+        let mut rope = RopeChange::NONE;
         for (path, low, high) in &self.ranges {
             let drawn = rng.range(*low, *high);
+            if let Some(set) = rope_key(path) {
+                set(&mut rope, drawn as f32);
+                continue;
+            }
             let slot = field(&mut value, path).expect("checked in parse");
             *slot = serde_json::Number::from_f64(drawn)
                 .map(Value::Number)
@@ -100,6 +142,7 @@ impl Randomization {
         scene
             .validate()
             .map_err(|e| format!("randomized scene: {e}"))?;
-        Ok(scene)
+        rope.scene(&scene)
+            .map_err(|e| format!("randomized scene: {e}"))
     }
 }

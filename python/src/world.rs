@@ -22,8 +22,10 @@ use serde::Serialize;
 /// naming the step; the world must then be `reset()`.
 ///
 /// `randomize` (a dict of `"field.path": (low, high)` over the scene's numeric fields, e.g.
-/// `{"dlo.length": (0.4, 0.6)}`) draws a new rope at each `reset(seed)`. Without it the
-/// simulation is deterministic and `seed` changes nothing.
+/// `{"dlo.length": (0.4, 0.6)}`; or the rope as a whole, as the benchmark's variants change it,
+/// `"rope.length"` in m and the factors `"rope.stiffness"`, `"rope.mass"`, `"rope.damping"`)
+/// draws a new rope at each `reset(seed)`. Without it the simulation is deterministic and `seed`
+/// changes nothing.
 #[pyclass(name = "World", module = "rapier_dlo._native")]
 pub struct PyWorld {
     base: Scene,

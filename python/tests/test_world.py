@@ -121,6 +121,24 @@ def test_resets_rebuild_the_same_world_and_randomized_ropes_follow_their_seed(ta
         rd.World(task1_scene, randomize={"dlo.length": (0.55, 0.45)})
 
 
+def test_a_drawn_rope_change_is_the_benchmarks_own_and_scales_the_workspaces(task1_scene):
+    base = task1_scene.to_dict()
+    world = rd.World(task1_scene, randomize={"rope.length": (0.4, 0.4), "rope.stiffness": (0.25, 0.25)}, seed=1)
+    drawn = world.scene.to_dict()
+    assert drawn["dlo"]["length"] == pytest.approx(0.4)
+    ratio = 0.4 / base["dlo"]["length"]
+    fixed = base["dlo"]["fixed_end"]
+    for axis in range(3):
+        want = fixed[axis] + (base["collect"]["workspace"]["max"][axis] - fixed[axis]) * ratio
+        assert drawn["collect"]["workspace"]["max"][axis] == pytest.approx(want, abs=1e-6)
+    bending = base["dlo"]["stiffness"]["Rigidities"]["bending"]
+    assert drawn["dlo"]["stiffness"]["Rigidities"]["bending"] == pytest.approx(0.25 * bending)
+    with pytest.raises(ValueError, match="rope.mass"):
+        rd.World(task1_scene, randomize={"rope.weight": (1.0, 2.0)})
+    with pytest.raises(ValueError, match="`mass` = 0"):
+        rd.World(task1_scene, randomize={"rope.mass": (0.0, 0.0)})
+
+
 def test_invariants_report_now_worst_and_tolerances(world):
     inv = world.invariants()
     assert set(inv) == {"now", "worst", "tolerances"}

@@ -30,7 +30,7 @@ pub use runs::{
     BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one,
     run_one_traced,
 };
-pub use variants::{Camera, ControllerKind, RopeChange, Variant};
+pub use variants::{Camera, ControllerKind, Variant};
 
 use glam::Vec3;
 use rapier_dlo::collect::{CollectError, collect};
@@ -41,7 +41,7 @@ use rapier_dlo::common::rng::derive_seed;
 use rapier_dlo::control::ControlError;
 use rapier_dlo::learn::rbfn::{ModelError, Rbfn};
 use rapier_dlo::learn::train::{TrainError, train};
-use rapier_dlo::scene::{InputRepresentation, PriorKind, Scene, SceneError, TaskKind, ValueError};
+use rapier_dlo::scene::{InputRepresentation, PriorKind, RopeChangeError, Scene, TaskKind};
 use rapier_dlo::sim::RunOptions;
 use rapier_dlo::sim::SimError;
 use rayon::prelude::*;
@@ -74,10 +74,7 @@ pub enum BenchmarkError {
     Shard(String),
     /// A variant's rope is invalid.
     #[error("variant rope: {0}")]
-    Scene(#[source] Box<SceneError>),
-    /// A scaled value is out of range.
-    #[error("variant value: {0}")]
-    Value(#[from] ValueError),
+    Rope(#[from] RopeChangeError),
     /// Too few reachable targets came out of the open-loop motion.
     #[error("variant `{variant}`: only {found} of {wanted} targets far enough from the start")]
     Targets {

@@ -2,80 +2,7 @@
 
 use super::BenchmarkError;
 use rapier_dlo::common::Feature;
-use rapier_dlo::scene::{
-    Aabb, InputRepresentation, Mass, NonNegative, Positive, PriorKind, Scene, Stiffness,
-};
-
-/// How a variant's rope differs from the one the offline model was trained on.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RopeChange {
-    /// Factor on the bending and twisting stiffness.
-    pub stiffness: f32,
-    /// The rope's length, m (`None`: the nominal length). Features are re-spaced along it and
-    /// every workspace is scaled about the fixed end by the length ratio.
-    pub length: Option<f32>,
-    /// Factor on the mass.
-    pub mass: f32,
-    /// Factor on the damping time.
-    pub damping: f32,
-}
-
-impl RopeChange {
-    /// The base scene with this rope. The result is validated.
-    ///
-    /// # Errors
-    /// [`BenchmarkError::Scene`] if the changed rope is invalid.
-    pub fn scene(&self, base: &Scene) -> Result<Scene, BenchmarkError> {
-        let mut scene = base.clone();
-        let r = *self;
-        let dlo = &mut scene.dlo;
-        let scaled = |v: Positive, f: f32| Positive::new(v.get() * f);
-        dlo.stiffness = match dlo.stiffness {
-            Stiffness::Rigidities { bending, twisting } => Stiffness::Rigidities {
-                bending: scaled(bending, r.stiffness)?,
-                twisting: scaled(twisting, r.stiffness)?,
-            },
-            Stiffness::Moduli { young, shear } => Stiffness::Moduli {
-                young: scaled(young, r.stiffness)?,
-                shear: scaled(shear, r.stiffness)?,
-            },
-        };
-        dlo.mass = match dlo.mass {
-            Mass::Total(m) => Mass::Total(scaled(m, r.mass)?),
-            Mass::LinearDensity(rho) => Mass::LinearDensity(scaled(rho, r.mass)?),
-        };
-        dlo.damping_time = NonNegative::new(dlo.damping_time.get() * r.damping)?;
-        if let Some(length) = r.length {
-            let ratio = length / dlo.length.get();
-            dlo.length = Positive::new(length)?;
-            let fixed = dlo.fixed_end;
-            scene.collect.workspace = scale_about(scene.collect.workspace, fixed, ratio);
-            scene.collect.near_workspace = scene
-                .collect
-                .near_workspace
-                .map(|w| scale_about(w, fixed, ratio));
-            for g in scene
-                .gripper
-                .iter_mut()
-                .chain(scene.near_gripper.iter_mut())
-            {
-                g.workspace = g.workspace.map(|w| scale_about(w, fixed, ratio));
-            }
-        }
-        scene
-            .validate()
-            .map_err(|e| BenchmarkError::Scene(Box::new(e)))?;
-        Ok(scene)
-    }
-
-    /// No change: the nominal rope.
-    pub const NONE: RopeChange = RopeChange {
-        stiffness: 1.0,
-        length: None,
-        mass: 1.0,
-        damping: 1.0,
-    };
-}
+use rapier_dlo::scene::{InputRepresentation, PriorKind, RopeChange, Scene};
 
 /// What a camera gives a real robot instead of exact feature positions.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -196,7 +123,7 @@ impl Variant {
 
     /// Whether only the offline model differs from the nominal rope's conditions.
     pub fn differs_only_in_model(&self) -> bool {
-        self.rope == RopeChange::NONE
+        self.rope.is_none()
             && self.nail_midpoint_at_s.is_none()
             && self.camera.is_none()
             && self.feature == FIFTH
@@ -220,17 +147,9 @@ impl Variant {
     /// The base scene with this variant's rope. The result is validated.
     ///
     /// # Errors
-    /// [`BenchmarkError::Scene`] if the changed rope is invalid.
+    /// [`BenchmarkError::Rope`] if the changed rope is invalid.
     pub fn scene(&self, base: &Scene) -> Result<Scene, BenchmarkError> {
-        self.rope.scene(base)
-    }
-}
-
-/// `b` scaled by `ratio` about `fixed`.
-fn scale_about(b: Aabb, fixed: [f32; 3], ratio: f32) -> Aabb {
-    Aabb {
-        min: std::array::from_fn(|i| fixed[i] + (b.min[i] - fixed[i]) * ratio),
-        max: std::array::from_fn(|i| fixed[i] + (b.max[i] - fixed[i]) * ratio),
+        Ok(self.rope.scene(base)?)
     }
 }
 

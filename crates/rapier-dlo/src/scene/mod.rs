@@ -29,6 +29,7 @@ mod motion;
 mod obstacle;
 mod physics;
 mod provenance;
+mod rope_change;
 mod task;
 mod validate;
 mod values;
@@ -47,6 +48,7 @@ pub use physics::{
     DEFAULT_MULTIBODY_LINKS, MultibodySolver, PhysicsSpec, SpringIntegration, multibody_pieces,
 };
 pub use provenance::Provenance;
+pub use rope_change::{RopeChange, RopeChangeError};
 pub use task::{ControllerSpec, RouteSpec, Side, TaskKind, TaskSpec};
 pub use validate::bounds;
 pub use values::{Aabb, Count, NonNegative, Positive, ValueError, Vec3};
