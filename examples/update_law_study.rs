@@ -16,7 +16,7 @@ use rapier_dlo::Scene;
 use rapier_dlo::control::{AdaptiveController, Controller, Goal, Observation, UpdateLaw};
 use rapier_dlo::scene::TaskKind;
 use rapier_dlo::sim::DloWorld;
-use rapier_dlo_experiments::benchmark::oracle_jacobian;
+use rapier_dlo::sim::oracle_jacobian;
 use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
 use rapier3d::math::Vector;
 

@@ -12,7 +12,6 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rapier_dlo_experiments::render3d::{Moment, render_rgb};
-use rapier_dlo_experiments::tasks::centre_line;
 use rayon::prelude::*;
 
 fn env_error(e: EnvError) -> PyErr {
@@ -123,7 +122,7 @@ pub struct PyTaskEnv {
 
 fn moment(env: &TaskEnv) -> Option<Moment> {
     let world = env.current_world()?;
-    let centre_line = centre_line(world);
+    let centre_line = world.centre_line(rapier_dlo::episode::CENTRE_LINE_POINTS);
     let (features, points, _) = env.goal();
     let y = world.features();
     let pairs: Vec<(Vec3, Vec3)> = features

@@ -129,7 +129,7 @@ pub(crate) fn oracle_array<'py>(
         })
         .collect::<PyResult<Vec<_>>>()?;
     let j = py
-        .detach(|| rapier_dlo_experiments::benchmark::oracle_jacobian(world, &targets))
+        .detach(|| rapier_dlo::sim::oracle_jacobian(world, &targets))
         .map_err(sim_error)?;
     matrix_array(py, &j)
 }

@@ -26,10 +26,7 @@ mod variants;
 
 pub use output::{Cell, Comparison, Summary, merge, read_runs, runs_csv, summarise, write_outputs};
 pub use provenance::{DrawSeeds, ModelFingerprint, RunInfo, Settings};
-pub use runs::{
-    BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, oracle_jacobian, run_one,
-    run_one_traced,
-};
+pub use runs::{BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, run_one, run_one_traced};
 pub use variants::{Camera, ControllerKind, Variant};
 
 use glam::Vec3;

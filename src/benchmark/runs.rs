@@ -3,25 +3,18 @@
 
 use super::variants::{Camera, ControllerKind, Variant};
 use super::{BenchmarkError, Goalpost, RunRecord};
-use glam::Vec3;
-use nalgebra::DMatrix;
+use rapier_dlo::common::GripperKind;
 use rapier_dlo::common::rng::Rng;
-use rapier_dlo::common::{Feature, GripperKind};
 use rapier_dlo::control::{
     AdaptiveController, AdaptiveParams, Broyden, ControlError, Controller, DiminishingRigidity,
     GivenJacobian, Observation, ServoGains, UpdateLaw, WindowedLeastSquares,
 };
 use rapier_dlo::learn::rbfn::Rbfn;
 use rapier_dlo::scene::Scene;
-use rapier_dlo::sim::{DloWorld, SimError};
+use rapier_dlo::sim::{DloWorld, oracle_jacobian};
 use rapier_dlo::task::{GiveUp, TaskEnd, TaskRuntime};
 use std::time::Instant;
 
-/// The gripper speed of the oracle's finite differences, m/s: 1 mm per control period.
-const ORACLE_PROBE_SPEED: f32 = 0.01;
-/// The gripper turn rate of the oracle's finite differences, rad/s: 0.01 rad per control
-/// period, which moves a feature 10 cm from the gripper by the linear probe's 1 mm.
-const ORACLE_PROBE_TURN_RATE: f32 = 0.1;
 /// A fixed-target run is lost, and stops, once the target is this much further from its goal
 /// than at the start (m): no controller here recovers from that within the time limit.
 const LOST_BY_M: f64 = 0.1;
@@ -124,42 +117,6 @@ impl BenchmarkController {
             BenchmarkController::Oracle(c) => c,
         }
     }
-}
-
-/// The true local Jacobian of `targets` by finite differences of the simulation: the stacked
-/// `3 k x n` Jacobian of the `k` target features over the `n` command components. Forks of the
-/// world are moved by a small gripper velocity (or turn rate, for an angular component) along
-/// each component for one control period, against a fork held still (which removes the
-/// rope's own drift).
-///
-/// # Errors
-/// [`SimError`] if a fork blows up.
-pub fn oracle_jacobian(world: &DloWorld, targets: &[Feature]) -> Result<DMatrix<f64>, SimError> {
-    let period = world.control_period() as f64;
-    let n = world.command().len();
-    let moved = |u: &[f32]| -> Result<Vec<Vec3>, SimError> {
-        let mut fork = world.fork();
-        fork.step_command(u)?;
-        Ok(targets.iter().map(|f| fork.features()[f.index()]).collect())
-    };
-    let still = moved(&vec![0.0; n])?;
-    let kinds: Vec<GripperKind> = world.grippers().iter().map(|g| g.kind).collect();
-    let mut j = DMatrix::zeros(3 * targets.len(), n);
-    for c in 0..n {
-        let mut u = vec![0.0; n];
-        u[c] = if rapier_dlo::common::gripper_kinds::is_angular(&kinds, c) {
-            ORACLE_PROBE_TURN_RATE
-        } else {
-            ORACLE_PROBE_SPEED
-        };
-        for (t, (after, before)) in moved(&u)?.iter().zip(&still).enumerate() {
-            let dy = (*after - *before).as_dvec3() / (u[c] as f64 * period);
-            for (a, v) in dy.to_array().into_iter().enumerate() {
-                j[(3 * t + a, c)] = v;
-            }
-        }
-    }
-    Ok(j)
 }
 
 /// What the controller sees: exact features, or a camera's noisy and late ones.

@@ -433,7 +433,7 @@ fn the_classic_estimators_servo_a_dual_arm_shape_on_its_stacked_jacobian() {
 fn the_oracle_jacobian_of_two_six_dof_grippers_predicts_a_small_motion() {
     use rapier_dlo::common::Feature;
     use rapier_dlo::sim::DloWorld;
-    use rapier_dlo_experiments::benchmark::oracle_jacobian;
+    use rapier_dlo::sim::oracle_jacobian;
     let scene = common::shipped_scene("dual_arm_shape.ron");
     let world = DloWorld::new(&scene).unwrap();
     let targets = [Feature::from_index(2), Feature::from_index(7)];

@@ -15,6 +15,7 @@
 //! - [`InvariantMonitor`]: joint and weld gaps, weld angle, nail drift, link speeds.
 //! - [`DloWorld`]: a headless world around the core, stepped at the control rate.
 //! - [`Script`]: open-loop gripper scripts.
+//! - [`oracle_jacobian`]: the simulation's own local Jacobian, by finite differences.
 
 mod error;
 mod features;
@@ -22,6 +23,7 @@ pub mod grippers;
 mod invariants;
 mod limits;
 mod obstacles;
+mod oracle;
 pub mod rod;
 mod script;
 mod stepper;
@@ -36,6 +38,7 @@ pub use obstacles::{
     ObstacleError, ObstacleHandle, SceneObstacles, add_obstacle, obstacle_collider, obstacle_frame,
     obstacle_shape, obstacle_surface, rotation_of,
 };
+pub use oracle::{PROBE_SPEED, PROBE_TURN_RATE, oracle_jacobian};
 pub use rod::{
     DEFAULT_DLO_GROUP, Dlo, DloBuilder, DloError, NailId, RapierSets, RodConstants, substep_length,
 };
