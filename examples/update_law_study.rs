@@ -13,7 +13,7 @@ mod support;
 
 use nalgebra::DVector;
 use rapier_dlo::Scene;
-use rapier_dlo::control::{AdaptiveController, Controller, Goal, Observation, UpdateLaw};
+use rapier_dlo::control::{AdaptiveController, Controller, Goal, UpdateLaw};
 use rapier_dlo::scene::TaskKind;
 use rapier_dlo::sim::DloWorld;
 use rapier_dlo::sim::oracle_jacobian;
@@ -83,19 +83,10 @@ fn main() -> anyhow::Result<()> {
                 reached = Some(t);
             }
             let true_j = oracle_jacobian(&world, &[feature])?;
-            let poses = world.gripper_poses();
-            let obs = Observation {
-                time: t,
-                period: world.control_period() as f64,
-                features: world.flat_features(),
-                feature_velocities: world.flat_feature_velocities(),
-                last_command: &last.to_array(),
-                gripper_poses: &poses,
-                locked: &world.locked(),
-                gripper_wrenches: &world.gripper_wrenches(),
-            };
+            let last_command = last.to_array();
+            let obs = world.observation(t, &last_command);
             controller.command(&obs, &goal, &mut u)?;
-            let estimate = controller.estimate(world.flat_features(), &poses, feature);
+            let estimate = controller.estimate(world.flat_features(), obs.gripper_poses, feature);
             match world.step_command(&u) {
                 Ok(applied) => last = Vector::from_slice(applied),
                 Err(error) => {

@@ -9,7 +9,7 @@
 use glam::Vec3;
 use rapier_dlo::common::Feature;
 use rapier_dlo::control::{
-    AdaptiveController, AdaptiveParams, ControlError, Controller, Objective, Observation,
+    AdaptiveController, AdaptiveParams, ControlError, Controller, Objective,
 };
 use rapier_dlo::episode::CENTRE_LINE_POINTS;
 use rapier_dlo::learn::rbfn::Rbfn;
@@ -240,7 +240,6 @@ pub fn run_task(
 pub struct TaskRunner {
     task: TaskRuntime,
     period: f64,
-    locked: Vec<bool>,
     /// Which command components are linear velocities, for the command-speed summary.
     linear_blocks: Vec<usize>,
     snapshot_times: Vec<f64>,
@@ -285,7 +284,6 @@ impl TaskRunner {
             log: Vec::with_capacity(task.max_steps() + 1),
             task,
             period: world.control_period() as f64,
-            locked: world.locked(),
             linear_blocks,
             snapshot_times,
             summary: TaskRunSummary {
@@ -397,17 +395,7 @@ impl TaskRunner {
             return Ok(false);
         }
         let objective = self.task.objective().expect("a goal is left").clone();
-        let poses = world.gripper_poses();
-        let obs = Observation {
-            time: t,
-            period: self.period,
-            features: world.flat_features(),
-            feature_velocities: world.flat_feature_velocities(),
-            last_command: &self.last_command,
-            gripper_poses: &poses,
-            locked: &self.locked,
-            gripper_wrenches: &world.gripper_wrenches(),
-        };
+        let obs = world.observation(t, &self.last_command);
         let call = std::time::Instant::now();
         controller.pursue(&obs, &objective, &mut self.command)?;
         self.controller_seconds += call.elapsed().as_secs_f64();

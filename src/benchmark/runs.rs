@@ -250,7 +250,6 @@ pub fn run_one_traced(
         &scene.gripper_kinds(),
     )?;
     let mut eyes = Eyes::new(variant.camera, seed);
-    let locked = world.locked();
     let feature = variant.feature;
     let length = world.dlo().constants().length;
     let duration = match goalpost {
@@ -329,17 +328,12 @@ pub fn run_one_traced(
             }
         }
         let objective = task.objective().expect("observed above").clone();
+        // The camera's features in place of the simulation's exact ones.
         let (features, feature_velocities) = eyes.look(&world);
-        let poses = world.gripper_poses();
         let obs = Observation {
-            time: t,
-            period,
             features,
             feature_velocities,
-            last_command: &last_command,
-            gripper_poses: &poses,
-            locked: &locked,
-            gripper_wrenches: &world.gripper_wrenches(),
+            ..world.observation(t, &last_command)
         };
         let clock = Instant::now();
         driver

@@ -5,7 +5,7 @@
 use crate::common;
 
 use glam::Vec3;
-use rapier_dlo::control::{AdaptiveController, Controller, Observation};
+use rapier_dlo::control::{AdaptiveController, Controller};
 use rapier_dlo::episode::Episode;
 use rapier_dlo::scene::TaskKind;
 use rapier_dlo::task::{TaskEnd, TraceRow};
@@ -22,23 +22,11 @@ fn episode_trace(
     controller: &mut dyn Controller,
 ) -> (Vec<TraceRow>, Option<TaskEnd>) {
     let world = episode.world();
-    let locked = world.locked();
     let mut command = vec![0.0f32; world.command().len()];
     let mut last = command.clone();
     loop {
         let world = episode.world();
-        let poses = world.gripper_poses();
-        let wrenches = world.gripper_wrenches();
-        let obs = Observation {
-            time: world.time(),
-            period: world.control_period() as f64,
-            features: world.flat_features(),
-            feature_velocities: world.flat_feature_velocities(),
-            last_command: &last,
-            gripper_poses: &poses,
-            locked: &locked,
-            gripper_wrenches: &wrenches,
-        };
+        let obs = world.observation(world.time(), &last);
         let objective = episode.task().objective().expect("a goal").clone();
         controller.pursue(&obs, &objective, &mut command).unwrap();
         let outcome = episode.step(&command).unwrap();

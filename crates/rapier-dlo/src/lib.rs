@@ -15,11 +15,11 @@
 //!
 //! | layer | owns | may import |
 //! |---|---|---|
-//! | [`common`] | feature numbering, seeded RNG, progress reports, atomic writes | nothing |
+//! | [`common`] | feature numbering, seeded RNG, progress reports, atomic writes, the [`Observation`](common::Observation) a controller sees | nothing |
 //! | [`scene`] | the RON scene format, defaults, validation | `common` |
-//! | [`sim`] | the Rapier rod, obstacles, features, command limits, the stepping core, a headless world | `common`, `scene`, Rapier |
+//! | [`sim`] | the Rapier rod, obstacles, features, command limits, the stepping core (it builds the controller's observation), a headless world | `common`, `scene`, Rapier |
 //! | [`learn`] | the RBFN, its training and evaluation, data set and model files | `common`, `scene` |
-//! | [`control`] | the [`control::Controller`] trait, observations, goals, the adaptive controller | `common`, `scene`, `learn` |
+//! | [`control`] | the [`control::Controller`] trait, goals, the adaptive controller | `common`, `scene`, `learn` |
 //! | [`task`] | a task's goal, verdict and record: the one definition of success | `common`, `scene`, `control` |
 //! | [`collect`] | open-loop data collection in simulation | `common`, `scene`, `sim`, `learn` |
 //! | [`episode`] | a task scene's episode: world, task runtime, reward (the environments' core) | `common`, `scene`, `sim`, `control`, `task` |

@@ -54,7 +54,7 @@
 //! ```
 
 use crate::common::Feature;
-use crate::control::{ControlError, Controller, Goal, Objective, Observation, ShapeGoal};
+use crate::control::{ControlError, Controller, Goal, Objective, ShapeGoal};
 use crate::scene::{FeatureSpec, InvariantSpec, Scene};
 use crate::sim::{
     CommandLimits, ControlledGripper, Dlo, DloStepper, InvariantMonitor, SimError, scene_grippers,
@@ -236,20 +236,7 @@ impl<C: Controller> DloPlugin<C> {
         self.stepper.read_features(bodies)?;
         let mut u = vec![0.0f32; self.stepper.command().len()];
         if let Some(goal) = &self.goal {
-            let tracker = self.stepper.features();
-            let (mut poses, mut wrenches) = (Vec::new(), Vec::new());
-            self.stepper.gripper_poses(bodies, &mut poses);
-            self.stepper.wrenches(&mut wrenches);
-            let obs = Observation {
-                time,
-                period: self.stepper.control_period() as f64,
-                features: tracker.flat_positions(),
-                feature_velocities: tracker.flat_velocities(),
-                last_command: self.stepper.command(),
-                gripper_poses: &poses,
-                locked: &self.stepper.locked(),
-                gripper_wrenches: &wrenches,
-            };
+            let obs = self.stepper.observation(time, self.stepper.command());
             self.controller.pursue(&obs, goal, &mut u)?;
         }
         Ok(Some(self.stepper.apply_command(bodies, &u)?.to_vec()))

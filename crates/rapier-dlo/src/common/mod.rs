@@ -3,6 +3,7 @@
 //! - [`Feature`]: the one feature numbering (1-based, as in the paper) used everywhere.
 //! - [`GripperKind`]: what a gripper commands (3 or 6 velocity components); [`gripper_kinds`]:
 //!   the sums over a list of them.
+//! - [`Observation`]: what a controller sees at a control step, as the simulation builds it.
 //! - [`rng`]: the seeded generator behind every random choice, so runs are reproducible.
 //! - [`steps_per_control`]: the one rule tying the control rate to the physics step.
 //! - [`progress`]: how long computations report progress (the library never prints).
@@ -16,6 +17,7 @@ pub mod fs;
 mod gripper;
 pub mod gripper_kinds;
 pub mod hash;
+mod observation;
 pub mod progress;
 pub mod rng;
 mod timing;
@@ -23,5 +25,6 @@ mod update_law;
 
 pub use feature::Feature;
 pub use gripper::GripperKind;
+pub use observation::Observation;
 pub use timing::{ControlRateError, steps_per_control};
 pub use update_law::{UpdateLaw, adaptive_defaults};

@@ -37,44 +37,16 @@ pub use adaptive::{AdaptiveController, AdaptiveParams, UpdateLaw};
 pub use baselines::{Broyden, DiminishingRigidity, GivenJacobian, WindowedLeastSquares};
 pub use servo::{ServoGains, masked_pinv, masked_pinv_any, servo_command, servo_command_stacked};
 
+/// What a controller sees at a control step (defined in [`crate::common`]).
+pub use crate::common::Observation;
+
 use crate::common::Feature;
 use crate::learn::rbfn::ModelError;
 use glam::Vec3;
 
-/// What a controller sees at a control step.
-#[derive(Clone, Copy, Debug)]
-pub struct Observation<'a> {
-    /// Time, s.
-    pub time: f64,
-    /// Control period, s.
-    pub period: f64,
-    /// Feature positions, `3 m` values (x1, y1, z1, x2, ...): the shape vector phi.
-    pub features: &'a [f32],
-    /// Feature velocities over the last period, `3 m` values.
-    pub feature_velocities: &'a [f32],
-    /// The command applied over the last period, `n` values.
-    pub last_command: &'a [f32],
-    /// The grippers' poses now (see [`crate::learn::Layout::pose_columns`]): a position per
-    /// gripper, followed by its orientation quaternion for a rotating one.
-    pub gripper_poses: &'a [f32],
-    /// Which of the `n` command components are locked at zero (they are zeroed after the
-    /// controller in any case).
-    pub locked: &'a [bool],
-    /// What each gripper's weld transmitted to the rope in the last physics step: six values
-    /// per gripper in command order, the force (N) then the torque (N m), world axes; the
-    /// rope's tension where it is held. Empty where the source measures none.
-    pub gripper_wrenches: &'a [f32],
-}
-
+/// What a controller checks of an [`Observation`] (the type is the bottom layer's, so the
+/// simulation can build one without importing this layer).
 impl Observation<'_> {
-    /// The position of `feature`, if there is such a feature.
-    pub fn feature(&self, feature: Feature) -> Option<Vec3> {
-        let i = feature.index();
-        self.features
-            .get(3 * i..3 * i + 3)
-            .map(|p| Vec3::new(p[0], p[1], p[2]))
-    }
-
     /// Checks the observation and command buffer as [`Observation::check`] does, and that the
     /// goal's feature is one of the `m`; returns the feature's array index.
     ///

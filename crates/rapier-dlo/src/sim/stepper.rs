@@ -12,7 +12,7 @@
 
 use super::grippers::{self, ControlledGripper, GripperLoad};
 use super::{Dlo, FeatureTracker, InvariantMonitor, SimError, feature_arc_lengths, substep_length};
-use crate::common::{GripperKind, steps_per_control};
+use crate::common::{GripperKind, Observation, steps_per_control};
 use crate::scene::{FeatureSpec, InvariantSpec};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::prelude::{ImpulseJointSet, IntegrationParameters, MultibodyJointSet, RigidBodySet};
@@ -47,6 +47,11 @@ pub struct DloStepper {
     achieved: Vec<f32>,
     /// Whether a gripper stalled since the command was last applied.
     stalled_in_period: bool,
+    /// What an [`Observation`] reads besides the features, as of the last
+    /// [`DloStepper::read_features`]: the grippers' poses and wrenches, and the locked flags.
+    seen_poses: Vec<f32>,
+    seen_wrenches: Vec<f32>,
+    locked: Vec<bool>,
 }
 
 impl DloStepper {
@@ -82,6 +87,9 @@ impl DloStepper {
             period_start: Vec::new(),
             achieved: vec![0.0; n],
             stalled_in_period: false,
+            seen_poses: Vec::new(),
+            seen_wrenches: Vec::new(),
+            locked: grippers.iter().flat_map(|g| g.locked()).collect(),
             grippers,
             monitor: InvariantMonitor::default(),
             slip_limits: slip_limits(&InvariantSpec::default()),
@@ -158,7 +166,32 @@ impl DloStepper {
         if self.tracker.flat_positions().iter().any(|v| !v.is_finite()) {
             return Err(self.non_finite("feature position"));
         }
+        let mut poses = std::mem::take(&mut self.seen_poses);
+        poses.clear();
+        self.gripper_poses(bodies, &mut poses);
+        self.seen_poses = poses;
+        let mut wrenches = std::mem::take(&mut self.seen_wrenches);
+        wrenches.clear();
+        self.wrenches(&mut wrenches);
+        self.seen_wrenches = wrenches;
         Ok(())
+    }
+
+    /// What a controller sees now: the features, their velocities, the grippers' poses and
+    /// wrenches as of the last [`DloStepper::read_features`], the locked axes, and
+    /// `last_command` (the command applied over the last period, as the loop keeps it). The
+    /// one place a loop gets its controller's view of the simulation.
+    pub fn observation<'a>(&'a self, time: f64, last_command: &'a [f32]) -> Observation<'a> {
+        Observation {
+            time,
+            period: self.control_period() as f64,
+            features: self.tracker.flat_positions(),
+            feature_velocities: self.tracker.flat_velocities(),
+            last_command,
+            gripper_poses: &self.seen_poses,
+            locked: &self.locked,
+            gripper_wrenches: &self.seen_wrenches,
+        }
     }
 
     /// Applies `command` (`n` values, see [`super::grippers`]) through each gripper's
@@ -443,8 +476,8 @@ impl DloStepper {
     }
 
     /// The locked flags of all `n` command components.
-    pub fn locked(&self) -> Vec<bool> {
-        self.grippers.iter().flat_map(|g| g.locked()).collect()
+    pub fn locked(&self) -> &[bool] {
+        &self.locked
     }
 }
 

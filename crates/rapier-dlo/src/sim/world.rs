@@ -12,8 +12,8 @@ use super::{
     ControlledGripper, Dlo, DloStepper, GripperLoad, InvariantMonitor, NailId, RapierSets,
     SceneObstacles, SimError, scene_grippers,
 };
-use crate::common::Feature;
 use crate::common::progress::ProgressFn;
+use crate::common::{Feature, Observation};
 use crate::scene::{HeldEnd, Scene, multibody_pieces};
 use rapier3d::math::Vector;
 use rapier3d::prelude::*;
@@ -331,7 +331,13 @@ impl DloWorld {
 
     /// The locked flags of all `n` command components.
     pub fn locked(&self) -> Vec<bool> {
-        self.stepper.locked()
+        self.stepper.locked().to_vec()
+    }
+
+    /// What a controller sees at the last control step ([`DloStepper::observation`]), at time
+    /// `time`, with the loop's `last_command`.
+    pub fn observation<'a>(&'a self, time: f64, last_command: &'a [f32]) -> Observation<'a> {
+        self.stepper.observation(time, last_command)
     }
 
     /// The grippers' poses now, in the order of [`super::grippers`]: a position each, then a
