@@ -7,16 +7,15 @@
 //! ```
 //! Everything goes to `out/demo/`.
 
-mod support;
-
 use rapier_dlo::Scene;
 use rapier_dlo::collect::collect;
 use rapier_dlo::learn::train;
+use rapier_dlo_experiments::terminal;
 use rapier_dlo_experiments::{RunOptions, report, tasks};
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {
-    let reporter = support::Reporter::new();
+    let reporter = terminal::Reporter::new();
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()
@@ -28,7 +27,7 @@ fn main() -> anyhow::Result<()> {
     let clock = std::time::Instant::now();
     let data = collect(&scene, minutes, &options)?;
     data.save(&out.join("data.csv"))?;
-    support::ensure_no_dropped_episodes(&data)?;
+    terminal::ensure_no_dropped_episodes(&data)?;
     println!(
         "    {} samples in {:.1} s -> {}",
         data.len(),
@@ -76,5 +75,7 @@ fn main() -> anyhow::Result<()> {
     for f in files {
         println!("  {}", f.display());
     }
-    support::ensure_no_failed_runs(runs.iter().map(|r| r.summary.blow_up.as_deref()))
+    Ok(terminal::ensure_no_failed_runs(
+        runs.iter().map(|r| r.summary.blow_up.as_deref()),
+    )?)
 }

@@ -12,9 +12,9 @@
 
 use anyhow::Context;
 use clap::Parser;
-mod support;
 
 use rapier_dlo::Scene;
+use rapier_dlo_experiments::terminal;
 use rapier_dlo_experiments::{RunOptions, model_cache, report, scripted, tasks};
 use std::path::PathBuf;
 
@@ -37,7 +37,7 @@ struct Args {
 
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
-    let reporter = support::Reporter::new();
+    let reporter = terminal::Reporter::new();
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()
@@ -82,5 +82,7 @@ fn main() -> anyhow::Result<()> {
     for f in files {
         println!("  {}", f.display());
     }
-    support::ensure_no_failed_runs(runs.iter().map(|r| r.summary.blow_up.as_deref()))
+    Ok(terminal::ensure_no_failed_runs(
+        runs.iter().map(|r| r.summary.blow_up.as_deref()),
+    )?)
 }

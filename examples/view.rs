@@ -28,12 +28,11 @@ use rapier_dlo::sim::{DloWorld, Script};
 use rapier_dlo::{Feature, Scene};
 use rapier_dlo_experiments::scripted::translating_command;
 use rapier_dlo_experiments::tasks::{TaskRunner, adaptive_params};
+use rapier_dlo_experiments::terminal;
 use rapier_dlo_experiments::{RunOptions, model_cache};
 use rapier_testbed3d::{ExampleEntry, TestbedViewer, egui};
 use rapier3d::math::{Pose, Rotation, Vector};
 use std::path::{Path, PathBuf};
-
-mod support;
 
 /// Watch a rapier-dlo scene live on the Rapier testbed.
 #[derive(Parser)]
@@ -83,7 +82,7 @@ struct Run {
 }
 
 impl Run {
-    fn new(scene: &Scene, args: &Args, reporter: &support::Reporter) -> anyhow::Result<Run> {
+    fn new(scene: &Scene, args: &Args, reporter: &terminal::Reporter) -> anyhow::Result<Run> {
         let world = DloWorld::new(scene)?;
         let driver = if let Some(dir) = &args.replay {
             Driver::Replay {
@@ -317,7 +316,7 @@ fn draw_panel(viewer: &mut TestbedViewer, run: &mut Run) {
 }
 
 async fn run(args: Args) -> anyhow::Result<()> {
-    let reporter = support::Reporter::new();
+    let reporter = terminal::Reporter::new();
     let scene = Scene::load(&args.scene)?;
     let name: &'static str = Box::leak(
         args.scene

@@ -18,6 +18,8 @@
 //! - [`scripted`]: scripted (open-loop) runs with a trajectory CSV and a summary.
 //! - [`report`], [`plot`], [`render3d`]: task summaries, error and path plots, snapshots,
 //!   perspective 3D pictures and animations.
+//! - [`terminal`] (feature `cli`): progress and failures on the terminal, for the `dlo`
+//!   binary and the examples.
 //!
 //! Every run takes [`RunOptions`] (the library's): the app's own objects to add to each world
 //! it builds, and where progress goes. Data collection is the library's
@@ -35,6 +37,8 @@ pub mod report;
 pub mod scripted;
 pub mod task_log;
 pub mod tasks;
+#[cfg(feature = "cli")]
+pub mod terminal;
 #[cfg(test)]
 mod test_scenes;
 

@@ -3,7 +3,7 @@
 Every model (one per draw and data budget) is collected and trained as a Ray task; the run list
 is then cut into shards, each run as a Ray task with those models, and the shards' ``runs.csv``
 are merged on the driver into ``runs.csv``, ``summary.json`` and the two heat maps, exactly as
-``cargo run --release --example benchmark`` writes them on one machine (wall times aside: each
+``cargo run --release --bin dlo -- benchmark`` writes them on one machine (wall times aside: each
 run's ``step_us`` is measured where it ran). Every worker needs this package installed, built
 from the same revision: ``merge`` refuses shards of another revision or other settings.
 

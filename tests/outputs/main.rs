@@ -1,4 +1,5 @@
-//! What runs write, and what every input file gives: the output files of scripted runs and tasks, and the fuzzed scenes, data sets and models.
+//! What runs write, and what every input file gives: the output files of scripted runs and
+//! tasks, the command line's data-to-model pipeline, and the fuzzed scenes, data sets and models.
 //!
 //! One test binary per group, so the tests link the crates once per group rather than once per
 //! file; each module is one behaviour.
@@ -6,5 +7,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+#[cfg(feature = "cli")]
+mod cli;
 mod fuzz;
 mod outputs;

@@ -1,21 +1,19 @@
 //! Collects an open-loop data set from a scene's `collect` settings.
 //!
 //! ```text
-//! cargo run --release --example collect -- scenes/free_motion.ron --minutes 5 --out data/train5.csv
+//! cargo run --release --bin dlo -- collect scenes/free_motion.ron --minutes 5 --out data/train5.csv
 //! ```
 //! writes the CSV and its `.meta.ron` sidecar.
-
-use clap::Parser;
-mod support;
 
 use rapier_dlo::Scene;
 use rapier_dlo::collect::collect;
 use rapier_dlo_experiments::RunOptions;
+use rapier_dlo_experiments::terminal;
 use std::path::PathBuf;
 
 /// Collect random open-loop gripper motion data.
-#[derive(Parser)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// The scene file (RON); its `collect` section sets the workspace, period and speed.
     scene: PathBuf,
     /// Simulated minutes (default: the scene's `collect.minutes`).
@@ -29,14 +27,14 @@ struct Args {
     out: PathBuf,
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
     let mut scene = Scene::load(&args.scene)?;
     if let Some(seed) = args.seed {
         scene.collect.seed = seed;
     }
     let minutes = args.minutes.unwrap_or(scene.collect.minutes.get() as f64);
-    let reporter = support::Reporter::new();
+    let reporter = terminal::Reporter::new();
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()
@@ -52,5 +50,5 @@ fn main() -> anyhow::Result<()> {
         args.out.display(),
         clock.elapsed().as_secs_f64()
     );
-    support::ensure_no_dropped_episodes(&data)
+    Ok(terminal::ensure_no_dropped_episodes(&data)?)
 }

@@ -2,8 +2,8 @@
 //! from their sidecars), with the default training settings or a scene's `training` section.
 //!
 //! ```text
-//! cargo run --release --example train -- data/train5.csv --out models/m5.ron
-//! cargo run --release --example train -- data/train5.csv --out models/m5.ron \
+//! cargo run --release --bin dlo -- train data/train5.csv --out models/m5.ron
+//! cargo run --release --bin dlo -- train data/train5.csv --out models/m5.ron \
 //!     --scene scenes/free_motion.ron --input relative --prior constant
 //! ```
 //! `--prior constant` (or `diminishing-rigidity`) makes the network learn the residual of a
@@ -13,13 +13,11 @@
 //! (`--allow-mismatch` trains anyway, with a warning). A mix of ropes is refused too
 //! (`--mix-ropes` trains one model on all of them; the model records every source).
 
-use clap::Parser;
-mod support;
-
 use clap::ValueEnum;
 use rapier_dlo::Scene;
 use rapier_dlo::learn::{Dataset, InputRepresentation, train};
 use rapier_dlo::scene::{Count, PriorKind, Provenance, TrainSpec};
+use rapier_dlo_experiments::terminal;
 use std::path::PathBuf;
 
 /// The network's input (see `TrainSpec::input`).
@@ -43,8 +41,8 @@ enum Prior {
 }
 
 /// Train the RBFN Jacobian model.
-#[derive(Parser)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// Data set CSV files (each with its `.meta.ron` sidecar).
     #[arg(required = true)]
     data: Vec<PathBuf>,
@@ -79,9 +77,9 @@ struct Args {
     allow_mismatch: bool,
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
-    let reporter = support::Reporter::new();
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let reporter = terminal::Reporter::new();
     let scene = args.scene.as_ref().map(Scene::load).transpose()?;
     let mut spec = scene
         .as_ref()

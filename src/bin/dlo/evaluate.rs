@@ -3,7 +3,7 @@
 //! on the same held-out set: the baseline a learned model has to beat.
 //!
 //! ```text
-//! cargo run --release --example evaluate -- models/m5.ron data/test1.csv --target 5 \
+//! cargo run --release --bin dlo -- evaluate models/m5.ron data/test1.csv --target 5 \
 //!     --train data/train5.csv
 //! ```
 //! Without `--train` the constant Jacobian is fitted on the evaluated set itself, an in-sample
@@ -11,15 +11,14 @@
 //! Data from another rope or feature layout than the model's are refused unless
 //! `--allow-mismatch` (a generalisation study), which is then printed with the results.
 
-use clap::Parser;
 use rapier_dlo::Feature;
 use rapier_dlo::learn::eval::{ConstantJacobian, evaluate};
 use rapier_dlo::learn::{Dataset, Rbfn};
 use std::path::PathBuf;
 
 /// Evaluate an RBFN model on held-out data.
-#[derive(Parser)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// The model file.
     model: PathBuf,
     /// The data set CSV.
@@ -35,8 +34,8 @@ struct Args {
     train: Vec<PathBuf>,
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
     let model = Rbfn::load(&args.model)?;
     let data = Dataset::load(&args.data)?;
     model.check_layout(&data.meta.layout(), &format!("{}", args.data.display()))?;

@@ -3,22 +3,33 @@
 //! with and without the online update.
 //!
 //! ```text
-//! cargo run --release --example perturbed_model
+//! cargo run --release --bin dlo -- perturbed-model
 //! ```
 
-mod support;
-
+use anyhow::Context;
 use rapier_dlo::Scene;
+use rapier_dlo_experiments::terminal;
 use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
+use std::path::PathBuf;
 
-fn main() -> anyhow::Result<()> {
-    let scene = Scene::load("scenes/task1_fixed_target.ron")?;
-    let reporter = support::Reporter::new();
+/// Task 1 with deliberately wrong offline models.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task scene (RON); a fixed-target task.
+    #[arg(long, default_value = "scenes/task1_fixed_target.ron")]
+    scene: PathBuf,
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let scene = Scene::load(&args.scene)?;
+    let reporter = terminal::Reporter::new();
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()
     };
-    let model = model_cache::ensure_model(&scene, &options)?;
+    let model = model_cache::ensure_model(&scene, &options)
+        .with_context(|| format!("the model of {}", args.scene.display()))?;
     println!(
         "{:>6} {:>22} {:>16} {:>16} {:>18}",
         "scale", "controller", "time to goal s", "final error mm", "rms ||e_w|| mm/s"
@@ -44,5 +55,7 @@ fn main() -> anyhow::Result<()> {
             failures.push(s.blow_up.clone());
         }
     }
-    support::ensure_no_failed_runs(failures.iter().map(Option::as_deref))
+    Ok(terminal::ensure_no_failed_runs(
+        failures.iter().map(Option::as_deref),
+    )?)
 }

@@ -2,14 +2,12 @@
 //! on a separate minute of test data against a constant-Jacobian floor.
 //!
 //! ```text
-//! cargo run --release --example offline_study -- --out out/offline
+//! cargo run --release --bin dlo -- offline-study --out out/offline
 //! ```
 //! writes `metrics.json`, `offline_ydot.png`, `offline_rdot.png`, and the data sets and models
 //! it made under `data/` and `models/`.
 
 use anyhow::Context;
-use clap::Parser;
-mod support;
 
 use rapier_dlo::collect::collect as collect_data;
 use rapier_dlo::learn::eval::{ConstantJacobian, Metrics, Predictions, evaluate};
@@ -17,13 +15,14 @@ use rapier_dlo::learn::{Dataset, train};
 use rapier_dlo::{Feature, Scene};
 use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::plot::{Panel, Series, colors, draw_grid};
+use rapier_dlo_experiments::terminal;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Reproduce the offline modelling study.
-#[derive(Parser)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "out/offline")]
     out: PathBuf,
@@ -75,13 +74,13 @@ fn collect(
         "collected {minutes} min (seed {seed}) in {seconds:.1} s -> {}",
         path.display()
     );
-    support::ensure_no_dropped_episodes(&data)?;
+    terminal::ensure_no_dropped_episodes(&data)?;
     Ok((data, seconds))
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
-    let reporter = support::Reporter::new();
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let reporter = terminal::Reporter::new();
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()

@@ -1,7 +1,7 @@
 //! Runs a task scene on several model draws, with and without the online update.
 //!
 //! ```text
-//! cargo run --release --example task_draws -- scenes/task_routing.ron --draws 5
+//! cargo run --release --bin dlo -- task-draws scenes/task_routing.ron --draws 5
 //! ```
 //! Draw `k` collects its data and trains its network with the scene's `collect.seed` and
 //! `training.seed` plus `k` (draw 0 is the scene's own model), each model made once and cached
@@ -11,16 +11,15 @@
 //! out of the draws; `--json FILE` writes every run's summary.
 
 use anyhow::Context;
-use clap::Parser;
-mod support;
 
 use rapier_dlo::Scene;
+use rapier_dlo_experiments::terminal;
 use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
 use std::path::PathBuf;
 
 /// Run a task scene on several model draws.
-#[derive(Parser)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// The task scene file (RON).
     scene: PathBuf,
     /// How many model draws.
@@ -31,9 +30,9 @@ struct Args {
     json: Option<PathBuf>,
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
-    let reporter = support::Reporter::new();
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let reporter = terminal::Reporter::new();
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()

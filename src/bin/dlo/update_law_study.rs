@@ -6,28 +6,39 @@
 //! non-zero, as the task runs do.
 //!
 //! ```text
-//! cargo run --release --example update_law_study
+//! cargo run --release --bin dlo -- update-law-study
 //! ```
 
-mod support;
-
+use anyhow::Context;
 use nalgebra::DVector;
 use rapier_dlo::Scene;
 use rapier_dlo::control::{AdaptiveController, Controller, Goal, UpdateLaw};
 use rapier_dlo::scene::TaskKind;
 use rapier_dlo::sim::DloWorld;
 use rapier_dlo::sim::oracle_jacobian;
+use rapier_dlo_experiments::terminal;
 use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
 use rapier3d::math::Vector;
+use std::path::PathBuf;
 
-fn main() -> anyhow::Result<()> {
-    let reporter = support::Reporter::new();
+/// Task 1 with each update law and lambda, against the simulation's Jacobian.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The task scene (RON); a fixed-target task.
+    #[arg(long, default_value = "scenes/task1_fixed_target.ron")]
+    scene: PathBuf,
+}
+
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let reporter = terminal::Reporter::new();
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()
     };
-    let scene = Scene::load("scenes/task1_fixed_target.ron")?;
-    let model = model_cache::ensure_model(&scene, &options)?;
+    let scene = Scene::load(&args.scene)?;
+    let model = model_cache::ensure_model(&scene, &options)
+        .with_context(|| format!("the model of {}", args.scene.display()))?;
     let TaskKind::FixedTarget { feature, position } = tasks::task_of(&scene)?.kind.clone() else {
         anyhow::bail!("task 1 is a fixed-target task");
     };
@@ -122,5 +133,7 @@ fn main() -> anyhow::Result<()> {
         );
         stops.push(stopped);
     }
-    support::ensure_no_failed_runs(stops.iter().map(Option::as_deref))
+    Ok(terminal::ensure_no_failed_runs(
+        stops.iter().map(Option::as_deref),
+    )?)
 }

@@ -5,25 +5,23 @@
 //! beyond and far outside the training range, over several seeds with 95% intervals.
 //!
 //! ```text
-//! cargo run --release --example generalisation -- --out out/generalisation
-//! cargo run --release --example generalisation -- --scene scenes/dual_arm_shape.ron --short 0.2 --out out/generalisation_dual_arm
+//! cargo run --release --bin dlo -- generalisation --out out/generalisation
+//! cargo run --release --bin dlo -- generalisation --scene scenes/dual_arm_shape.ron --short 0.2 --out out/generalisation_dual_arm
 //! ```
 //! Writes `DIR/metrics.json` and `DIR/tables.md` and prints the tables the docs show.
 //! `--quick` runs a small version (fewer ropes, less data, smaller networks, two seeds).
 
-use clap::Parser;
 use rapier_dlo::Feature;
 use rapier_dlo::Scene;
 use rapier_dlo::common::fs::write_atomically;
 use rapier_dlo_experiments::RunOptions;
-use rapier_dlo_experiments::generalisation::{GeneralisationSpec, run};
+use rapier_dlo_experiments::generalisation::{self, GeneralisationSpec};
+use rapier_dlo_experiments::terminal;
 use std::path::PathBuf;
 
-mod support;
-
 /// Train across ropes, test on unseen ones.
-#[derive(Parser)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -47,9 +45,9 @@ struct Args {
     widths: Vec<f32>,
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
-    let reporter = support::Reporter::new();
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let reporter = terminal::Reporter::new();
     let base = Scene::load(&args.scene)?;
     let mut spec = if args.quick {
         GeneralisationSpec::quick()
@@ -83,7 +81,7 @@ fn main() -> anyhow::Result<()> {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()
     };
-    let report = run(&base, &spec, Feature::new(5).expect("5 > 0"), &options)?;
+    let report = generalisation::run(&base, &spec, Feature::new(5).expect("5 > 0"), &options)?;
     std::fs::create_dir_all(&args.out)?;
     let path = args.out.join("metrics.json");
     write_atomically(&path, serde_json::to_string_pretty(&report)?.as_bytes())?;

@@ -2,11 +2,11 @@
 //! estimators, on ropes its offline model was not trained on.
 //!
 //! ```text
-//! cargo run --release --example benchmark -- --out out/benchmark           # full, 5 model draws
-//! cargo run --release --example benchmark -- --out out/quick --quick       # 2 draws, ~1 min
-//! cargo run --release --example benchmark -- --out out/b1 --seeds 1        # one model per budget
-//! cargo run --release --example benchmark -- --out out/s1 --shard 1/4      # one slice
-//! cargo run --release --example benchmark -- merge out/s1 out/s2 out/s3 out/s4 --out out/all
+//! cargo run --release --bin dlo -- benchmark --out out/benchmark           # full, 5 model draws
+//! cargo run --release --bin dlo -- benchmark --out out/quick --quick       # 2 draws, ~1 min
+//! cargo run --release --bin dlo -- benchmark --out out/b1 --seeds 1        # one model per budget
+//! cargo run --release --bin dlo -- benchmark --out out/s1 --shard 1/4      # one slice
+//! cargo run --release --bin dlo -- benchmark merge out/s1 out/s2 out/s3 out/s4 --out out/all
 //! ```
 //! Writes `runs.csv` (every run), `summary.json` (per controller and variant, with 95%
 //! intervals over models and targets, and the adaptive controllers against their offline
@@ -20,21 +20,20 @@
 //! many there were. The benchmark exits non-zero for them only with `--strict`; it always does
 //! when it could not run (a model that failed to train, a bad scene, a refused shard).
 
-mod support;
-
 use anyhow::Context;
-use clap::{Parser, Subcommand};
+use clap::Subcommand;
 use rapier_dlo::Scene;
 use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::benchmark::{
     BenchmarkSpec, RunRecord, Shard, merge, run_benchmark, summarise, write_outputs,
 };
+use rapier_dlo_experiments::terminal;
 use std::path::PathBuf;
 
 /// Run the unknown-DLO benchmark.
-#[derive(Parser)]
+#[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
-struct Args {
+pub struct Args {
     #[command(subcommand)]
     command: Option<Command>,
     /// Output directory.
@@ -92,13 +91,13 @@ fn report_stopped(records: &[RunRecord], strict: bool) -> anyhow::Result<()> {
         records.len()
     );
     if strict {
-        support::ensure_no_failed_runs(records.iter().map(|r| r.blow_up.as_deref()))?;
+        terminal::ensure_no_failed_runs(records.iter().map(|r| r.blow_up.as_deref()))?;
     }
     Ok(())
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(Command::Merge { dirs, out, strict }) = &args.command {
         let runs = merge(dirs)?;
         let files = write_outputs(out, &runs)?;
@@ -112,7 +111,7 @@ fn main() -> anyhow::Result<()> {
         }
         return report_stopped(&runs.records, *strict);
     }
-    let reporter = support::Reporter::new();
+    let reporter = terminal::Reporter::new();
     let options = RunOptions {
         progress: &|p| reporter.report(p),
         ..RunOptions::default()

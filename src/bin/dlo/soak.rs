@@ -3,7 +3,7 @@
 //! A run that breaks an invariant stops there with the error. Not part of CI (about 90 s).
 //!
 //! ```text
-//! cargo run --release --example soak -- scenes/task1_fixed_target.ron --minutes 60 --window 5
+//! cargo run --release --bin dlo -- soak scenes/task1_fixed_target.ron --minutes 60 --window 5
 //! ```
 //! Besides the invariants it prints the largest joint coordinate |q| (the angles Rapier
 //! integrates for each spherical joint), the gripper's largest distance from the fixed end, and
@@ -11,7 +11,6 @@
 //! rotations, that error grew by about 1e-4 per simulated minute and the weld gap with it
 //! (0.004 mm in the first 5 minutes, 0.015 mm in the last), while |q| and the reach stayed flat.
 
-use clap::Parser;
 use rapier_dlo::Scene;
 use rapier_dlo::collect::random_target_velocity;
 use rapier_dlo::common::rng::Rng;
@@ -21,8 +20,8 @@ use rapier3d::prelude::MultibodyJointHandle;
 use std::path::PathBuf;
 
 /// Run one world for a long time and report its invariants.
-#[derive(Parser)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// The scene file (RON); its `collect` section sets the random motion.
     scene: PathBuf,
     /// Simulated minutes.
@@ -33,8 +32,8 @@ struct Args {
     window: f64,
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
+/// Runs the subcommand.
+pub fn run(args: Args) -> anyhow::Result<()> {
     anyhow::ensure!(
         args.minutes > 0.0 && args.window > 0.0,
         "--minutes and --window must be positive"

@@ -1,6 +1,7 @@
-//! What the examples share: the terminal. The library never prints; it reports progress
-//! through a callback and messages through the `log` facade, and this module shows both.
-#![allow(dead_code)]
+//! The terminal of the command-line tools (the `dlo` binary and the examples): the library
+//! never prints; it reports progress through a callback and messages through the `log` facade,
+//! and this module shows both, and turns failed runs and dropped episodes into a non-zero exit.
+//! Only with the `cli` feature (indicatif); nothing else in the harness uses it.
 
 use indicatif::{ProgressBar, ProgressStyle};
 use rapier_dlo::common::progress::{Progress, Stage};
@@ -41,7 +42,14 @@ struct State {
     last_tenth: u64,
 }
 
+impl Default for Reporter {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl Reporter {
+    /// A reporter on stderr; also sends `log` records there ([`init_logging`]).
     pub fn new() -> Self {
         init_logging();
         Reporter {
@@ -118,39 +126,74 @@ fn describe(p: &Progress) -> String {
     }
 }
 
-/// Fails (so the program exits non-zero) when any run ended in a physics failure, listing
-/// them; `failures` holds each run's failure, if any.
+/// Why a tool exits non-zero after its runs completed and their outputs were written.
+#[derive(Debug, thiserror::Error)]
+pub enum RunsFailed {
+    /// Runs whose physics failed (a weld pulled open, a blow-up), each with its failure.
+    #[error("{} of {runs} runs failed: {}", .failed.len(), .failed.join("; "))]
+    Runs {
+        /// How many runs there were.
+        runs: usize,
+        /// The failed runs' failures.
+        failed: Vec<String>,
+    },
+    /// Collection episodes dropped because their physics failed (listed in the sidecar too).
+    #[error(
+        "{} of {episodes} collection episodes were dropped (the physics failed; listed in the \
+         sidecar): {}", .dropped.len(), .dropped.join("; ")
+    )]
+    Episodes {
+        /// How many episodes the collection ran.
+        episodes: usize,
+        /// Each dropped episode, as `episode K: reason`.
+        dropped: Vec<String>,
+    },
+}
+
+/// Fails when any run ended in a physics failure, listing them; `failures` holds each run's
+/// failure, if any.
 pub fn ensure_no_failed_runs<'a>(
     failures: impl IntoIterator<Item = Option<&'a str>>,
-) -> anyhow::Result<()> {
+) -> Result<(), RunsFailed> {
     let (mut runs, mut failed) = (0, Vec::new());
     for f in failures {
         runs += 1;
-        failed.extend(f);
+        failed.extend(f.map(str::to_string));
     }
-    anyhow::ensure!(
-        failed.is_empty(),
-        "{} of {runs} runs failed: {}",
-        failed.len(),
-        failed.join("; ")
-    );
-    Ok(())
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(RunsFailed::Runs { runs, failed })
+    }
 }
 
-/// Fails (so the program exits non-zero) when the collection dropped episodes whose physics
-/// failed; the data set, already saved, lists them in its sidecar.
-pub fn ensure_no_dropped_episodes(data: &rapier_dlo::learn::Dataset) -> anyhow::Result<()> {
+/// Fails when the collection dropped episodes whose physics failed; the data set, already
+/// saved, lists them in its sidecar.
+pub fn ensure_no_dropped_episodes(data: &rapier_dlo::learn::Dataset) -> Result<(), RunsFailed> {
     let dropped = &data.meta.dropped_episodes;
-    anyhow::ensure!(
-        dropped.is_empty(),
-        "{} of {} collection episodes were dropped (the physics failed; listed in the sidecar): {}",
-        dropped.len(),
-        data.meta.episodes,
-        dropped
+    if dropped.is_empty() {
+        return Ok(());
+    }
+    Err(RunsFailed::Episodes {
+        episodes: data.meta.episodes,
+        dropped: dropped
             .iter()
             .map(|d| format!("episode {}: {}", d.episode, d.reason))
-            .collect::<Vec<_>>()
-            .join("; ")
-    );
-    Ok(())
+            .collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_runs_are_counted_and_listed() {
+        assert!(ensure_no_failed_runs([None, None]).is_ok());
+        let e = ensure_no_failed_runs([None, Some("weld gap 3 mm at step 40"), None]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "1 of 3 runs failed: weld gap 3 mm at step 40"
+        );
+    }
 }
