@@ -11,15 +11,12 @@ use rapier_dlo::Scene;
 use rapier_dlo::collect::collect;
 use rapier_dlo::learn::train;
 use rapier_dlo_experiments::terminal;
-use rapier_dlo_experiments::{RunOptions, report, tasks};
+use rapier_dlo_experiments::{report, tasks};
 use std::path::Path;
 
 fn main() -> anyhow::Result<()> {
     let reporter = terminal::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let out = Path::new("out/demo");
     let mut scene = Scene::load("scenes/task1_fixed_target.ron")?;
     let minutes = 3.0;

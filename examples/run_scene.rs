@@ -15,7 +15,7 @@ use clap::Parser;
 
 use rapier_dlo::Scene;
 use rapier_dlo_experiments::terminal;
-use rapier_dlo_experiments::{RunOptions, model_cache, report, scripted, tasks};
+use rapier_dlo_experiments::{model_cache, report, scripted, tasks};
 use std::path::PathBuf;
 
 /// Run a rapier-dlo scene headless.
@@ -38,10 +38,7 @@ struct Args {
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     let reporter = terminal::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let scene = Scene::load(&args.scene)?;
     let context = || format!("running {}", args.scene.display());
     if scene.task.is_none() {

@@ -26,10 +26,10 @@ use rapier_dlo::control::AdaptiveController;
 use rapier_dlo::scene::{HeldEnd, TaskKind};
 use rapier_dlo::sim::{DloWorld, Script};
 use rapier_dlo::{Feature, Scene};
+use rapier_dlo_experiments::model_cache;
 use rapier_dlo_experiments::scripted::translating_command;
 use rapier_dlo_experiments::tasks::{TaskRunner, adaptive_params};
 use rapier_dlo_experiments::terminal;
-use rapier_dlo_experiments::{RunOptions, model_cache};
 use rapier_testbed3d::{ExampleEntry, TestbedViewer, egui};
 use rapier3d::math::{Pose, Rotation, Vector};
 use std::path::{Path, PathBuf};
@@ -91,10 +91,7 @@ impl Run {
             }
         } else if scene.task.is_some() {
             // The first use of a task collects and trains its model: say so on stderr.
-            let options = RunOptions {
-                progress: &|p| reporter.report(p),
-                ..RunOptions::default()
-            };
+            let options = reporter.options();
             let model = model_cache::ensure_model(scene, &options)?;
             let online = !args.offline;
             let controller = AdaptiveController::new(model, adaptive_params(scene, online)?);

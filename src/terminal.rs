@@ -4,7 +4,8 @@
 //! Only with the `cli` feature (indicatif); nothing else in the harness uses it.
 
 use indicatif::{ProgressBar, ProgressStyle};
-use rapier_dlo::common::progress::{Progress, Stage};
+use rapier_dlo::common::progress::{Progress, ProgressSink, Stage};
+use rapier_dlo::sim::RunOptions;
 use std::io::IsTerminal;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -63,7 +64,15 @@ impl Reporter {
         }
     }
 
-    /// Shows one progress report; pass `&|p| reporter.report(p)` as the library's callback.
+    /// Run options that report here, with no setup of the app's own.
+    pub fn options(&self) -> RunOptions<'_> {
+        RunOptions {
+            progress: self,
+            ..RunOptions::default()
+        }
+    }
+
+    /// Shows one progress report; `&reporter` is itself the library's progress callback.
     pub fn report(&self, p: Progress) {
         let mut s = self.state.lock().unwrap_or_else(|e| e.into_inner());
         if s.stage != Some(p.stage) {
@@ -106,6 +115,12 @@ impl Reporter {
         if p.done >= p.total {
             s.stage = None;
         }
+    }
+}
+
+impl ProgressSink for Reporter {
+    fn report(&self, progress: Progress) {
+        Reporter::report(self, progress)
     }
 }
 

@@ -23,7 +23,6 @@
 use anyhow::Context;
 use clap::Subcommand;
 use rapier_dlo::Scene;
-use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::benchmark::{
     BenchmarkSpec, RunRecord, Shard, merge, run_benchmark, summarise, write_outputs,
 };
@@ -112,10 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return report_stopped(&runs.records, *strict);
     }
     let reporter = terminal::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let scene = Scene::load(&args.scene)?;
     let spec = if args.quick {
         BenchmarkSpec::quick(scene)

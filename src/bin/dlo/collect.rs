@@ -7,7 +7,6 @@
 
 use rapier_dlo::Scene;
 use rapier_dlo::collect::collect;
-use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::terminal;
 use std::path::PathBuf;
 
@@ -35,10 +34,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let minutes = args.minutes.unwrap_or(scene.collect.minutes.get() as f64);
     let reporter = terminal::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let clock = std::time::Instant::now();
     let data = collect(&scene, minutes, &options)?;
     data.save(&args.out)?;

@@ -14,7 +14,6 @@
 use rapier_dlo::Feature;
 use rapier_dlo::Scene;
 use rapier_dlo::common::fs::write_atomically;
-use rapier_dlo_experiments::RunOptions;
 use rapier_dlo_experiments::generalisation::{self, GeneralisationSpec};
 use rapier_dlo_experiments::terminal;
 use std::path::PathBuf;
@@ -77,10 +76,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(length) = args.short {
         spec = spec.with_short_far_rope(length);
     }
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let report = generalisation::run(&base, &spec, Feature::new(5).expect("5 > 0"), &options)?;
     std::fs::create_dir_all(&args.out)?;
     let path = args.out.join("metrics.json");

@@ -81,10 +81,7 @@ fn collect(
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let reporter = terminal::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let scene = Scene::load(&args.scene)?;
     anyhow::ensure!(
         (1..=scene.features.count.get()).contains(&args.target),

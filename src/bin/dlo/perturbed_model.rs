@@ -9,7 +9,7 @@
 use anyhow::Context;
 use rapier_dlo::Scene;
 use rapier_dlo_experiments::terminal;
-use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
+use rapier_dlo_experiments::{model_cache, tasks};
 use std::path::PathBuf;
 
 /// Task 1 with deliberately wrong offline models.
@@ -24,10 +24,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let scene = Scene::load(&args.scene)?;
     let reporter = terminal::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let model = model_cache::ensure_model(&scene, &options)
         .with_context(|| format!("the model of {}", args.scene.display()))?;
     println!(

@@ -14,7 +14,7 @@ use anyhow::Context;
 
 use rapier_dlo::Scene;
 use rapier_dlo_experiments::terminal;
-use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
+use rapier_dlo_experiments::{model_cache, tasks};
 use std::path::PathBuf;
 
 /// Run a task scene on several model draws.
@@ -33,10 +33,7 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let reporter = terminal::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let base = Scene::load(&args.scene)?;
     let task = tasks::task_of(&base)?;
     let mm = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.1}", 1e3 * v));

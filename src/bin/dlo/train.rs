@@ -125,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
     }
     let refs: Vec<&Dataset> = sets.iter().collect();
-    let (model, report) = train(&refs, &spec, &|p| reporter.report(p))?;
+    let (model, report) = train(&refs, &spec, &reporter)?;
     model.save(&args.out)?;
     if let Some(json) = &args.json {
         model.save_json(json)?;

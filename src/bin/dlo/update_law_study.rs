@@ -17,7 +17,7 @@ use rapier_dlo::scene::TaskKind;
 use rapier_dlo::sim::DloWorld;
 use rapier_dlo::sim::oracle_jacobian;
 use rapier_dlo_experiments::terminal;
-use rapier_dlo_experiments::{RunOptions, model_cache, tasks};
+use rapier_dlo_experiments::{model_cache, tasks};
 use rapier3d::math::Vector;
 use std::path::PathBuf;
 
@@ -32,10 +32,7 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let reporter = terminal::Reporter::new();
-    let options = RunOptions {
-        progress: &|p| reporter.report(p),
-        ..RunOptions::default()
-    };
+    let options = reporter.options();
     let scene = Scene::load(&args.scene)?;
     let model = model_cache::ensure_model(&scene, &options)
         .with_context(|| format!("the model of {}", args.scene.display()))?;
