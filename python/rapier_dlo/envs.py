@@ -13,7 +13,8 @@ Every environment is a :class:`TaskEnv` on a scene with a ``task`` section; pass
 Observation (a ``Dict``): ``features`` (m, 3) and ``feature_velocities`` (m, 3) in m and m/s,
 ``gripper_poses`` (p,) (a position per gripper, then a six-DoF gripper's quaternion x, y, z,
 w, in [-1, 1]), ``goal`` (k, 3) the goal points now (bounded by the
-task's points and the goal offset), ``target`` (k,) the goal's features, numbered from 1 as
+task's points and the goal offset), ``goal_error`` (k, 3) each goal point less its feature's
+position (where the target still has to go, m), ``target`` (k,) the goal's features, numbered from 1 as
 everywhere in the package and in scene files (``MultiDiscrete`` with ``start=1``).
 ``gymnasium.wrappers.FlattenObservation`` flattens it.
 
@@ -163,7 +164,8 @@ def observation_space(
 ) -> spaces.Dict:
     """The observation space of an environment on ``scene`` with k goal points: features,
     their velocities and the grippers' positions unbounded, quaternions in [-1, 1], the goal
-    within the task's goal points and their offsets, the target features numbered from 1."""
+    within the task's goal points and their offsets, the goal error unbounded, the target
+    features numbered from 1."""
     d = scene.to_dict()
     m = scene.feature_count
     unbounded = spaces.Box(-np.inf, np.inf, shape=(m, 3), dtype=np.float32)
@@ -181,6 +183,7 @@ def observation_space(
             "feature_velocities": unbounded,
             "gripper_poses": box(pose_low, pose_high),
             "goal": box(goal_low, goal_high),
+            "goal_error": spaces.Box(-np.inf, np.inf, shape=(k, 3), dtype=np.float32),
             "target": spaces.MultiDiscrete(
                 np.full(k, m, dtype=np.int64), start=np.ones(k, dtype=np.int64)
             ),

@@ -48,6 +48,7 @@ struct Batch {
     feature_velocities: Vec<f32>,
     gripper_poses: Vec<f32>,
     goal: Vec<f32>,
+    goal_error: Vec<f32>,
     target: Vec<i64>,
 }
 
@@ -58,6 +59,7 @@ impl Batch {
             feature_velocities: vec![0.0; rows * 3 * s.m],
             gripper_poses: vec![0.0; rows * s.p],
             goal: vec![0.0; rows * 3 * s.k],
+            goal_error: vec![0.0; rows * 3 * s.k],
             target: vec![0; rows * s.k],
         }
     }
@@ -68,12 +70,14 @@ impl Batch {
             .zip(self.feature_velocities.par_chunks_mut(3 * s.m))
             .zip(self.gripper_poses.par_chunks_mut(s.p.max(1)))
             .zip(self.goal.par_chunks_mut(3 * s.k))
+            .zip(self.goal_error.par_chunks_mut(3 * s.k))
             .zip(self.target.par_chunks_mut(s.k))
-            .map(|((((f, v), p), g), t)| ObservationRow {
+            .map(|(((((f, v), p), g), e), t)| ObservationRow {
                 features: f,
                 feature_velocities: v,
                 gripper_poses: p,
                 goal: g,
+                goal_error: e,
                 target: t,
             })
     }
@@ -98,6 +102,10 @@ impl Batch {
             to_array(py, self.gripper_poses, &shape(&[s.p]))?,
         )?;
         obs.set_item("goal", to_array(py, self.goal, &shape(&[s.k, 3]))?)?;
+        obs.set_item(
+            "goal_error",
+            to_array(py, self.goal_error, &shape(&[s.k, 3]))?,
+        )?;
         let target = PyArray1::from_vec(py, self.target).reshape(shape(&[s.k]))?;
         obs.set_item("target", target)?;
         Ok(obs)
@@ -109,8 +117,8 @@ impl Batch {
 /// `reset(seed)` starts an episode and returns the observation; `step(action)` returns
 /// `(observation, reward, terminated, truncated, info)`; its actions are physical commands
 /// (m/s, rad/s: the Python class normalises them). Observations are dicts of float32 arrays
-/// `features` (m, 3), `feature_velocities` (m, 3), `gripper_poses` (p,), `goal` (k, 3) and
-/// int64 `target` (k,) (the goal's features, numbered from 1). The reward is minus the
+/// `features` (m, 3), `feature_velocities` (m, 3), `gripper_poses` (p,), `goal` (k, 3),
+/// `goal_error` (k, 3) (each goal point less its feature's position) and int64 `target` (k,) (the goal's features, numbered from 1). The reward is minus the
 /// largest distance of a target feature from its goal point, m, less `tension_weight` per N
 /// of the rope's largest tension at a gripper; a step whose physics fails is charged its
 /// error for every step the episode had left.

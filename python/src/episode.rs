@@ -339,16 +339,20 @@ impl TaskEnv {
     }
 
     /// Writes the observation into the flat buffers of a batch row: features and their
-    /// velocities (`3 m` each), gripper poses, goal points (`3 k`) and goal features (`k`,
-    /// numbered from 1).
+    /// velocities (`3 m` each), gripper poses, goal points (`3 k`), each goal point less its
+    /// feature's position (`3 k`) and goal features (`k`, numbered from 1).
     pub fn observe(&self, out: ObservationRow<'_>) {
-        out.features.copy_from_slice(self.features());
+        let y = self.features();
+        out.features.copy_from_slice(y);
         out.feature_velocities
             .copy_from_slice(self.feature_velocities());
         out.gripper_poses.copy_from_slice(&self.gripper_poses());
         let (features, points, _) = self.goal();
-        for (k, p) in points.iter().enumerate() {
+        for (k, (p, &f)) in points.iter().zip(&features).enumerate() {
             out.goal[3 * k..3 * k + 3].copy_from_slice(&p.to_array());
+            for axis in 0..3 {
+                out.goal_error[3 * k + axis] = p[axis] - y[3 * f + axis];
+            }
         }
         for (o, f) in out.target.iter_mut().zip(features) {
             *o = f as i64 + 1;
@@ -366,6 +370,8 @@ pub struct ObservationRow<'a> {
     pub gripper_poses: &'a mut [f32],
     /// `3 k` goal points.
     pub goal: &'a mut [f32],
+    /// `3 k`: each goal point less its feature's position, where the target still has to go.
+    pub goal_error: &'a mut [f32],
     /// `k` goal features, numbered from 1 as everywhere in the Python API.
     pub target: &'a mut [i64],
 }

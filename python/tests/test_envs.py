@@ -229,6 +229,17 @@ def test_the_goals_features_are_numbered_from_1_as_the_controllers_goal(task1_sc
     assert obs["target"].min() == 1
 
 
+def test_the_goal_error_is_where_each_target_still_has_to_go(task1_scene):
+    for env in (TaskEnv(task1_scene), TaskEnv("dual_arm_shape")):
+        obs, _ = env.reset(seed=3)
+        for _ in range(3):
+            rows = obs["features"][obs["target"] - 1]
+            np.testing.assert_allclose(obs["goal_error"], obs["goal"] - rows, atol=1e-7)
+            obs, *_, info = env.step(env.action_space.sample())
+        largest = np.linalg.norm(obs["goal_error"], axis=1).max()
+        assert info["error"] == pytest.approx(largest, abs=1e-6)
+
+
 def test_the_seed_draws_the_goal_offset_and_the_rope_stays_settled(task1_scene):
     offset = ((-0.02, 0.02), (-0.01, 0.01), (0.0, 0.03))
     env = TaskEnv(task1_scene, goal_offset=offset)
