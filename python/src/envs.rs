@@ -118,10 +118,11 @@ impl Batch {
 /// `(observation, reward, terminated, truncated, info)`; its actions are physical commands
 /// (m/s, rad/s: the Python class normalises them). Observations are dicts of float32 arrays
 /// `features` (m, 3), `feature_velocities` (m, 3), `gripper_poses` (p,), `goal` (k, 3),
-/// `goal_error` (k, 3) (each goal point less its feature's position) and int64 `target` (k,) (the goal's features, numbered from 1). The reward is minus the
-/// largest distance of a target feature from its goal point, m, less `tension_weight` per N
-/// of the rope's largest tension at a gripper; a step whose physics fails is charged its
-/// error for every step the episode had left.
+/// `goal_error` (k, 3) (each goal point less its feature's position) and int64 `target` (k,)
+/// (the goal's features, numbered from 1). The reward is minus the largest distance of a
+/// target feature from its goal point, m, less `tension_weight` per N of the rope's largest
+/// tension at a gripper; a step whose physics fails is charged its error for every step the
+/// episode had left.
 #[pyclass(name = "TaskEnv", module = "rapier_dlo._native")]
 pub struct PyTaskEnv {
     env: TaskEnv,
