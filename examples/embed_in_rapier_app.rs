@@ -10,9 +10,9 @@
 //! cargo run --release --example embed_in_rapier_app [-- MODEL.ron]
 //! ```
 //! The rope, its features, the goal and the controller's gains come from task 1's scene
-//! (`scenes/task1_fixed_target.ron`). The model is `MODEL.ron` when given (e.g. written by the
-//! `cargo run --release --bin dlo -- train`); otherwise the app collects the task's minutes of open-loop data and trains
-//! one itself, a few seconds.
+//! (`scenes/task1_fixed_target.ron`). The model is `MODEL.ron` when given (e.g. written by
+//! `cargo run --release --bin dlo -- train`); otherwise the app collects the task's minutes of
+//! open-loop data and trains one itself, a few seconds.
 
 use rapier_dlo::Scene;
 use rapier_dlo::collect::collect;
