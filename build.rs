@@ -1,7 +1,7 @@
-//! Records the code revision the harness is built from, so that every benchmark output can
-//! say where it came from: `RAPIER_DLO_REVISION` at build time if set (a build from a source
-//! archive), else the git commit with `-modified` when tracked files differ from it, else
-//! `unknown`.
+//! Records the code revision the harness (and the Python package, which builds with this same
+//! script) is built from, so that every benchmark output can say where it came from:
+//! `RAPIER_DLO_REVISION` at build time if set (a build from a source archive), else the git
+//! commit with `-modified` when tracked files differ from it, else `unknown`.
 
 use std::path::Path;
 use std::process::Command;
@@ -15,7 +15,11 @@ fn git(args: &[&str]) -> Option<String> {
 
 fn main() {
     println!("cargo:rerun-if-env-changed=RAPIER_DLO_REVISION");
-    // Any change to the sources or to what git holds re-reads the revision.
+    // Any change to the sources or to what git holds re-reads the revision. The paths are the
+    // repository's, whichever of its packages this script builds.
+    let root = git(&["rev-parse", "--show-toplevel"])
+        .or_else(|| std::env::var("CARGO_MANIFEST_DIR").ok())
+        .unwrap_or_default();
     for path in [
         "src",
         "crates",
@@ -25,7 +29,10 @@ fn main() {
         "Cargo.toml",
         "Cargo.lock",
     ] {
-        println!("cargo:rerun-if-changed={path}");
+        let path = Path::new(&root).join(path);
+        if path.exists() {
+            println!("cargo:rerun-if-changed={}", path.display());
+        }
     }
     if let Some(dir) = git(&["rev-parse", "--git-dir"]) {
         for file in ["HEAD", "index", "refs", "packed-refs"] {

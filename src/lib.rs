@@ -8,18 +8,19 @@
 //!
 //! - [`beam`]: the clamped rod against beam theory (static drop, first frequency, damping).
 //! - [`benchmark`]: the paper's controller against the classic Jacobian estimators on ropes
-//!   the model has not seen.
+//!   the model has not seen (the library's runs and tables, with this crate's heat maps).
 //! - [`generalisation`]: training across ropes, scored on held-out ropes near and far from
 //!   them, against the constant and diminishing-rigidity Jacobians, over several seeds.
-//! - [`intervals`]: bootstrap intervals of figures measured over several seeds.
-//! - [`model_cache`]: a task's model, loaded or made and cached on first use.
-//! - [`tasks`]: the paper's three tasks, run with any controller.
 //! - [`task_log`]: the CSV log of a task run.
 //! - [`scripted`]: scripted (open-loop) runs with a trajectory CSV and a summary.
 //! - [`report`], [`plot`], [`render3d`]: task summaries, error and path plots, snapshots,
 //!   perspective 3D pictures and animations.
 //! - [`terminal`] (feature `cli`): progress and failures on the terminal, for the `dlo`
 //!   binary and the examples.
+//!
+//! Task runs, the model cache, the benchmark's runs and the bootstrap intervals are the
+//! library's `experiments` layer ([`tasks`], [`model_cache`], [`intervals`], re-exported here
+//! under their old paths), so the Python package runs them without this crate.
 //!
 //! Every run takes [`RunOptions`] (the library's): the app's own objects to add to each world
 //! it builds, and where progress goes. Data collection is the library's
@@ -29,19 +30,17 @@
 pub mod beam;
 pub mod benchmark;
 pub mod generalisation;
-pub mod intervals;
-pub mod model_cache;
 pub mod plot;
 pub mod render3d;
 pub mod report;
 pub mod scripted;
 pub mod task_log;
-pub mod tasks;
 #[cfg(feature = "cli")]
 pub mod terminal;
 #[cfg(test)]
 mod test_scenes;
 
+pub use rapier_dlo::experiments::{intervals, model_cache, tasks};
 pub use rapier_dlo::sim::RunOptions;
 
 /// The code revision this harness was built from: the git commit, with `-modified` when

@@ -79,21 +79,9 @@ pub struct Panel {
     pub log_y: bool,
 }
 
-/// Colours used across the crate's figures.
-pub mod colors {
-    /// Measured data.
-    pub const MEASURED: (u8, u8, u8) = (214, 39, 40);
-    /// First model / run.
-    pub const FIRST: (u8, u8, u8) = (31, 119, 180);
-    /// Second model / run.
-    pub const SECOND: (u8, u8, u8) = (44, 160, 44);
-    /// Neutral drawing (rope, obstacles).
-    pub const GREY: (u8, u8, u8) = (110, 110, 110);
-    /// Highlights (targets).
-    pub const ORANGE: (u8, u8, u8) = (255, 127, 14);
-    /// Obstacles (tables, cylinders, balls, boxes, capsules).
-    pub const OBSTACLE: (u8, u8, u8) = (140, 86, 75);
-}
+/// Colours used across the crate's figures: the library's pictures' own, so a run looks the
+/// same in a plot and in a picture.
+pub use rapier_dlo::render::colors;
 
 pub(crate) fn register_font() {
     static ONCE: Once = Once::new();

@@ -1,8 +1,9 @@
 //! The layering rules of the library crate (`crates/rapier-dlo`) hold: each layer imports only
 //! the layers below it, the learning and control layers never touch Rapier, and no module
-//! imports another that imports it back. Read from the source text, so a new import that breaks
-//! a rule fails here. That the library never imports the experiment harness, and that it builds
-//! without the harness's plotting and command-line crates, cargo enforces: they are two crates.
+//! imports another that imports it back; nothing imports the experiments layer, which may
+//! import every other. Read from the source text, so a new import that breaks a rule fails
+//! here. That the library never imports the experiment harness, and that it builds without the
+//! harness's plotting and command-line crates, cargo enforces: they are two crates.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -18,6 +19,13 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("collect", &["common", "scene", "sim", "learn"]),
     ("episode", &["common", "scene", "sim", "control", "task"]),
     ("plugin", &["common", "scene", "sim", "learn", "control"]),
+    ("render", &["common", "scene", "sim"]),
+    (
+        "experiments",
+        &[
+            "common", "scene", "sim", "learn", "control", "task", "collect", "episode", "render",
+        ],
+    ),
 ];
 
 /// Layers that must not depend on the physics engine.

@@ -2,10 +2,12 @@
 
 Every model (one per draw and data budget) is collected and trained as a Ray task; the run list
 is then cut into shards, each run as a Ray task with those models, and the shards' ``runs.csv``
-are merged on the driver into ``runs.csv``, ``summary.json`` and the two heat maps, exactly as
+are merged on the driver into ``runs.csv`` and ``summary.json``, exactly as
 ``cargo run --release --bin dlo -- benchmark`` writes them on one machine (wall times aside: each
 run's ``step_us`` is measured where it ran). Every worker needs this package installed, built
-from the same revision: ``merge`` refuses shards of another revision or other settings.
+from the same revision: ``merge`` refuses shards of another revision or other settings. The
+heat maps are the command line's: ``cargo run --release --bin dlo -- benchmark merge OUT --out
+FIGURES`` draws them from the merged directory.
 
     python -m rapier_dlo.ray_benchmark --scene scenes/task1_fixed_target.ron --quick \\
         --out out/ray --address auto --shards 16

@@ -15,7 +15,7 @@ use rapier_dlo::control::{
     AdaptiveController, AdaptiveParams, Controller, Goal, Observation, ServoGains, ShapeGoal,
     UpdateLaw,
 };
-use rapier_dlo_experiments::benchmark::{BenchmarkController, ControllerKind};
+use rapier_dlo::experiments::benchmark::{BenchmarkController, ControllerKind};
 
 /// A controller: `command(observation, goal)` returns the gripper command (n,) for this step.
 ///

@@ -11,7 +11,7 @@ use glam::Vec3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rapier_dlo_experiments::render3d::{Moment, render_rgb};
+use rapier_dlo::render::{Moment, render_rgb};
 use rayon::prelude::*;
 
 fn env_error(e: EnvError) -> PyErr {

@@ -3,7 +3,7 @@
 //! randomisation and the goal moved by a drawn offset. The Python `Env` classes and the
 //! vector environment are thin shells around [`TaskEnv`], so one environment stepped alone
 //! and many stepped in parallel run exactly this code, and an episode's verdict is the task
-//! runtime's ([`rapier_dlo::task`]), as the harness's runs are.
+//! runtime's ([`rapier_dlo::task`]), as the command line's runs are.
 //!
 //! Goal, reward and termination are the library's ([`rapier_dlo::episode`]): the goal is `k`
 //! points for `k` target features (the fixed point, the path's point at the current time, the

@@ -1,8 +1,8 @@
 //! The native module `rapier_dlo._native` of the Python package `rapier_dlo`.
 //!
-//! It wraps the library crate (scenes, worlds, data sets, training, models, controllers) and
-//! the harness entry points a Python user wants (task runs, the benchmark, the headless
-//! renderer), and holds the gymnasium environments' episodes ([`episode::TaskEnv`]) so that one
+//! It wraps the library crate: scenes, worlds, data sets, training, models, controllers, and
+//! the entry points a Python user wants from its `experiments` layer and its renderer (task
+//! runs, the benchmark, `rgb_array` frames). It holds the gymnasium environments' episodes ([`episode::TaskEnv`]) so that one
 //! environment and a vector of them step the same Rust code. The Python side
 //! (`rapier_dlo/*.py`) adds gymnasium's spaces, registration and wrappers.
 //!
@@ -124,6 +124,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(builtin_scene, m)?)?;
     m.add_function(wrap_pyfunction!(_raise_rust_panic, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("__revision__", rapier_dlo_experiments::REVISION)?;
+    m.add("__revision__", env!("RAPIER_DLO_REVISION"))?;
     Ok(())
 }

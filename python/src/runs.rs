@@ -1,4 +1,4 @@
-//! The harness's entry points a Python user wants: a task scene's run and the unknown-rope
+//! The experiments a Python user wants (the library's `experiments` layer): a task scene's run and the unknown-rope
 //! benchmark, with their summaries as dicts and logs as arrays.
 
 use crate::arrays::to_array;
@@ -10,13 +10,13 @@ use crate::scene::PyScene;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rapier_dlo::control::AdaptiveController;
-use rapier_dlo::sim::RunOptions;
-use rapier_dlo_experiments::benchmark::{
+use rapier_dlo::experiments::benchmark::{
     BenchmarkSpec, DeployedModel, ModelJob, Shard, merge, run_benchmark as run, runs_csv,
-    summarise, train_models, write_outputs,
+    summarise, train_models, write_tables,
 };
-use rapier_dlo_experiments::model_cache::{ModelCacheError, ensure_model};
-use rapier_dlo_experiments::tasks::{TaskError, TaskRun, adaptive_params, run_task as run_one};
+use rapier_dlo::experiments::model_cache::{ModelCacheError, ensure_model};
+use rapier_dlo::experiments::tasks::{TaskError, TaskRun, adaptive_params, run_task as run_one};
+use rapier_dlo::sim::RunOptions;
 use std::path::PathBuf;
 
 fn task_error(e: TaskError) -> PyErr {
@@ -38,7 +38,7 @@ fn log_arrays<'py>(py: Python<'py>, run: &TaskRun) -> PyResult<Bound<'py, PyDict
     let rows = run.log.len();
     let n = run.log.first().map_or(0, |r| r.command.len());
     let m = run.log.first().map_or(0, |r| r.features.len() / 3);
-    let flat = |f: &dyn Fn(&rapier_dlo_experiments::tasks::LogRow) -> Vec<f32>| -> Vec<f32> {
+    let flat = |f: &dyn Fn(&rapier_dlo::experiments::tasks::LogRow) -> Vec<f32>| -> Vec<f32> {
         run.log.iter().flat_map(f).collect()
     };
     log.set_item("t", run.log.iter().map(|r| r.t).collect::<Vec<f64>>())?;
@@ -130,11 +130,14 @@ fn benchmark_spec(
     seeds: Option<usize>,
 ) -> PyResult<BenchmarkSpec> {
     let base = scene.inner.clone();
-    let spec = if quick {
+    let mut spec = if quick {
         BenchmarkSpec::quick(base)
     } else {
         BenchmarkSpec::full(base)
     };
+    // The commit this package was built from, as the `dlo` binary records it, so shards of
+    // either merge.
+    spec.revision = env!("RAPIER_DLO_REVISION").into();
     let mut spec = spec
         .select(
             &controllers.unwrap_or_default(),
@@ -297,13 +300,15 @@ pub fn benchmark_shard(
 }
 
 /// Merges the shard directories `dirs` (each holding a `runs.csv`) into the benchmark's
-/// outputs in `out`, as `benchmark merge` does; returns the files written. Shards of other
+/// tables in `out`, `runs.csv` and `summary.json`, as `benchmark merge` does; returns the files
+/// written. The heat maps are the command line's: `dlo benchmark merge OUT --out FIGURES`
+/// draws them from `out`. Shards of other
 /// revisions or settings, or a missing or repeated shard, raise `ValueError` naming it.
 #[pyfunction]
 pub fn benchmark_merge(py: Python<'_>, dirs: Vec<PathBuf>, out: PathBuf) -> PyResult<Vec<PathBuf>> {
     py.detach(|| {
         let runs = merge(&dirs)?;
-        write_outputs(&out, &runs)
+        write_tables(&out, &runs, &summarise(&runs.records))
     })
     .map_err(value_error)
 }

@@ -33,7 +33,7 @@ def test_shards_of_a_sweep_merge_into_the_whole_run(task1_scene, tmp_path):
         (d / "runs.csv").write_text(text)
         dirs.append(d)
     files = _native.benchmark_merge(dirs, tmp_path / "merged")
-    assert {f.name for f in files} == {"runs.csv", "summary.json", "success_rate.png", "time_to_goal.png"}
+    assert {f.name for f in files} == {"runs.csv", "summary.json"}
 
     whole = rd.run_benchmark(task1_scene, **OPTIONS)
     info, runs = read_runs(tmp_path / "merged" / "runs.csv")

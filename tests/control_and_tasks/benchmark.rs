@@ -26,6 +26,7 @@ fn tiny() -> BenchmarkSpec {
         .unwrap();
     spec.targets = 2;
     spec.paths = 1;
+    spec.revision = rapier_dlo_experiments::REVISION.into();
     spec
 }
 

@@ -6,8 +6,10 @@
 //!
 //! This crate is what an app embeds: the scene format, the rope in the app's own Rapier sets,
 //! data collection, the RBFN and its training, the controllers and a plugin that steps them
-//! with the app's world. The paper's studies, the benchmark, reports and plots are a separate
-//! crate of the same workspace (`rapier-dlo-experiments`), so an app compiles none of that.
+//! with the app's world. The paper's experiments as code (task runs, the model cache, the
+//! benchmark) are the `experiments` layer behind the cargo feature `experiments`, off by
+//! default; the studies, reports, plots and the `dlo` command line are a separate crate of the
+//! same workspace (`rapier-dlo-experiments`), so an app compiles none of that.
 //!
 //! ## Layers
 //!
@@ -24,9 +26,12 @@
 //! | [`collect`] | open-loop data collection in simulation | `common`, `scene`, `sim`, `learn` |
 //! | [`episode`] | a task scene's episode: world, task runtime, reward (the environments' core) | `common`, `scene`, `sim`, `control`, `task` |
 //! | [`plugin`] | a DLO and a controller inside someone else's Rapier world | all of the above |
+//! | [`render`] | pictures of a scene in memory (an environment's `rgb_array` frame) | `common`, `scene`, `sim`'s obstacle shapes |
+//! | `experiments` (feature) | task runs, the model cache, the benchmark, its statistics | all of the above |
 //!
 //! `learn`, `control` and `task` never import Rapier; `sim` never imports `learn` or `control`.
-//! The experiment harness is another crate, so nothing here can import it.
+//! Nothing imports `experiments`; the experiment harness is another crate, so nothing here can
+//! import it.
 //!
 //! ## Rapier
 //!
@@ -67,8 +72,11 @@ pub mod collect;
 pub mod common;
 pub mod control;
 pub mod episode;
+#[cfg(feature = "experiments")]
+pub mod experiments;
 pub mod learn;
 pub mod plugin;
+pub mod render;
 pub mod scene;
 pub mod sim;
 pub mod task;

@@ -122,6 +122,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let spec = BenchmarkSpec {
         oracle_refresh: args.oracle_refresh.unwrap_or(spec.oracle_refresh).max(1),
         seeds: args.seeds.unwrap_or(spec.seeds),
+        revision: rapier_dlo_experiments::REVISION.into(),
         ..spec
     };
     let shard = args

@@ -1,8 +1,8 @@
 //! The ropes and conditions the benchmark deploys a model on, and the controllers it compares.
 
 use super::BenchmarkError;
-use rapier_dlo::common::Feature;
-use rapier_dlo::scene::{InputRepresentation, PriorKind, RopeChange, Scene};
+use crate::common::Feature;
+use crate::scene::{InputRepresentation, PriorKind, RopeChange, Scene};
 
 /// What a camera gives a real robot instead of exact feature positions.
 #[derive(Clone, Copy, Debug, PartialEq)]

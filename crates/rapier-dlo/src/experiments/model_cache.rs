@@ -2,12 +2,12 @@
 //! provenance of the rope and features they are made for and by how they are made, or loaded
 //! from a file the user names and checked against the rope they are deployed on.
 
-use rapier_dlo::collect::{CollectError, collect};
-use rapier_dlo::learn::Layout;
-use rapier_dlo::learn::rbfn::{ModelError, Rbfn};
-use rapier_dlo::learn::train::{TrainError, train};
-use rapier_dlo::scene::{Provenance, Scene, TaskSpec};
-use rapier_dlo::sim::RunOptions;
+use crate::collect::{CollectError, collect};
+use crate::learn::Layout;
+use crate::learn::rbfn::{ModelError, Rbfn};
+use crate::learn::train::{TrainError, train};
+use crate::scene::{Provenance, Scene, TaskSpec};
+use crate::sim::RunOptions;
 use std::path::{Path, PathBuf};
 
 /// An error while loading or making a task's model.
@@ -27,7 +27,7 @@ pub enum ModelCacheError {
     Train(#[from] TrainError),
     /// The scene named by `task.model_from` could not be read.
     #[error("task.model_from: {0}")]
-    ModelFrom(#[source] Box<rapier_dlo::scene::SceneError>),
+    ModelFrom(#[source] Box<crate::scene::SceneError>),
 }
 
 /// A task's model and where it came from.
@@ -160,7 +160,7 @@ pub fn recipe(task: &TaskSpec, source: &Scene) -> String {
 /// features, RECIPE 8 hex digits of the FNV-1a hash of `recipe` (see [`recipe`]).
 ///
 /// ```
-/// use rapier_dlo_experiments::model_cache::cache_path;
+/// use rapier_dlo::experiments::model_cache::cache_path;
 /// use rapier_dlo::scene::{Provenance, Scene};
 /// let provenance = Provenance::of(&Scene::default());
 /// let path = cache_path("models/task1.ron".as_ref(), &provenance, "5 min");
@@ -173,7 +173,7 @@ pub fn cache_path(base: &Path, provenance: &Provenance, recipe: &str) -> PathBuf
     let key = format!(
         "{}-{:08x}",
         provenance.key(),
-        rapier_dlo::common::hash::fnv1a(recipe.as_bytes()) >> 32
+        crate::common::hash::fnv1a(recipe.as_bytes()) >> 32
     );
     let name = match base.extension() {
         Some(ext) => format!("{stem}-{key}.{}", ext.to_string_lossy()),

@@ -3,17 +3,15 @@
 //! depth-tested lines and markers on top are drawn. Knows shapes and colours, not runs: the
 //! pictures are composed in the module above.
 
-use crate::plot::colors;
+use super::colors;
+use crate::scene::mesh::{MeshError, TriangleMesh};
+use crate::scene::{Obstacle, Scene};
+use crate::sim::{obstacle_frame, obstacle_surface};
 use glam::Vec3;
-use plotters::coord::Shift;
-use plotters::prelude::*;
-use rapier_dlo::scene::mesh::{MeshError, TriangleMesh};
-use rapier_dlo::scene::{Obstacle, Scene};
-use rapier_dlo::sim::{obstacle_frame, obstacle_surface};
 
 /// A pinhole camera with the world's z axis up.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Camera {
+pub(crate) struct Camera {
     eye: Vec3,
     right: Vec3,
     up: Vec3,
@@ -23,7 +21,7 @@ pub(super) struct Camera {
 }
 
 impl Camera {
-    pub(super) fn looking(eye: Vec3, at: Vec3, size: (u32, u32), fov_deg: f32) -> Camera {
+    pub(crate) fn looking(eye: Vec3, at: Vec3, size: (u32, u32), fov_deg: f32) -> Camera {
         let forward = (at - eye).normalize();
         let right = forward.cross(Vec3::Z).normalize();
         let up = right.cross(forward);
@@ -39,7 +37,7 @@ impl Camera {
     }
 
     /// Pixel position and depth along the view, `None` behind the camera.
-    pub(super) fn project(&self, p: Vec3) -> Option<(f32, f32, f32)> {
+    pub(crate) fn project(&self, p: Vec3) -> Option<(f32, f32, f32)> {
         let d = p - self.eye;
         let z = d.dot(self.forward);
         if z < 1e-3 {
@@ -53,14 +51,16 @@ impl Camera {
 
 /// An obstacle's surface, made once for a picture and placed where the obstacle is at any
 /// time.
-pub(crate) struct ObstacleSurface<'a> {
-    pub(crate) obstacle: &'a Obstacle,
-    pub(crate) surface: TriangleMesh,
+pub struct ObstacleSurface<'a> {
+    /// The obstacle.
+    pub obstacle: &'a Obstacle,
+    /// Its surface in its own frame.
+    pub surface: TriangleMesh,
 }
 
 impl<'a> ObstacleSurface<'a> {
     /// The surfaces of the scene's obstacles, in its order.
-    pub(crate) fn of(scene: &'a Scene) -> Result<Vec<ObstacleSurface<'a>>, MeshError> {
+    pub fn of(scene: &'a Scene) -> Result<Vec<ObstacleSurface<'a>>, MeshError> {
         scene
             .obstacles
             .iter()
@@ -74,12 +74,12 @@ impl<'a> ObstacleSurface<'a> {
     }
 
     /// Whether the obstacle moves (it is then drawn at each moment rather than once).
-    pub(super) fn moves(&self) -> bool {
+    pub fn moves(&self) -> bool {
         self.obstacle.motion().is_some()
     }
 
     /// The surface's vertices where the obstacle is at time `t`.
-    pub(crate) fn vertices_at(&self, t: f64) -> Vec<Vec3> {
+    pub fn vertices_at(&self, t: f64) -> Vec<Vec3> {
         let frame = obstacle_frame(self.obstacle, t as f32);
         self.surface
             .vertices
@@ -89,7 +89,7 @@ impl<'a> ObstacleSurface<'a> {
     }
 
     /// The axis-aligned box around the obstacle at time `t`.
-    pub(super) fn bounds_at(&self, t: f64) -> (Vec3, Vec3) {
+    pub fn bounds_at(&self, t: f64) -> (Vec3, Vec3) {
         self.vertices_at(t).iter().fold(
             (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN)),
             |(lo, hi), &v| (lo.min(v), hi.max(v)),
@@ -97,31 +97,34 @@ impl<'a> ObstacleSurface<'a> {
     }
 }
 
-pub(super) type Rgb = (u8, u8, u8);
+/// A colour, `(r, g, b)`.
+pub type Rgb = (u8, u8, u8);
 
-pub(super) fn scale(c: Rgb, k: f32) -> Rgb {
+/// `c` with every channel times `k`.
+pub(crate) fn scale(c: Rgb, k: f32) -> Rgb {
     let f = |v: u8| (v as f32 * k).clamp(0.0, 255.0) as u8;
     (f(c.0), f(c.1), f(c.2))
 }
 
-pub(super) fn paler(c: Rgb, w: f32) -> Rgb {
+/// `c` mixed with white: `w` = 1 is `c`, 0 is white.
+pub(crate) fn paler(c: Rgb, w: f32) -> Rgb {
     let f = |v: u8| (255.0 - w * (255.0 - v as f32)) as u8;
     (f(c.0), f(c.1), f(c.2))
 }
 
 /// A colour and depth buffer the shapes are rasterised into, nearest wins.
-pub(super) struct Canvas {
+pub(crate) struct Canvas {
     camera: Camera,
     light: Vec3,
     width: usize,
     height: usize,
     /// The colour buffer, row by row.
-    pub(super) color: Vec<Rgb>,
+    pub(crate) color: Vec<Rgb>,
     depth: Vec<f32>,
 }
 
 impl Canvas {
-    pub(super) fn new(camera: Camera, size: (u32, u32)) -> Canvas {
+    pub(crate) fn new(camera: Camera, size: (u32, u32)) -> Canvas {
         let n = size.0 as usize * size.1 as usize;
         Canvas {
             camera,
@@ -133,7 +136,7 @@ impl Canvas {
         }
     }
 
-    pub(super) fn plot(&mut self, x: i32, y: i32, depth: f32, color: Rgb) {
+    pub(crate) fn plot(&mut self, x: i32, y: i32, depth: f32, color: Rgb) {
         if x < 0 || y < 0 || x as usize >= self.width || y as usize >= self.height {
             return;
         }
@@ -145,7 +148,7 @@ impl Canvas {
     }
 
     /// A flat-shaded triangle (vertices in the world).
-    pub(super) fn triangle(&mut self, corners: [Vec3; 3], color: Rgb) {
+    pub(crate) fn triangle(&mut self, corners: [Vec3; 3], color: Rgb) {
         let Some(p) = corners
             .iter()
             .map(|&c| self.camera.project(c))
@@ -189,7 +192,7 @@ impl Canvas {
     }
 
     /// A flat face with outward normal `normal`, lit and culled when it faces away.
-    pub(super) fn face(&mut self, corners: &[Vec3], normal: Vec3, color: Rgb) {
+    pub(crate) fn face(&mut self, corners: &[Vec3], normal: Vec3, color: Rgb) {
         let centre = corners.iter().copied().sum::<Vec3>() / corners.len() as f32;
         if normal.dot(self.camera.eye - centre) <= 0.0 {
             return;
@@ -202,7 +205,7 @@ impl Canvas {
     }
 
     /// A sphere, ray-cast per pixel and lit with a highlight; at least `min_pixels` wide.
-    pub(super) fn sphere(&mut self, centre: Vec3, radius: f32, min_pixels: f32, color: Rgb) {
+    pub(crate) fn sphere(&mut self, centre: Vec3, radius: f32, min_pixels: f32, color: Rgb) {
         let Some((cx, cy, z)) = self.camera.project(centre) else {
             return;
         };
@@ -238,7 +241,7 @@ impl Canvas {
     }
 
     /// A line `width` pixels wide, hidden where something is in front of it.
-    pub(super) fn polyline(&mut self, points: &[Vec3], color: Rgb, width: i32) {
+    pub(crate) fn polyline(&mut self, points: &[Vec3], color: Rgb, width: i32) {
         for pair in points.windows(2) {
             let (Some(a), Some(b)) = (self.camera.project(pair[0]), self.camera.project(pair[1]))
             else {
@@ -265,7 +268,7 @@ impl Canvas {
     }
 
     /// A marker disc (white rim) in front of everything: features and targets stay visible.
-    pub(super) fn marker(&mut self, at: Vec3, pixels: i32, color: Rgb) {
+    pub(crate) fn marker(&mut self, at: Vec3, pixels: i32, color: Rgb) {
         let Some((cx, cy, _)) = self.camera.project(at) else {
             return;
         };
@@ -287,7 +290,7 @@ impl Canvas {
         }
     }
 
-    pub(super) fn cuboid(&mut self, lo: Vec3, hi: Vec3, color: Rgb) {
+    pub(crate) fn cuboid(&mut self, lo: Vec3, hi: Vec3, color: Rgb) {
         let p = |x: bool, y: bool, z: bool| {
             Vec3::new(
                 if x { hi.x } else { lo.x },
@@ -312,7 +315,7 @@ impl Canvas {
     /// An obstacle where it is at time `t`, lit from both sides (a mesh need not be closed
     /// nor consistently wound); a ball is ray-cast, the rest drawn from its triangles, slabs
     /// (tables, boxes, heightfields) paler. `weight` pales it further (1: full colour).
-    pub(super) fn obstacle(&mut self, o: &ObstacleSurface, t: f64, weight: f32) {
+    pub(crate) fn obstacle(&mut self, o: &ObstacleSurface, t: f64, weight: f32) {
         let color = match o.obstacle {
             Obstacle::Table { .. } | Obstacle::Cuboid { .. } | Obstacle::Heightfield { .. } => {
                 paler(colors::OBSTACLE, 0.6)
@@ -339,7 +342,7 @@ impl Canvas {
     }
 
     /// The rope as overlapping spheres of its radius along the centre line: a tube.
-    pub(super) fn rope(&mut self, line: &[Vec3], radius: f32, color: Rgb) {
+    pub(crate) fn rope(&mut self, line: &[Vec3], radius: f32, color: Rgb) {
         let spacing = 0.5 * radius;
         for pair in line.windows(2) {
             let length = (pair[1] - pair[0]).length();
@@ -355,7 +358,7 @@ impl Canvas {
     }
 
     /// The floor (z = 0) under the scene as a grid every 10 cm.
-    pub(super) fn floor(&mut self, lo: Vec3, hi: Vec3) {
+    pub(crate) fn floor(&mut self, lo: Vec3, hi: Vec3) {
         let step = 0.1;
         let (x0, x1) = ((lo.x / step).floor() * step, (hi.x / step).ceil() * step);
         let (y0, y1) = ((lo.y / step).floor() * step, (hi.y / step).ceil() * step);
@@ -370,19 +373,5 @@ impl Canvas {
             self.polyline(&[Vec3::new(x0, y, 0.0), Vec3::new(x1, y, 0.0)], grey, 1);
             y += step;
         }
-    }
-
-    /// Copies the buffer onto a plotters drawing area.
-    pub(super) fn paint(
-        self,
-        area: &DrawingArea<BitMapBackend<'_>, Shift>,
-    ) -> Result<(), Box<dyn std::error::Error>> {
-        for (i, &(r, g, b)) in self.color.iter().enumerate() {
-            if (r, g, b) != (255, 255, 255) {
-                let (x, y) = ((i % self.width) as i32, (i / self.width) as i32);
-                area.draw_pixel((x, y), &RGBColor(r, g, b))?;
-            }
-        }
-        Ok(())
     }
 }

@@ -3,11 +3,11 @@
 
 use super::BenchmarkError;
 use super::variants::Variant;
+use crate::collect::{gripper_orientations, random_command, random_target_velocity};
+use crate::common::rng::Rng;
+use crate::scene::{CollectSpec, Scene};
+use crate::sim::DloWorld;
 use glam::Vec3;
-use rapier_dlo::collect::{gripper_orientations, random_command, random_target_velocity};
-use rapier_dlo::common::rng::Rng;
-use rapier_dlo::scene::{CollectSpec, Scene};
-use rapier_dlo::sim::DloWorld;
 
 /// Targets closer than this to where the feature starts are skipped: they would be reached
 /// before any controller acts.

@@ -3,9 +3,9 @@
 //! [`super::merge`] refuses shards whose revisions or settings differ, naming the difference.
 
 use super::{BenchmarkSpec, Shard};
-use rapier_dlo::common::hash::fnv1a;
-use rapier_dlo::learn::rbfn::Rbfn;
-use rapier_dlo::scene::Scene;
+use crate::common::hash::fnv1a;
+use crate::learn::rbfn::Rbfn;
+use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 
 /// `seed` for model draw `draw`: draw 0 keeps it, so one draw is the benchmark as it ran
@@ -14,7 +14,7 @@ pub(super) fn draw_seed(seed: u64, draw: usize) -> u64 {
     if draw == 0 {
         seed
     } else {
-        rapier_dlo::common::rng::derive_seed(seed, draw as u64)
+        crate::common::rng::derive_seed(seed, draw as u64)
     }
 }
 
@@ -133,7 +133,7 @@ impl Settings {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunInfo {
-    /// The code revision ([`crate::REVISION`]).
+    /// The code revision ([`BenchmarkSpec::revision`]).
     pub revision: String,
     /// The slice of the run list these runs are (1/1 for a whole or merged run).
     pub shard: Shard,
@@ -146,7 +146,7 @@ impl RunInfo {
     /// this code.
     pub fn of(spec: &BenchmarkSpec, shard: Shard, models: &[(usize, f64, &Rbfn)]) -> RunInfo {
         RunInfo {
-            revision: crate::REVISION.into(),
+            revision: spec.revision.clone(),
             shard,
             settings: Settings::of(spec, models),
         }

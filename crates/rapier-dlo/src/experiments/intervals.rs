@@ -3,7 +3,7 @@
 //!
 //! Pure arithmetic on `f64` slices; used by the studies that repeat a measurement per seed.
 
-use rapier_dlo::common::rng::Rng;
+use crate::common::rng::Rng;
 use serde::Serialize;
 
 /// Bootstrap resamples per interval.
@@ -30,7 +30,7 @@ impl Interval {
     /// The interval of the mean of `draws` (all equal to `mean` for one draw; zeros for none).
     ///
     /// ```
-    /// use rapier_dlo_experiments::intervals::Interval;
+    /// use rapier_dlo::experiments::intervals::Interval;
     /// let i = Interval::of(&[1.0, 2.0, 3.0, 4.0, 5.0]);
     /// assert_eq!((i.mean, i.min, i.max), (3.0, 1.0, 5.0));
     /// assert!(i.low > 1.0 && i.low < 3.0 && i.high > 3.0 && i.high < 5.0);
@@ -80,7 +80,7 @@ const CROSSED_RESAMPLES: usize = 2_000;
 /// pass through. Deterministic for a given grid.
 ///
 /// ```
-/// use rapier_dlo_experiments::intervals::{crossed_interval, mean};
+/// use rapier_dlo::experiments::intervals::{crossed_interval, mean};
 /// // Two models, four goals: one model succeeds everywhere, the other half the time.
 /// let grid = vec![vec![Some(1.0); 4], vec![Some(1.0), Some(0.0), Some(1.0), Some(0.0)]];
 /// let [low, high] = crossed_interval(&grid, mean);
@@ -149,7 +149,7 @@ pub fn median(values: &mut [f64]) -> f64 {
 /// as uneven as this one (binomial with p = 1/2). 1 when no pair is discordant.
 ///
 /// ```
-/// use rapier_dlo_experiments::intervals::mcnemar_exact;
+/// use rapier_dlo::experiments::intervals::mcnemar_exact;
 /// assert_eq!(mcnemar_exact(0, 0), 1.0);
 /// assert!((mcnemar_exact(0, 6) - 2.0 / 64.0).abs() < 1e-12);
 /// assert!(mcnemar_exact(10, 12) > 0.5);

@@ -4,19 +4,17 @@
 //!
 //! Owns the closed task loop (goal from the scene's [`TaskKind`], controller, nails) and what a
 //! run measured. It drives a [`DloWorld`] and any [`Controller`] through their public APIs; the
-//! model comes from [`super::model_cache`], the log format lives in [`super::task_log`].
+//! model comes from [`super::model_cache`]; the log's file format is the experiment harness's.
 
+use crate::common::Feature;
+use crate::control::{AdaptiveController, AdaptiveParams, ControlError, Controller, Objective};
+use crate::episode::CENTRE_LINE_POINTS;
+use crate::learn::rbfn::Rbfn;
+use crate::scene::{Scene, TaskKind, TaskSpec};
+use crate::sim::RunOptions;
+use crate::sim::{DloWorld, InvariantReading, SimError};
+use crate::task::{PegCheck, TaskEnd, TaskRuntime, TraceRow};
 use glam::Vec3;
-use rapier_dlo::common::Feature;
-use rapier_dlo::control::{
-    AdaptiveController, AdaptiveParams, ControlError, Controller, Objective,
-};
-use rapier_dlo::episode::CENTRE_LINE_POINTS;
-use rapier_dlo::learn::rbfn::Rbfn;
-use rapier_dlo::scene::{Scene, TaskKind, TaskSpec};
-use rapier_dlo::sim::RunOptions;
-use rapier_dlo::sim::{DloWorld, InvariantReading, SimError};
-use rapier_dlo::task::{PegCheck, TaskEnd, TaskRuntime, TraceRow};
 use serde::Serialize;
 
 /// An error while preparing or running a task.
@@ -34,7 +32,7 @@ pub enum TaskError {
     Control(#[from] ControlError),
     /// The scene's task cannot run.
     #[error(transparent)]
-    Task(#[from] rapier_dlo::task::TaskError),
+    Task(#[from] crate::task::TaskError),
 }
 
 /// The task of a scene.
@@ -69,9 +67,9 @@ pub struct LogRow {
     pub desired: Vec3,
     /// `dy = y - y_d`.
     pub dy: Vec3,
-    /// Command applied for the next period, `n` values (see [`rapier_dlo::sim::grippers`]).
+    /// Command applied for the next period, `n` values (see [`crate::sim::grippers`]).
     pub command: Vec<f32>,
-    /// The grippers' poses (see [`rapier_dlo::sim::DloWorld::gripper_poses`]).
+    /// The grippers' poses (see [`crate::sim::DloWorld::gripper_poses`]).
     pub grippers: Vec<f32>,
     /// The motion the grippers achieved over the period, laid out as `command`: less than it
     /// where a gripper stalled on a taut rope.
@@ -80,7 +78,7 @@ pub struct LogRow {
     pub tension: Vec<f32>,
     /// Feature positions, `3 m` values.
     pub features: Vec<f32>,
-    /// Every link's pose, 7 values per link (see [`rapier_dlo::sim::Dlo::link_poses`]).
+    /// Every link's pose, 7 values per link (see [`crate::sim::Dlo::link_poses`]).
     pub link_poses: Vec<f32>,
     /// `||e_w||` seen by the controller.
     pub model_error: f64,
@@ -169,7 +167,7 @@ pub struct TaskRunSummary {
     /// Whether the rope ended routed around every peg (routing tasks only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub routed: Option<bool>,
-    /// The task's verdict ([`rapier_dlo::task`]): its goal reached, with no physics failure
+    /// The task's verdict ([`crate::task`]): its goal reached, with no physics failure
     /// before. The run may go on after it to its duration; the verdict stays.
     pub success: bool,
     /// Why the task ended and when, s (`None`: the run stopped before its task ended).
@@ -177,7 +175,7 @@ pub struct TaskRunSummary {
 }
 
 impl TaskRunSummary {
-    /// Whether the run did its task: the task runtime's verdict ([`rapier_dlo::task`]).
+    /// Whether the run did its task: the task runtime's verdict ([`crate::task`]).
     pub fn succeeded(&self) -> bool {
         self.success
     }
@@ -246,7 +244,7 @@ pub struct TaskRunner {
     summary: TaskRunSummary,
     log: Vec<LogRow>,
     snapshots: Vec<Snapshot>,
-    nails: Vec<rapier_dlo::sim::NailId>,
+    nails: Vec<crate::sim::NailId>,
     last_command: Vec<f32>,
     command: Vec<f32>,
     tracking_sq: f64,

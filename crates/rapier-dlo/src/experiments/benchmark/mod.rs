@@ -24,23 +24,23 @@ mod runs;
 pub mod targets;
 mod variants;
 
-pub use output::{Cell, Comparison, Summary, merge, read_runs, runs_csv, summarise, write_outputs};
+pub use output::{Cell, Comparison, Summary, merge, read_runs, runs_csv, summarise, write_tables};
 pub use provenance::{DrawSeeds, ModelFingerprint, RunInfo, Settings};
 pub use runs::{BenchmarkController, RIGIDITY_PER_M, RunLimits, RunPlan, run_one, run_one_traced};
 pub use variants::{Camera, ControllerKind, Variant};
 
+use crate::collect::{CollectError, collect};
+use crate::common::Feature;
+use crate::common::fs::WriteError;
+use crate::common::progress::{Progress, Stage};
+use crate::common::rng::derive_seed;
+use crate::control::ControlError;
+use crate::learn::rbfn::{ModelError, Rbfn};
+use crate::learn::train::{TrainError, train};
+use crate::scene::{InputRepresentation, PriorKind, RopeChangeError, Scene, TaskKind};
+use crate::sim::RunOptions;
+use crate::sim::SimError;
 use glam::Vec3;
-use rapier_dlo::collect::{CollectError, collect};
-use rapier_dlo::common::Feature;
-use rapier_dlo::common::fs::WriteError;
-use rapier_dlo::common::progress::{Progress, Stage};
-use rapier_dlo::common::rng::derive_seed;
-use rapier_dlo::control::ControlError;
-use rapier_dlo::learn::rbfn::{ModelError, Rbfn};
-use rapier_dlo::learn::train::{TrainError, train};
-use rapier_dlo::scene::{InputRepresentation, PriorKind, RopeChangeError, Scene, TaskKind};
-use rapier_dlo::sim::RunOptions;
-use rapier_dlo::sim::SimError;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -99,7 +99,7 @@ pub enum BenchmarkError {
         /// The run's index.
         run: usize,
         /// What the task runtime said.
-        source: rapier_dlo::task::TaskError,
+        source: crate::task::TaskError,
     },
     /// The model does not fit the rope.
     #[error(transparent)]
@@ -123,9 +123,6 @@ pub enum BenchmarkError {
         /// What is wrong.
         message: String,
     },
-    /// A figure could not be drawn.
-    #[error(transparent)]
-    Plot(#[from] super::plot::PlotError),
     /// A controller that needs the offline model was run without one.
     #[error("controller `{0}` needs an offline model")]
     NoModel(&'static str),
@@ -213,7 +210,14 @@ pub struct BenchmarkSpec {
     /// deployed by every controller with a model (and, under camera noise, every controller,
     /// each draw with its own noise).
     pub seeds: usize,
+    /// The code revision every output records ([`RunInfo::revision`]); [`merge`] refuses runs
+    /// of another. [`DEFAULT_REVISION`] unless the program knows better: the `dlo` binary and
+    /// the Python package set the git commit they were built from.
+    pub revision: String,
 }
+
+/// The revision a [`BenchmarkSpec`] records unless told otherwise: this crate's version.
+pub const DEFAULT_REVISION: &str = concat!("rapier-dlo ", env!("CARGO_PKG_VERSION"));
 
 impl BenchmarkSpec {
     /// The full benchmark on `scene`: every variant and controller, 30 targets per variant,
@@ -244,6 +248,7 @@ impl BenchmarkSpec {
             oracle_refresh: 2,
             models: Vec::new(),
             seeds: 5,
+            revision: DEFAULT_REVISION.into(),
         }
     }
 
@@ -388,7 +393,7 @@ pub struct RunRecord {
     /// Simulated seconds.
     pub sim_seconds: f64,
     /// The physics failure that ended the run, if any: a non-finite state or a broken
-    /// invariant (see [`rapier_dlo::sim::InvariantMonitor`]).
+    /// invariant (see [`crate::sim::InvariantMonitor`]).
     pub blow_up: Option<String>,
     /// The run was stopped as lost: the target got over 10 cm further from its goal than it
     /// started, or the controller commanded nothing for 2 s away from the goal.
@@ -534,7 +539,7 @@ pub fn train_models(
     missing
         .into_iter()
         .map(|(input, prior)| {
-            let training = rapier_dlo::scene::TrainSpec {
+            let training = crate::scene::TrainSpec {
                 input,
                 prior,
                 ..scene.training.clone()
@@ -565,7 +570,7 @@ pub fn run_benchmark(
     }
     let kinds = spec.model_kinds();
     // Every variant is measured against the model of the nominal rope: given models must be it.
-    let nominal = rapier_dlo::scene::Provenance::of(&spec.scene);
+    let nominal = crate::scene::Provenance::of(&spec.scene);
     for m in &spec.models {
         m.model
             .check_provenance(&nominal, "the benchmark's nominal rope")?;
@@ -599,7 +604,7 @@ pub fn run_benchmark(
             .filter_map(|k| models.get(&k))
         {
             model.check_layout(
-                &rapier_dlo::learn::Layout::new(scene.features.count.get(), scene.gripper_kinds()),
+                &crate::learn::Layout::new(scene.features.count.get(), scene.gripper_kinds()),
                 &format!("variant `{}`", v.name),
             )?;
         }

@@ -1,16 +1,15 @@
 //! The benchmark's files: every run in `runs.csv`, the cells and the paired comparisons in
-//! `summary.json`, and figures of success rate and time to goal. Summaries are a pure function
-//! of the runs, so merged shards summarise exactly as one run would. Both files carry the
-//! revision and settings they came from ([`RunInfo`]).
+//! `summary.json`. Summaries are a pure function of the runs, so merged shards summarise
+//! exactly as one run would. Both files carry the revision and settings they came from
+//! ([`RunInfo`]).
 //!
 //! Intervals are 95% percentile bootstraps over models and goals together
-//! ([`crate::intervals::crossed_interval`]): a cell's figure depends on which models were
-//! trained and which targets were drawn, and both are resampled.
+//! ([`crate::experiments::intervals::crossed_interval`]): a cell's figure depends on which
+//! models were trained and which targets were drawn, and both are resampled.
 
 use super::{BenchmarkError, ControllerKind, RunInfo, RunRecord, Runs, Shard};
-use crate::intervals::{crossed_interval, mcnemar_exact, mean, median};
-use crate::plot::{HeatCell, draw_heat_map};
-use rapier_dlo::common::fs::write_atomically;
+use crate::common::fs::write_atomically;
+use crate::experiments::intervals::{crossed_interval, mcnemar_exact, mean, median};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -579,14 +578,18 @@ struct SummaryFile<'a> {
     summary: &'a Summary,
 }
 
-/// Writes `runs.csv`, `summary.json`, and the heat maps `success_rate.png` and
-/// `time_to_goal.png` (variants by controllers, with the 95% intervals) into `dir`; returns the
-/// files. Every file is written whole or not at all.
+/// Writes `runs.csv` and `summary.json` (`summary`, which is [`summarise`] of the runs) into
+/// `dir`; returns the files. Every file is written whole or not at all. The heat maps of a
+/// summary are the experiment harness's (`rapier_dlo_experiments::benchmark::write_outputs`,
+/// which writes these two first).
 ///
 /// # Errors
-/// [`BenchmarkError::Write`] or [`BenchmarkError::Plot`] naming the file.
-pub fn write_outputs(dir: &Path, runs: &Runs) -> Result<Vec<PathBuf>, BenchmarkError> {
-    let summary = summarise(&runs.records);
+/// [`BenchmarkError::Write`] naming the file.
+pub fn write_tables(
+    dir: &Path,
+    runs: &Runs,
+    summary: &Summary,
+) -> Result<Vec<PathBuf>, BenchmarkError> {
     let mut files = Vec::new();
     let path = dir.join("runs.csv");
     write_atomically(&path, runs_csv(runs).as_bytes())?;
@@ -596,85 +599,10 @@ pub fn write_outputs(dir: &Path, runs: &Runs) -> Result<Vec<PathBuf>, BenchmarkE
         revision: &runs.info.revision,
         shard: runs.info.shard,
         settings: &runs.info.settings,
-        summary: &summary,
+        summary,
     };
     let json = serde_json::to_string_pretty(&file).expect("summary serialises");
     write_atomically(&path, json.as_bytes())?;
     files.push(path);
-    // Point and shape goals: one cell per variant and controller.
-    let goal_cell = |v: &str, c: &str| {
-        summary
-            .cells
-            .iter()
-            .find(|x| x.variant == v && x.controller == c && x.task != "path")
-    };
-    let times: Vec<f64> = summary
-        .cells
-        .iter()
-        .filter_map(|c| c.median_time_s)
-        .collect();
-    let (fastest, slowest) = times
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), t| {
-            (a.min(*t), b.max(*t))
-        });
-    let pct = |v: f64| format!("{:.0}", 100.0 * v);
-    let secs = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.1}"));
-    let draws = runs.info.settings.seeds;
-    for (file, label) in [
-        ("success_rate.png", "success rate, % [95% interval]"),
-        ("time_to_goal.png", "median time to goal, s [95% interval]"),
-    ] {
-        let cells: Vec<Vec<Option<HeatCell>>> = summary
-            .variants
-            .iter()
-            .map(|v| {
-                summary
-                    .controllers
-                    .iter()
-                    .map(|c| {
-                        let cell = goal_cell(v, c)?;
-                        Some(if file == "success_rate.png" {
-                            let [lo, hi] = cell.success_rate_interval;
-                            HeatCell {
-                                value: cell.success_rate,
-                                lines: vec![
-                                    format!("{}%", pct(cell.success_rate)),
-                                    format!("[{}, {}]", pct(lo), pct(hi)),
-                                ],
-                            }
-                        } else {
-                            let [lo, hi] = cell.median_time_interval_s;
-                            // Fastest green, slowest (or never) red.
-                            let value = cell.median_time_s.map_or(0.0, |t| {
-                                1.0 - (t - fastest) / (slowest - fastest).max(1e-9)
-                            });
-                            HeatCell {
-                                value,
-                                lines: vec![
-                                    secs(cell.median_time_s),
-                                    format!("[{}, {}]", secs(lo), secs(hi)),
-                                ],
-                            }
-                        })
-                    })
-                    .collect()
-            })
-            .collect();
-        let path = dir.join(file);
-        let tmp = dir.join(format!(".tmp{}-{file}", std::process::id()));
-        draw_heat_map(
-            &tmp,
-            &format!("Unknown-DLO benchmark ({draws} model draws): {label}"),
-            &summary.variants,
-            &summary.controllers,
-            &cells,
-        )?;
-        std::fs::rename(&tmp, &path).map_err(|source| rapier_dlo::common::fs::WriteError {
-            file: path.clone(),
-            source,
-        })?;
-        files.push(path);
-    }
     Ok(files)
 }

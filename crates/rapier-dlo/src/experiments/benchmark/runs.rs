@@ -3,16 +3,16 @@
 
 use super::variants::{Camera, ControllerKind, Variant};
 use super::{BenchmarkError, Goalpost, RunRecord};
-use rapier_dlo::common::GripperKind;
-use rapier_dlo::common::rng::Rng;
-use rapier_dlo::control::{
+use crate::common::GripperKind;
+use crate::common::rng::Rng;
+use crate::control::{
     AdaptiveController, AdaptiveParams, Broyden, ControlError, Controller, DiminishingRigidity,
     GivenJacobian, Observation, ServoGains, UpdateLaw, WindowedLeastSquares,
 };
-use rapier_dlo::learn::rbfn::Rbfn;
-use rapier_dlo::scene::Scene;
-use rapier_dlo::sim::{DloWorld, oracle_jacobian};
-use rapier_dlo::task::{GiveUp, TaskEnd, TaskRuntime};
+use crate::learn::rbfn::Rbfn;
+use crate::scene::Scene;
+use crate::sim::{DloWorld, oracle_jacobian};
+use crate::task::{GiveUp, TaskEnd, TaskRuntime};
 use std::time::Instant;
 
 /// A fixed-target run is lost, and stops, once the target is this much further from its goal
