@@ -292,7 +292,7 @@ mod tests {
     fn every_obstacle_kind() -> Scene {
         let file = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../tests/fixtures/every_obstacle_kind.ron"
+            "/tests/fixtures/every_obstacle_kind.ron"
         );
         Scene::load(file).expect("a valid scene")
     }
