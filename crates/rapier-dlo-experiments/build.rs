@@ -20,7 +20,7 @@ fn main() {
     let root = git(&["rev-parse", "--show-toplevel"])
         .or_else(|| std::env::var("CARGO_MANIFEST_DIR").ok())
         .unwrap_or_default();
-    for path in ["crates", "scenes", "python/src", "Cargo.toml", "Cargo.lock"] {
+    for path in ["crates", "scenes", "Cargo.toml", "Cargo.lock"] {
         let path = Path::new(&root).join(path);
         if path.exists() {
             println!("cargo:rerun-if-changed={}", path.display());

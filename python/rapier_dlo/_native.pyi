@@ -1,4 +1,4 @@
-"""Type stubs of the native module (`python/src/*.rs`); the docstrings there are the reference."""
+"""Type stubs of the native module (`crates/rapier-dlo-python/src/*.rs`); the docstrings there are the reference."""
 
 from os import PathLike
 from typing import Any, Mapping, Optional, Sequence, Union, final

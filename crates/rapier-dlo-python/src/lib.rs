@@ -33,37 +33,40 @@ use pyo3::prelude::*;
 /// The scenes this repository ships (`scenes/*.ron`), compiled in so an installed package has
 /// them: name, RON text.
 const BUILTIN_SCENES: [(&str, &str); 11] = [
-    ("coil", include_str!("../../scenes/coil.ron")),
+    ("coil", include_str!("../../../scenes/coil.ron")),
     (
         "dual_arm_shape",
-        include_str!("../../scenes/dual_arm_shape.ron"),
+        include_str!("../../../scenes/dual_arm_shape.ron"),
     ),
-    ("free_motion", include_str!("../../scenes/free_motion.ron")),
-    ("long_rope", include_str!("../../scenes/long_rope.ron")),
-    ("obstacles", include_str!("../../scenes/obstacles.ron")),
+    (
+        "free_motion",
+        include_str!("../../../scenes/free_motion.ron"),
+    ),
+    ("long_rope", include_str!("../../../scenes/long_rope.ron")),
+    ("obstacles", include_str!("../../../scenes/obstacles.ron")),
     (
         "overhand_knot",
-        include_str!("../../scenes/overhand_knot.ron"),
+        include_str!("../../../scenes/overhand_knot.ron"),
     ),
     (
         "task1_fixed_target",
-        include_str!("../../scenes/task1_fixed_target.ron"),
+        include_str!("../../../scenes/task1_fixed_target.ron"),
     ),
     (
         "task1_unseen_rope",
-        include_str!("../../scenes/task1_unseen_rope.ron"),
+        include_str!("../../../scenes/task1_unseen_rope.ron"),
     ),
     (
         "task2_cylinder_path",
-        include_str!("../../scenes/task2_cylinder_path.ron"),
+        include_str!("../../../scenes/task2_cylinder_path.ron"),
     ),
     (
         "task3_u_shape",
-        include_str!("../../scenes/task3_u_shape.ron"),
+        include_str!("../../../scenes/task3_u_shape.ron"),
     ),
     (
         "task_routing",
-        include_str!("../../scenes/task_routing.ron"),
+        include_str!("../../../scenes/task_routing.ron"),
     ),
 ];
 
