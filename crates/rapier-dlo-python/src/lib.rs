@@ -2,9 +2,9 @@
 //!
 //! It wraps the library crate: scenes, worlds, data sets, training, models, controllers, and
 //! the entry points a Python user wants from its `experiments` layer and its renderer (task
-//! runs, the benchmark, `rgb_array` frames). It holds the gymnasium environments' episodes ([`episode::TaskEnv`]) so that one
-//! environment and a vector of them step the same Rust code. The Python side
-//! (`rapier_dlo/*.py`) adds gymnasium's spaces, registration and wrappers.
+//! runs, the benchmark, `rgb_array` frames). It holds the gymnasium environments' episodes
+//! ([`episode::TaskEnv`]) so that one environment and a vector of them step the same Rust code.
+//! The Python side (`rapier_dlo/*.py`) adds gymnasium's spaces, registration and wrappers.
 //!
 //! | module | owns |
 //! |---|---|

@@ -1,5 +1,5 @@
-//! The experiments a Python user wants (the library's `experiments` layer): a task scene's run and the unknown-rope
-//! benchmark, with their summaries as dicts and logs as arrays.
+//! The experiments a Python user wants (the library's `experiments` layer): a task scene's run
+//! and the unknown-rope benchmark, with their summaries as dicts and logs as arrays.
 
 use crate::arrays::to_array;
 use crate::control::PyController;
