@@ -5,6 +5,8 @@
 #[path = "../../../rapier-dlo/tests/common/mod.rs"]
 mod library;
 
+// A test binary may use none of the library's helpers (the viewer's uses only a picture reader).
+#[allow(unused_imports)]
 pub use library::*;
 
 /// A PNG's size and pixels as RGB triples.
