@@ -12,10 +12,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 fn main() {
-    // Relative paths (scenes, `--out`, `--json`) are the repository's, as the docs give them:
-    // cargo runs a bench in this crate's directory.
-    std::env::set_current_dir(rapier_dlo_experiments::REPOSITORY_ROOT)
-        .expect("the repository root exists");
+    rapier_dlo_experiments::run_from_repository_root().expect("the repository root exists");
     let (m, q, d) = (10, 256, 30);
     let mut rng = Rng::new(1);
     let nrm = Normalisation {

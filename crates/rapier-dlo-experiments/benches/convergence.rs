@@ -22,10 +22,7 @@ fn trajectory(scene: &Scene, dt: f32, substeps: usize) -> Vec<Vec<f32>> {
 }
 
 fn main() {
-    // Relative paths (scenes, `--out`, `--json`) are the repository's, as the docs give them:
-    // cargo runs a bench in this crate's directory.
-    std::env::set_current_dir(rapier_dlo_experiments::REPOSITORY_ROOT)
-        .expect("the repository root exists");
+    rapier_dlo_experiments::run_from_repository_root().expect("the repository root exists");
     let dir = Path::new("scenes");
     let scene = Scene::load(dir.join("free_motion.ron")).expect("shipped scene");
     let reference = trajectory(&scene, 1.0 / 600.0, 4);

@@ -659,10 +659,7 @@ fn beam_comparison(python: Option<&str>) -> Vec<BeamRow> {
 }
 
 fn main() {
-    // Relative paths (scenes, `--out`, `--json`) are the repository's, as the docs give them:
-    // cargo runs a bench in this crate's directory.
-    std::env::set_current_dir(rapier_dlo_experiments::REPOSITORY_ROOT)
-        .expect("the repository root exists");
+    rapier_dlo_experiments::run_from_repository_root().expect("the repository root exists");
     let args: Vec<String> = std::env::args().collect();
     if args.iter().any(|a| a == "--self-collision") {
         self_collision_cost(&[20, 50, 100], 5);

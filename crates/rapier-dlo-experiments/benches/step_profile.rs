@@ -253,10 +253,7 @@ fn print(profile: &Profile) {
 }
 
 fn main() -> anyhow::Result<()> {
-    // Relative paths (scenes, `--out`, `--json`) are the repository's, as the docs give them:
-    // cargo runs a bench in this crate's directory.
-    std::env::set_current_dir(rapier_dlo_experiments::REPOSITORY_ROOT)
-        .expect("the repository root exists");
+    rapier_dlo_experiments::run_from_repository_root().expect("the repository root exists");
     if !cfg!(feature = "profiler") {
         // Without the feature Rapier's timers read zero: say so rather than print a profile of
         // nothing (and let a plain `cargo bench` go on to the other benches).

@@ -31,10 +31,7 @@ fn write_f32(path: &Path, values: &[f32]) {
 }
 
 fn main() {
-    // Relative paths (scenes, `--out`, `--json`) are the repository's, as the docs give them:
-    // cargo runs a bench in this crate's directory.
-    std::env::set_current_dir(rapier_dlo_experiments::REPOSITORY_ROOT)
-        .expect("the repository root exists");
+    rapier_dlo_experiments::run_from_repository_root().expect("the repository root exists");
     let root = PathBuf::from(rapier_dlo_experiments::REPOSITORY_ROOT);
     let python = arg("--python")
         .or_else(|| std::env::var("RAPIER_DLO_PYTHON").ok())

@@ -48,6 +48,16 @@ pub use rapier_dlo::sim::RunOptions;
 /// this crate's own directory, so they find the shipped files here.
 pub const REPOSITORY_ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
 
+/// Makes [`REPOSITORY_ROOT`] the working directory, so that a bench's relative paths (scenes,
+/// `--out`, `--json`) are the repository's, as the docs give them: cargo starts a bench in this
+/// crate's directory.
+///
+/// # Errors
+/// The I/O error of `std::env::set_current_dir`.
+pub fn run_from_repository_root() -> std::io::Result<()> {
+    std::env::set_current_dir(REPOSITORY_ROOT)
+}
+
 /// The code revision this harness was built from: the git commit, with `-modified` when
 /// tracked files differed from it; `RAPIER_DLO_REVISION` at build time overrides it, and a
 /// build outside git without it says `unknown`. Outputs record it so a result can be traced.
