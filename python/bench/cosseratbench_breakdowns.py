@@ -1,7 +1,7 @@
 """The breakdowns cosseratbench's authors report for other engines, tried with rapier-dlo and,
 for comparison on the same scenarios, with the suite's MuJoCo adapter where it installs.
 
-    python python/bench/cosseratbench_breakdowns.py [--solvers rapier-dlo mujoco pyelastica]
+    python python/bench/cosseratbench_breakdowns.py [--solvers rapier-dlo mujoco pyelastica] [--only draped]
 
 1. **Twisted several turns.** A cable clamped at both ends (1 m, 1 cm thick, E 1 MPa, no
    gravity), its far clamp turned steadily about the cable's axis by four turns over 8 s and
@@ -12,11 +12,17 @@ for comparison on the same scenarios, with the suite's MuJoCo adapter where it i
 2. **A sideways load.** The suite's cantilever (1 m, 4 cm thick, E 1 MPa, clamped) with its
    tip load turned sideways and raised 200-fold, to 1.5 N (`F L² / E I` = 12: the tip swings
    through large rotation rather than sagging 2%). Dynamic, so nothing damps it.
-3. **Friction between two rods** needs two rods in one scene, which the adapter cannot map yet
-   (the run reports it unsupported).
+3. **Friction between two rods.** A soft rope (0.6 m, 1 cm thick, E 0.1 MPa, both ends
+   free) draped over a stiff rod (1 m, E 10 GPa, clamped at both ends) that is tilted 10°
+   along its length, for 3 s under gravity, quasi-static (the rope settles where friction
+   holds it, so a solver may damp it) and once dynamic. Coulomb friction holds the rope
+   where it hangs when `tan 10°` (0.18) is below its coefficient: with 0.5 it should stay,
+   with 0 it slides down the rod. PyElastica's rods have no friction between them, so its
+   rope slides either way.
 
 Each run prints its outcome, when it diverged if it did, and what the cable reached: the far
-clamp's turn, or the tip's largest sideways deflection.
+clamp's turn, the tip's largest sideways deflection, or how far the draped rope slid along
+the rod.
 """
 
 from __future__ import annotations
@@ -26,7 +32,6 @@ import time
 
 import numpy as np
 
-from cosseratbench.experiments.crossing import crossing
 from cosseratbench.registry import load_solver
 from cosseratbench.scenario import EndCondition, Material, Motion, PointLoad, Rod, Scenario
 from cosseratbench.solver import Diverged
@@ -82,6 +87,50 @@ def sideways_load() -> Scenario:
     return Scenario(rods=(rod,), duration=2.0, quasi_static=False, self_contact=False)
 
 
+TILT = np.radians(10.0)
+ROD_RADIUS = 0.005
+
+
+def draped_rope(friction: float, quasi_static: bool = True) -> Scenario:
+    """A soft rope hung over a clamped rod tilted ``TILT`` along its length (see the module
+    docs), each with Coulomb coefficient ``friction``; quasi-static (a solver may damp it as
+    it settles) or dynamic."""
+    along = np.array([np.cos(TILT), 0.0, np.sin(TILT)])
+    rod = Rod(
+        centerline=(tuple(-0.5 * along), tuple(0.5 * along)),
+        radius=ROD_RADIUS,
+        # Stiff enough that it sags under itself and the rope by under a millimetre: its
+        # slope stays the tilt's.
+        material=Material(youngs_modulus=1e10, shear_modulus=1e10 / 3.0, density=1000.0),
+        start=EndCondition.CLAMPED,
+        end=EndCondition.CLAMPED,
+        friction=friction,
+    )
+    # An upside-down U across the rod at its middle: down 0.25 m on either side of a half
+    # circle a millimetre clear of the rod's surface.
+    wrap = 2.0 * ROD_RADIUS + 0.001
+    side = 0.5 * (0.6 - np.pi * wrap)
+    angles = np.linspace(np.pi, 0.0, 9)
+    top = [(0.0, wrap * np.cos(a), wrap * np.sin(a)) for a in angles]
+    legs_down = np.linspace(side, 0.0, 6)[:-1]
+    centerline = (
+        [(0.0, -wrap, -d) for d in legs_down]
+        + top
+        + [(0.0, wrap, -d) for d in legs_down[::-1]]
+    )
+    rope = Rod(
+        centerline=tuple(centerline),
+        radius=ROD_RADIUS,
+        material=Material(youngs_modulus=1e5, shear_modulus=1e5 / 3.0, density=1000.0),
+        normal=(1.0, 0.0, 0.0),  # the rope starts vertical, in the y-z plane
+        friction=friction,
+    )
+    return Scenario(
+        rods=(rod, rope), duration=3.0, gravity=(0.0, 0.0, -9.81), quasi_static=quasi_static,
+        self_contact=False,
+    )
+
+
 def _reached(name: str, trajectory) -> str:
     positions = trajectory.positions[0]
     if name == "twisted":
@@ -93,17 +142,27 @@ def _reached(name: str, trajectory) -> str:
     if name == "sideways load":
         tip = positions[:, -1]
         return f"tip swung up to {np.abs(tip[:, 1]).max():.3f} m sideways"
-    return "the suite's crossing, see its own metrics"
+    # The draped rope's middle node: how far it moved along the tilted rod.
+    rope = trajectory.positions[1]
+    middle = rope[:, rope.shape[1] // 2]
+    along = np.array([np.cos(TILT), 0.0, np.sin(TILT)])
+    slid = (middle[-1] - middle[0]) @ along
+    return f"the rope's middle slid {slid * 1000:+.1f} mm along the rod (downhill is -)"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--solvers", nargs="+", default=["rapier-dlo", "mujoco", "pyelastica"])
+    parser.add_argument(
+        "--only", nargs="+", metavar="WORD", help="run only the tries whose name has one of these"
+    )
     args = parser.parse_args()
     tries = {
         "twisted": (twisted_cable(), 40, 201),
         "sideways load": (sideways_load(), 20, 201),
-        "two rods with friction": (crossing.scenario, 20, 11),
+        "draped, friction 0.5": (draped_rope(0.5), 40, 61),
+        "draped, friction 0": (draped_rope(0.0), 40, 61),
+        "draped, friction 0.5, dynamic": (draped_rope(0.5, quasi_static=False), 40, 61),
     }
     for solver_name in args.solvers:
         try:
@@ -112,6 +171,8 @@ def main() -> None:
             print(f"{solver_name}: not available ({error})")
             continue
         for name, (scenario, n_elements, n_frames) in tries.items():
+            if args.only and not any(word in name for word in args.only):
+                continue
             start = time.perf_counter()
             try:
                 trajectory = solver.run(scenario, n_elements=n_elements, n_frames=n_frames)

@@ -101,6 +101,11 @@ class World:
     def link_poses(self) -> _FloatArray:
         """(links, 7): centre, quaternion x, y, z, w."""
     @property
+    def other_rod_count(self) -> int:
+        """The scene's ``other_rods``."""
+    def other_rod_link_poses(self, rod: int) -> _FloatArray:
+        """(links, 7) of ``other_rods[rod]``, as ``link_poses``; ``IndexError`` past the last."""
+    @property
     def command(self) -> _FloatArray: ...
     @property
     def achieved_command(self) -> _FloatArray:

@@ -23,8 +23,11 @@ plane the top face of a ``Table`` a hundred rod lengths across, each with the fr
 suite means against the rod (the larger of the two coefficients).
 
 What the adapter cannot map raises ``NotImplementedError`` naming it, which the suite
-reports as unsupported: several rods, an end that slides freely along an axis, elements
-shorter than the rod is thick.
+reports as unsupported: an end that slides freely along an axis, driven ends or loads on more
+than one rod, elements shorter than the rod is thick.
+
+Several rods become one scene: the rod that is driven or loaded (or the first) is the scene's
+``dlo``, the others its ``other_rods``, each held only at its ends and touching the rest.
 
 A driven clamp is a 6-DoF gripper commanded, step by step, with the displacement and the turn
 the motion makes over the step divided by it, which a kinematic gripper integrates exactly.
@@ -180,43 +183,40 @@ class RapierDloSolver:
             "link_speed_limit": self._speed_limit(scenario),
         }
 
-    def _scene(self, scenario: Scenario, n_elements: int, dt: float) -> tuple[Scene, _Layout]:
-        if len(scenario.rods) != 1:
-            raise NotImplementedError(
-                f"{len(scenario.rods)} rods: a rapier-dlo scene holds one rod (the library "
-                "adds several to one Rapier world, the scene format not yet)"
-            )
-        rod = scenario.rods[0]
-        for motion in (rod.start_motion, rod.end_motion):
-            if motion is not None and motion.slides_along is not None:
+    def _scene(
+        self, scenario: Scenario, n_elements: int, dt: float
+    ) -> tuple[Scene, int, list[_Layout]]:
+        """The scene, which of the scenario's rods is its DLO, and every rod's layout."""
+        for rod in scenario.rods:
+            for motion in (rod.start_motion, rod.end_motion):
+                if motion is not None and motion.slides_along is not None:
+                    raise NotImplementedError(
+                        "a driven end that slides freely along an axis: rapier-dlo's grippers "
+                        "are kinematic, so they hold every direction they do not drive"
+                    )
+            link = rod.length / n_elements
+            if 2.0 * rod.radius >= link:
                 raise NotImplementedError(
-                    "a driven end that slides freely along an axis: rapier-dlo's grippers "
-                    "are kinematic, so they hold every direction they do not drive"
+                    f"elements shorter than the rod is thick ({n_elements} elements of "
+                    f"{link:.4g} m, diameter {2.0 * rod.radius:.4g} m): rapier-dlo's links are "
+                    "capsules, each longer than it is thick"
                 )
-        link = rod.length / n_elements
-        if 2.0 * rod.radius >= link:
+        # The scene's DLO is the rod its grippers drive and its loads act on; the others are
+        # held only at their ends.
+        acted_on = [
+            k
+            for k, rod in enumerate(scenario.rods)
+            if rod.loads or rod.start_motion is not None or rod.end_motion is not None
+        ]
+        if len(acted_on) > 1:
             raise NotImplementedError(
-                f"elements shorter than the rod is thick ({n_elements} elements of "
-                f"{link:.4g} m, diameter {2.0 * rod.radius:.4g} m): rapier-dlo's links are "
-                "capsules, each longer than it is thick"
+                f"driven ends or loads on {len(acted_on)} rods: a rapier-dlo scene drives and "
+                "loads one rod, its DLO; the others are held only at their ends"
             )
-        # Material points evenly spaced along the unstretched rod: the links' ends.
-        nodes = rod.nodes(n_elements)
-        layout = _layout(rod)
-        if layout.reversed:
-            nodes = nodes[::-1]
-        material = rod.material
-        second_moment = rod.second_moment_of_area
-        near = {
-            EndCondition.CLAMPED: "Clamped",
-            EndCondition.PINNED: "Pinned",
-            EndCondition.FREE: "Free",
-        }[layout.near]
-        direction = nodes[1] - nodes[0]
-        points = ", ".join(_vec(p) for p in nodes[1:])
-        # Each node at its rest arc length, so a rod that starts stretched does (for one that
-        # does not, the polyline's own).
-        rest = ", ".join(repr(float(s)) for s in np.linspace(0.0, rod.length, n_elements + 1)[1:])
+        primary = acted_on[0] if acted_on else 0
+        layouts = [_layout(rod) for rod in scenario.rods]
+        rod = scenario.rods[primary]
+        layout = layouts[primary]
         loads = []
         for load in rod.loads:
             at = load.at is End.END
@@ -224,6 +224,18 @@ class RapierDloSolver:
                 at = not at
             loads.append(f"(at: {'Far' if at else 'Near'}, force: {_vec(load.force)})")
         held_far = layout.far is EndCondition.CLAMPED
+        others = []
+        for k, (other, other_layout) in enumerate(zip(scenario.rods, layouts)):
+            if k == primary:
+                continue
+            far = {
+                EndCondition.CLAMPED: "Clamped",
+                EndCondition.PINNED: "Pinned",
+                EndCondition.FREE: "Free",
+            }[other_layout.far]
+            others.append(
+                f"(rod: {self._rod(scenario, other, other_layout, n_elements)}, far_end: {far})"
+            )
         # A driven near clamp is a gripper holding the near end (the multibody's root welded
         # to it); a still one is the fixed root itself. Grippers are unlimited: the scenario
         # prescribes their motion, whatever it takes.
@@ -239,7 +251,38 @@ class RapierDloSolver:
                 self_collision: {"true" if scenario.self_contact else "false"},
                 gravity: {_vec(scenario.gravity)},
             ),
-            dlo: (
+            dlo: {self._rod(scenario, rod, layout, n_elements)},
+            other_rods: [{", ".join(others)}],
+            obstacles: [{", ".join(_obstacle(o, rod) for o in scenario.obstacles)}],
+            gripper: {gripper if held_far else "None"},
+            near_gripper: {gripper if layout.near_motion is not None else "None"},
+            loads: [{", ".join(loads)}],
+            invariants: (link_speed: {self._speed_limit(scenario)!r}),
+            control_rate_hz: {1.0 / dt!r},
+            settle_seconds: 0.0,
+            duration: {scenario.duration!r},
+        )"""
+        return Scene.from_ron(text, "cosseratbench scenario"), primary, layouts
+
+    def _rod(self, scenario: Scenario, rod: Rod, layout: _Layout, n_elements: int) -> str:
+        """One rod as a scene's rod description (a ``dlo`` or an ``other_rods[i].rod``)."""
+        # Material points evenly spaced along the unstretched rod: the links' ends.
+        nodes = rod.nodes(n_elements)
+        if layout.reversed:
+            nodes = nodes[::-1]
+        material = rod.material
+        second_moment = rod.second_moment_of_area
+        near = {
+            EndCondition.CLAMPED: "Clamped",
+            EndCondition.PINNED: "Pinned",
+            EndCondition.FREE: "Free",
+        }[layout.near]
+        direction = nodes[1] - nodes[0]
+        points = ", ".join(_vec(p) for p in nodes[1:])
+        # Each node at its rest arc length, so a rod that starts stretched does (for one that
+        # does not, the polyline's own).
+        rest = ", ".join(repr(float(s)) for s in np.linspace(0.0, rod.length, n_elements + 1)[1:])
+        return f"""(
                 links: {n_elements}, length: {rod.length!r}, radius: {rod.radius!r},
                 mass: Total({material.density * rod.area * rod.length!r}),
                 stiffness: Rigidities(
@@ -253,26 +296,16 @@ class RapierDloSolver:
                 direction: {_vec(direction)},
                 shape: Polyline([{points}]),
                 rest_arc_length: [{rest}],
-            ),
-            obstacles: [{", ".join(_obstacle(o, rod) for o in scenario.obstacles)}],
-            gripper: {gripper if held_far else "None"},
-            near_gripper: {gripper if layout.near_motion is not None else "None"},
-            loads: [{", ".join(loads)}],
-            invariants: (link_speed: {self._speed_limit(scenario)!r}),
-            control_rate_hz: {1.0 / dt!r},
-            settle_seconds: 0.0,
-            duration: {scenario.duration!r},
-        )"""
-        return Scene.from_ron(text, "cosseratbench scenario"), layout
+            )"""
 
     def run(self, scenario: Scenario, *, n_elements: int, n_frames: int) -> Trajectory:
         dt, steps_per_frame = self._steps(scenario, n_frames)
-        scene, layout = self._scene(scenario, n_elements, dt)
+        scene, primary, layouts = self._scene(scenario, n_elements, dt)
         world = World(scene)
+        layout = layouts[primary]
         if layout.far is EndCondition.PINNED:
             # A nail is a ball joint to the world: the tip's point held, its turn free.
-            world.nail_at(scenario.rods[0].length)
-        rod = scenario.rods[0]
+            world.nail_at(scenario.rods[primary].length)
         # Each gripper's command for every step, in command order (the near gripper's first).
         step_times = np.arange(n_frames * steps_per_frame) * dt
         drives = []
@@ -286,38 +319,19 @@ class RapierDloSolver:
             else np.zeros((len(step_times) - 1, world.command_dim))
         )
         assert commands.shape[1] == world.command_dim
-        half = 0.5 * rod.length / n_elements
-        start_rotations = _rotations(world.link_poses)
-        held_point = rod.nodes(n_elements)[-1 if layout.reversed else 0]
-        directors_0 = rod.directors(n_elements)
-        if layout.reversed:
-            directors_0 = directors_0[::-1]
-        positions, directors = [], []
+        # The scene's other rods in the scenario's order, around its DLO.
+        pose_readers = [
+            (lambda k=k: world.other_rod_link_poses(k)) for k in range(len(scenario.rods) - 1)
+        ]
+        pose_readers.insert(primary, lambda: world.link_poses)
+        recorders = [
+            _Recorder(rod, layout, n_elements, read())
+            for rod, layout, read in zip(scenario.rods, layouts, pose_readers)
+        ]
 
         def record(time: float) -> None:
-            poses = world.link_poses
-            rotations = _rotations(poses)
-            axes = rotations[:, :, 0]  # each link's local x runs along the rope
-            starts = poses[:, :3] - half * axes
-            ends = poses[:, :3] + half * axes
-            # A joint's two sides part by its stretch: its node is their midpoint.
-            nodes = np.concatenate(
-                ([starts[0]], 0.5 * (ends[:-1] + starts[1:]), [ends[-1]])
-            )
-            if layout.near is not EndCondition.FREE:
-                # The held end is the root's point (fixed, or where its gripper has taken
-                # it); the first link slides off it by the first joint's stretch.
-                nodes[0] = held_point
-                if layout.near_motion is not None:
-                    nodes[0] = held_point + layout.near_motion.pose(time)[0]
-            # A director is a material line: it turns with its link.
-            turned = np.einsum(
-                "kij,kjl,kl->ki", rotations, start_rotations.transpose(0, 2, 1), directors_0
-            )
-            if layout.reversed:
-                nodes, turned = nodes[::-1], turned[::-1]
-            positions.append(nodes.astype(float))
-            directors.append(turned.astype(float))
+            for recorder, read in zip(recorders, pose_readers):
+                recorder.record(read(), time)
 
         record(0.0)
         for frame in range(1, n_frames):
@@ -328,7 +342,48 @@ class RapierDloSolver:
                 raise Diverged(f"rapier-dlo: {error}", time=frame * steps_per_frame * dt) from error
             record(frame * steps_per_frame * dt)
         times = np.linspace(0.0, scenario.duration, n_frames)
-        return Trajectory(times, (np.stack(positions),), (np.stack(directors),))
+        return Trajectory(
+            times,
+            tuple(np.stack(r.positions) for r in recorders),
+            tuple(np.stack(r.directors) for r in recorders),
+        )
+
+
+class _Recorder:
+    """One rod's nodes and directors, frame by frame, read from its links' poses."""
+
+    def __init__(self, rod: Rod, layout: _Layout, n_elements: int, poses: np.ndarray) -> None:
+        self.layout = layout
+        self.half = 0.5 * rod.length / n_elements
+        self.start_rotations = _rotations(poses)
+        self.held_point = rod.nodes(n_elements)[-1 if layout.reversed else 0]
+        directors = rod.directors(n_elements)
+        self.directors_0 = directors[::-1] if layout.reversed else directors
+        self.positions: list[np.ndarray] = []
+        self.directors: list[np.ndarray] = []
+
+    def record(self, poses: np.ndarray, time: float) -> None:
+        layout = self.layout
+        rotations = _rotations(poses)
+        axes = rotations[:, :, 0]  # each link's local x runs along the rope
+        starts = poses[:, :3] - self.half * axes
+        ends = poses[:, :3] + self.half * axes
+        # A joint's two sides part by its stretch: its node is their midpoint.
+        nodes = np.concatenate(([starts[0]], 0.5 * (ends[:-1] + starts[1:]), [ends[-1]]))
+        if layout.near is not EndCondition.FREE:
+            # The held end is the root's point (fixed, or where its gripper has taken it); the
+            # first link slides off it by the first joint's stretch.
+            nodes[0] = self.held_point
+            if layout.near_motion is not None:
+                nodes[0] = self.held_point + layout.near_motion.pose(time)[0]
+        # A director is a material line: it turns with its link.
+        turned = np.einsum(
+            "kij,kjl,kl->ki", rotations, self.start_rotations.transpose(0, 2, 1), self.directors_0
+        )
+        if layout.reversed:
+            nodes, turned = nodes[::-1], turned[::-1]
+        self.positions.append(nodes.astype(float))
+        self.directors.append(turned.astype(float))
 
 
 #: How far a plane reaches each way from its point, in rod lengths: far enough that no rod of

@@ -10,6 +10,7 @@ from cosseratbench.experiments.capstan import capstan, slide  # noqa: E402
 from cosseratbench.experiments.cantilever import cantilever, tip_deflection_error  # noqa: E402
 from cosseratbench.experiments.catenary import catenary, sag_error  # noqa: E402
 from cosseratbench.experiments.crossing import crossing  # noqa: E402
+from cosseratbench.experiments.twist import twist  # noqa: E402
 from cosseratbench.experiments.pendulum import (  # noqa: E402
     amplitude_change,
     pendulum,
@@ -67,11 +68,25 @@ def test_a_cable_pinned_at_both_ends_sags_as_the_elastic_catenary(solver):
 
 
 def test_what_the_adapter_cannot_map_is_unsupported_not_wrong(solver):
-    with pytest.raises(NotImplementedError, match="2 rods"):
-        solver.run(crossing.scenario, n_elements=20, n_frames=11)
+    # Twist's ends slide freely along the rods under their loads.
+    with pytest.raises(NotImplementedError, match="slides freely"):
+        solver.run(twist.scenario, n_elements=20, n_frames=11)
     # The cantilever is 4 cm thick: 40 elements of 2.5 cm cannot be capsules.
     with pytest.raises(NotImplementedError, match="thick"):
         solver.run(cantilever.scenario, n_elements=40, n_frames=11)
+
+
+def test_two_ropes_crossing_rest_one_on_the_other(solver):
+    # The crossing's two pinned ropes: one a scene's DLO, the other its `other_rods[0]`.
+    scenario = crossing.scenario
+    trajectory = solver.run(scenario, n_elements=51, n_frames=9)
+    assert len(trajectory.positions) == 2
+    assert trajectory.positions[1].shape == (9, 52, 3)
+    # The suite's own metrics: the lower rope holds the upper one up by the elastica's
+    # force to within 5% (PyElastica's row 4e-3, MuJoCo's 5e-4), both ropes within 1e-3 rod
+    # lengths of their shapes.
+    assert crossing.metrics["lift_error"](scenario, trajectory) < 0.05
+    assert crossing.metrics["shape_error"](scenario, trajectory) < 1e-3
 
 
 def test_a_rope_over_a_cylinder_that_friction_holds_stays_put(solver):

@@ -22,6 +22,23 @@ def test_arrays_have_the_documented_shapes_and_dtypes(world):
     np.testing.assert_allclose(np.linalg.norm(world.link_poses[:, 3:], axis=1), 1.0, atol=1e-5)
 
 
+def test_a_scenes_other_rods_are_read_by_index_and_a_missing_one_is_refused():
+    scene = rd.Scene.from_ron(
+        "(other_rods: [(rod: (links: 12, length: 0.3, fixed_end: (0.1, -0.15, 0.1),"
+        " direction: (0, 1, 0), shape: Straight))], settle_seconds: 0.5)",
+        "two_rods",
+    )
+    world = rd.World(scene)
+    assert world.other_rod_count == 1
+    poses = world.other_rod_link_poses(0)
+    assert poses.shape == (12, 7) and poses.dtype == np.float32
+    # A cantilever clamped at (0.1, -0.15, 0.1) along y: its first link starts there.
+    assert poses[0, :3] == pytest.approx([0.1, -0.15 + 0.0125, 0.1], abs=2e-3)
+    with pytest.raises(IndexError, match=r"other_rods\[1\]"):
+        world.other_rod_link_poses(1)
+    assert world.link_poses.shape == (20, 7)
+
+
 def test_a_lifted_gripper_lifts_the_far_end(world):
     before = world.features[-1].copy()
     for _ in range(10):

@@ -374,6 +374,8 @@ fn snapshot_moment(scene: &Scene, snap: &Snapshot) -> Moment {
         shape_goal,
         nails: snap.nails.clone(),
         gripper: scene.gripper.as_ref().and(snap.centre_line.last().copied()),
+        // Snapshots keep the rope's own line only.
+        other_rods: Vec::new(),
     }
 }
 
@@ -436,6 +438,8 @@ fn animation_frames(scene: &Scene, run: &TaskRun) -> Vec<Moment> {
                     .filter(|(t, _)| *t <= row.t + 1e-9)
                     .map(|n| n.1)
                     .collect(),
+                // The trace keeps the rope's own line only.
+                other_rods: Vec::new(),
             }
         })
         .collect()

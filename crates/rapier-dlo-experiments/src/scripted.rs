@@ -171,6 +171,7 @@ fn moment(world: &DloWorld) -> Moment {
         centre_line: centre_line_from_poses(&world.link_poses(), link_length),
         features: world.features().to_vec(),
         gripper: world.gripper_position(),
+        other_rods: world.other_rods().centre_lines(&world.physics.bodies),
         ..Moment::default()
     }
 }

@@ -152,6 +152,7 @@ fn moment(env: &TaskEnv) -> Option<Moment> {
         shape_goal,
         nails: env.nail_points().to_vec(),
         gripper: world.gripper_position(),
+        other_rods: world.other_rods().centre_lines(&world.physics.bodies),
     })
 }
 

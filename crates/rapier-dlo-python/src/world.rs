@@ -302,6 +302,33 @@ impl PyWorld {
         to_array(py, poses, &[links, 7])
     }
 
+    /// The number of the scene's `other_rods`.
+    #[getter]
+    fn other_rod_count(&self) -> usize {
+        self.world.other_rods().rods().len()
+    }
+
+    /// Every link's pose of the scene's `other_rods[rod]`, shape (links, 7), as `link_poses`.
+    ///
+    /// Raises `IndexError` for a rod the scene does not have.
+    fn other_rod_link_poses<'py>(
+        &self,
+        py: Python<'py>,
+        rod: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let rods = self.world.other_rods().rods();
+        let Some(other) = rods.get(rod) else {
+            return Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "other_rods[{rod}]: the scene has {} other rods",
+                rods.len()
+            )));
+        };
+        let mut poses = Vec::with_capacity(7 * other.links().len());
+        other.link_poses(&self.world.physics.bodies, &mut poses);
+        let links = poses.len() / 7;
+        to_array(py, poses, &[links, 7])
+    }
+
     /// The command applied over the last control period, shape (n,).
     #[getter]
     fn command<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {

@@ -40,6 +40,8 @@ pub const ROPE: Rgb = colors::FIRST;
 pub const FEATURE: Rgb = (20, 50, 140);
 /// The colour of the grippers and the clamp.
 pub const GRIPPER: Rgb = (70, 70, 70);
+/// The colour of the scene's other rods.
+pub const OTHER_ROD: Rgb = colors::GREY;
 
 /// The rope and its markers at one moment.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -58,6 +60,8 @@ pub struct Moment {
     pub nails: Vec<Vec3>,
     /// The gripper, if the rope is held.
     pub gripper: Option<Vec3>,
+    /// The centre lines of the scene's `other_rods`, in its order (empty: not drawn).
+    pub other_rods: Vec<Vec<Vec3>>,
 }
 
 /// A picture's colours, row by row from the top.
@@ -218,6 +222,9 @@ fn add_moment(
     let rope = paler(ROPE, weight);
     let radius = scene.dlo.radius.get();
     canvas.rope(&moment.centre_line, radius, rope);
+    for (line, other) in moment.other_rods.iter().zip(&scene.other_rods) {
+        canvas.rope(line, other.rod.radius.get(), paler(OTHER_ROD, weight));
+    }
     let size = 0.02 * scene.dlo.length.get();
     let near = scene
         .near_gripper

@@ -191,3 +191,40 @@ impl Default for DloSpec {
         }
     }
 }
+
+/// How the far end (arc length = the length) of one of the scene's [`OtherRod`]s is held.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+pub enum FarEnd {
+    /// Free (the default).
+    #[default]
+    Free,
+    /// Pinned where it starts: the point held, free to turn about every axis (a nail at the
+    /// tip, as [`crate::sim::Dlo::nail_at`] makes).
+    Pinned,
+    /// Clamped where it starts, position and direction: welded to a body that never moves.
+    Clamped,
+}
+
+/// A further rod beside the scene's DLO: built as `dlo` is, held at its ends as it says, never
+/// by a controlled gripper and without feature points. It touches the DLO, the obstacles and
+/// the other rods with the mean of the two friction coefficients (Rapier's rule), and itself
+/// when `physics.self_collision` is on. Two ropes crossing, a rope over a taut cable, several
+/// rods side by side.
+///
+/// ```
+/// use rapier_dlo::scene::{FarEnd, Scene};
+/// let scene = Scene::from_ron_str(
+///     "inline.ron",
+///     "(other_rods: [(rod: (fixed_end: (0.2, -0.2, 0.1), direction: (0, 1, 0), near_end: Pinned), far_end: Pinned)])",
+/// )
+/// .unwrap();
+/// assert_eq!(scene.other_rods[0].far_end, FarEnd::Pinned);
+/// ```
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct OtherRod {
+    /// The rod, with the fields of `dlo`; its `near_end` holds the end at its `fixed_end`.
+    pub rod: DloSpec,
+    /// How the far end is held (default `Free`).
+    pub far_end: FarEnd,
+}

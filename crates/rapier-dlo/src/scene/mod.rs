@@ -34,7 +34,7 @@ mod task;
 mod validate;
 mod values;
 
-pub use dlo::{DloSpec, InitialShape, Mass, NearEnd, Stiffness, Stretch};
+pub use dlo::{DloSpec, FarEnd, InitialShape, Mass, NearEnd, OtherRod, Stiffness, Stretch};
 pub use error::SceneError;
 pub use features::FeatureSpec;
 pub use gripper::{
@@ -96,6 +96,9 @@ pub struct Scene {
     pub near_gripper: Option<GripperSpec>,
     /// Obstacles: fixed, or moving on their scripts.
     pub obstacles: Vec<Obstacle>,
+    /// Further rods beside the DLO (none by default), held only at their ends.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub other_rods: Vec<OtherRod>,
     /// Constant forces on the DLO's free ends (none by default), acting from the first step
     /// of settling on.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -127,6 +130,7 @@ impl Default for Scene {
             gripper: Some(GripperSpec::default()),
             near_gripper: None,
             obstacles: Vec::new(),
+            other_rods: Vec::new(),
             loads: Vec::new(),
             features: FeatureSpec::default(),
             control_rate_hz: Positive::lit(10.0),

@@ -1,6 +1,8 @@
 //! Checks between fields, run on every scene whether it was read from a file or built in code.
 
-use super::{DloSpec, HeldEnd, InitialShape, Motion, NearEnd, Scene, SceneError, TaskKind, Vec3};
+use super::{
+    DloSpec, FarEnd, HeldEnd, InitialShape, Motion, NearEnd, Scene, SceneError, TaskKind, Vec3,
+};
 use super::{dot, norm, normalize};
 use crate::common::gripper_kinds;
 
@@ -42,6 +44,14 @@ impl Scene {
         self.check_finite()?;
         self.check_bounds()?;
         self.dlo.check(self.gripper.is_some())?;
+        for (i, other) in self.other_rods.iter().enumerate() {
+            // The rod's checks name `dlo.*` fields: name this rod's instead.
+            let prefix = format!("other_rods[{i}].rod");
+            other
+                .rod
+                .check(other.far_end == FarEnd::Clamped)
+                .map_err(|(field, message)| (field.replacen("dlo", &prefix, 1), message))?;
+        }
         if self.near_gripper.is_some() && !self.dlo.near_end.is_clamped() {
             let held = match self.dlo.near_end {
                 NearEnd::Pinned => "pinned",
@@ -211,6 +221,35 @@ impl Scene {
     }
 }
 
+impl Scene {
+    /// The scene's rods with the dotted prefix of their fields: `dlo`, then each of
+    /// `other_rods` (`other_rods[i].rod`).
+    fn rods(&self) -> impl Iterator<Item = (String, &DloSpec)> {
+        std::iter::once(("dlo".to_string(), &self.dlo)).chain(
+            self.other_rods
+                .iter()
+                .enumerate()
+                .map(|(i, other)| (format!("other_rods[{i}].rod"), &other.rod)),
+        )
+    }
+}
+
+/// A rod's unchecked numbers (its end, direction and shape), named under `prefix`.
+fn rod_vectors(prefix: &str, rod: &DloSpec) -> Vec<(String, Vec<f32>)> {
+    let mut named = vec![
+        (format!("{prefix}.fixed_end"), rod.fixed_end.to_vec()),
+        (format!("{prefix}.direction"), rod.direction.to_vec()),
+    ];
+    let shape = format!("{prefix}.shape");
+    match &rod.shape {
+        InitialShape::Arc { bulge, .. } => named.push((shape, bulge.to_vec())),
+        InitialShape::Helix { towards, .. } => named.push((shape, towards.to_vec())),
+        InitialShape::Polyline(points) => named.push((shape, points.concat())),
+        InitialShape::Straight => {}
+    }
+    named
+}
+
 /// List items are named by index, as the parse errors name them.
 fn items(prefix: &str, values: Vec<Vec<f32>>) -> Vec<(String, Vec<f32>)> {
     values
@@ -296,8 +335,10 @@ fn check_obstacle(i: usize, o: &super::Obstacle) -> Result<(), (String, String)>
 /// The largest scene the library accepts: beyond these a run would exhaust memory or never
 /// end, so they are refused before anything is built.
 pub mod bounds {
-    /// Links of the rod.
+    /// Links of the rod (and of each of `other_rods`).
     pub const MAX_LINKS: usize = 1_000;
+    /// Rods beside the DLO (`other_rods`): each takes one of Rapier's 32 collision groups.
+    pub const MAX_OTHER_RODS: usize = 15;
     /// Feature points.
     pub const MAX_FEATURES: usize = 1_000;
     /// Physics steps per control period.
@@ -344,22 +385,13 @@ impl Scene {
         let vectors = |v: &[f32]| v.iter().all(|x| x.is_finite());
         let mut named: Vec<(String, Vec<f32>)> = vec![
             ("physics.gravity".into(), self.physics.gravity.to_vec()),
-            ("dlo.fixed_end".into(), self.dlo.fixed_end.to_vec()),
-            ("dlo.direction".into(), self.dlo.direction.to_vec()),
             (
                 "collect.workspace".into(),
                 [self.collect.workspace.min, self.collect.workspace.max].concat(),
             ),
         ];
-        match &self.dlo.shape {
-            InitialShape::Arc { bulge, .. } => named.push(("dlo.shape".into(), bulge.to_vec())),
-            InitialShape::Helix { towards, .. } => {
-                named.push(("dlo.shape".into(), towards.to_vec()))
-            }
-            InitialShape::Polyline(points) => {
-                named.push(("dlo.shape".into(), points.concat()));
-            }
-            InitialShape::Straight => {}
+        for (prefix, rod) in self.rods() {
+            named.extend(rod_vectors(&prefix, rod));
         }
         if let Some(ws) = self.gripper.as_ref().and_then(|g| g.workspace) {
             named.push(("gripper.workspace".into(), [ws.min, ws.max].concat()));
@@ -429,7 +461,7 @@ impl Scene {
         let max = bounds::MAX_COORDINATE;
         if let Some((field, v)) = named
             .iter()
-            .find(|(f, v)| f != "dlo.direction" && v.iter().any(|x| x.abs() > max))
+            .find(|(f, v)| !f.ends_with(".direction") && v.iter().any(|x| x.abs() > max))
         {
             let worst = v.iter().fold(0.0f32, |a, x| a.max(x.abs()));
             return Err((
@@ -443,13 +475,14 @@ impl Scene {
     /// Lengths and radii within [`bounds::MIN_SIZE`] and [`bounds::MAX_SIZE`].
     fn check_sizes(&self) -> Result<(), (String, String)> {
         use super::Obstacle as O;
-        let mut sizes: Vec<(String, f32)> = vec![
-            ("dlo.length".into(), self.dlo.length.get()),
-            ("dlo.radius".into(), self.dlo.radius.get()),
-        ];
-        if let InitialShape::Helix { radius, pitch, .. } = self.dlo.shape {
-            sizes.push(("dlo.shape".into(), radius.get()));
-            sizes.push(("dlo.shape".into(), pitch.get()));
+        let mut sizes: Vec<(String, f32)> = Vec::new();
+        for (prefix, rod) in self.rods() {
+            sizes.push((format!("{prefix}.length"), rod.length.get()));
+            sizes.push((format!("{prefix}.radius"), rod.radius.get()));
+            if let InitialShape::Helix { radius, pitch, .. } = rod.shape {
+                sizes.push((format!("{prefix}.shape"), radius.get()));
+                sizes.push((format!("{prefix}.shape"), pitch.get()));
+            }
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             let at = |f: &str| format!("obstacles[{i}].{f}");
@@ -553,6 +586,24 @@ impl Scene {
         for (field, what, got, max) in counts {
             if got.get() > max {
                 return too_big(field, what, got.get() as f64, max as f64);
+            }
+        }
+        if self.other_rods.len() > bounds::MAX_OTHER_RODS {
+            return too_big(
+                "other_rods",
+                "rods",
+                self.other_rods.len() as f64,
+                bounds::MAX_OTHER_RODS as f64,
+            );
+        }
+        for (i, other) in self.other_rods.iter().enumerate() {
+            if other.rod.links.get() > bounds::MAX_LINKS {
+                return too_big(
+                    &format!("other_rods[{i}].rod.links"),
+                    "links",
+                    other.rod.links.get() as f64,
+                    bounds::MAX_LINKS as f64,
+                );
             }
         }
         let pieces =

@@ -51,6 +51,15 @@ pub enum SimError {
     /// Building or changing the DLO failed.
     #[error(transparent)]
     Dlo(#[from] DloError),
+    /// One of the scene's other rods failed to build or in a step (the scene's
+    /// `other_rods[rod]`).
+    #[error("other_rods[{rod}]: {source}")]
+    OtherRod {
+        /// The rod's index in the scene's `other_rods`.
+        rod: usize,
+        /// What went wrong with it.
+        source: Box<SimError>,
+    },
     /// A feature beyond the feature count.
     #[error("{feature} does not exist (there are {count} features)")]
     NoSuchFeature {
@@ -88,10 +97,13 @@ impl SimError {
     /// Whether this is the simulation failing during a run (non-finite state, a broken
     /// invariant or an engine panic), as opposed to a run that could not start.
     pub fn is_physics_failure(&self) -> bool {
-        matches!(
-            self,
-            SimError::NonFinite { .. } | SimError::Invariant { .. } | SimError::Engine { .. }
-        )
+        match self {
+            SimError::NonFinite { .. } | SimError::Invariant { .. } | SimError::Engine { .. } => {
+                true
+            }
+            SimError::OtherRod { source, .. } => source.is_physics_failure(),
+            _ => false,
+        }
     }
 }
 

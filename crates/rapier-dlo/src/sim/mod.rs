@@ -13,6 +13,7 @@
 //! - [`grippers`]: the controlled grippers, and the flat command and pose vectors.
 //! - [`DloStepper`]: the one stepping core (springs, features, limits, gripper velocity).
 //! - [`InvariantMonitor`]: joint and weld gaps, weld angle, nail drift, link speeds.
+//! - [`OtherRods`]: the scene's further rods beside the DLO, held at their ends.
 //! - [`DloWorld`]: a headless world around the core, stepped at the control rate.
 //! - [`Script`]: open-loop gripper scripts.
 //! - [`oracle_jacobian`]: the simulation's own local Jacobian, by finite differences.
@@ -24,6 +25,7 @@ mod invariants;
 mod limits;
 mod obstacles;
 mod oracle;
+mod other_rods;
 pub mod rod;
 mod script;
 mod stepper;
@@ -39,6 +41,7 @@ pub use obstacles::{
     obstacle_shape, obstacle_surface, rotation_of,
 };
 pub use oracle::{PROBE_SPEED, PROBE_TURN_RATE, oracle_jacobian};
+pub use other_rods::{OtherRods, other_rod_group};
 pub use rod::{
     DEFAULT_DLO_GROUP, Dlo, DloBuilder, DloError, NailId, RapierSets, RodConstants, substep_length,
 };

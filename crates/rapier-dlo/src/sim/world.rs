@@ -9,8 +9,8 @@
 //! bodies in a headless run add them with a [`WorldSetup`].
 
 use super::{
-    ControlledGripper, Dlo, DloStepper, GripperLoad, InvariantMonitor, NailId, RapierSets,
-    SceneObstacles, SimError, scene_grippers,
+    ControlledGripper, Dlo, DloStepper, GripperLoad, InvariantMonitor, NailId, OtherRods,
+    RapierSets, SceneObstacles, SimError, scene_grippers,
 };
 use crate::common::progress::ProgressFn;
 use crate::common::{Feature, Observation};
@@ -99,6 +99,7 @@ pub struct DloWorld {
     pub physics: PhysicsWorld,
     stepper: DloStepper,
     obstacles: SceneObstacles,
+    other_rods: OtherRods,
     /// The scene's constant end loads.
     loads: Vec<(HeldEnd, Vector)>,
 }
@@ -139,6 +140,7 @@ impl DloWorld {
             .spring_integration(scene.physics.spring_integration)
             .self_collision(scene.physics.self_collision)
             .build(sets.reborrow())?;
+        let other_rods = OtherRods::add(scene, sets.reborrow())?;
         let obstacles = SceneObstacles::add(sets.bodies, sets.colliders, &scene.obstacles)?;
         setup.add_to(&mut sets);
         let params = integration_parameters(scene);
@@ -162,6 +164,7 @@ impl DloWorld {
             },
             stepper,
             obstacles,
+            other_rods,
             loads: scene
                 .loads
                 .iter()
@@ -174,10 +177,11 @@ impl DloWorld {
         for k in 1..=settle_steps {
             world.step_physics()?;
             if k % per_control == 0 {
-                world.stepper.check_invariants(&world.physics.bodies)?;
+                world.check_invariants()?;
             }
         }
         world.stepper.read_features(&world.physics.bodies)?;
+        world.check_other_rods()?;
         Ok(world)
     }
 
@@ -194,6 +198,10 @@ impl DloWorld {
             &mut self.physics.bodies,
             &self.physics.impulse_joints,
             &mut self.physics.multibody_joints,
+        );
+        self.other_rods.prepare_step(
+            &mut self.physics.multibody_joints,
+            &self.physics.integration_parameters,
         );
         for &(end, force) in &self.loads {
             self.stepper
@@ -215,7 +223,29 @@ impl DloWorld {
                 .unwrap_or_else(|| "unknown panic".into());
             return Err(self.stepper.engine_failure(message));
         }
-        self.stepper.check_health(&self.physics.bodies)
+        self.stepper.check_health(&self.physics.bodies)?;
+        self.other_rods.check_health(
+            &self.physics.bodies,
+            self.stepper.steps(),
+            self.stepper.time(),
+        )
+    }
+
+    /// The invariants of the DLO, then of the other rods, with the one monitor.
+    fn check_invariants(&mut self) -> Result<(), SimError> {
+        self.stepper.check_invariants(&self.physics.bodies)?;
+        self.check_other_rods()
+    }
+
+    /// The other rods' invariants, with the DLO's monitor.
+    fn check_other_rods(&mut self) -> Result<(), SimError> {
+        let (step, time) = (self.stepper.steps(), self.stepper.time());
+        self.other_rods.check_invariants(
+            self.stepper.invariants_mut(),
+            &self.physics.bodies,
+            step,
+            time,
+        )
     }
 
     /// One control period for any grippers: applies `command` (`n` values in the order of
@@ -234,6 +264,7 @@ impl DloWorld {
             self.step_physics()?;
         }
         self.stepper.read_features(&self.physics.bodies)?;
+        self.check_other_rods()?;
         Ok(self.stepper.command())
     }
 
@@ -290,6 +321,7 @@ impl DloWorld {
             },
             stepper: self.stepper.clone(),
             obstacles: self.obstacles.clone(),
+            other_rods: self.other_rods.clone(),
             loads: self.loads.clone(),
         }
     }
@@ -297,6 +329,11 @@ impl DloWorld {
     /// The scene's obstacles in this world, in the scene's order.
     pub fn obstacles(&self) -> &SceneObstacles {
         &self.obstacles
+    }
+
+    /// The scene's other rods in this world, in the scene's order.
+    pub fn other_rods(&self) -> &OtherRods {
+        &self.other_rods
     }
 
     /// The integration parameters the world steps with.

@@ -16,5 +16,6 @@ mod grippers;
 mod light_cable;
 mod nail;
 mod obstacle_shapes;
+mod other_rods;
 mod stretch;
 mod taut_rope;
