@@ -199,7 +199,7 @@ pub enum FarEnd {
     #[default]
     Free,
     /// Pinned where it starts: the point held, free to turn about every axis (a nail at the
-    /// tip, as [`crate::sim::Dlo::nail_at`] makes).
+    /// tip).
     Pinned,
     /// Clamped where it starts, position and direction: welded to a body that never moves.
     Clamped,
