@@ -53,6 +53,12 @@ STEPS_PER_SLOWEST_PERIOD = 400
 LONGEST_STEP = 1.0 / 240.0
 #: The scenes' default link speed invariant, m/s.
 DEFAULT_SPEED_LIMIT = 10.0
+#: A scenario's end condition as a scene's `near_end` or `far_end`.
+_END_NAMES = {
+    EndCondition.CLAMPED: "Clamped",
+    EndCondition.PINNED: "Pinned",
+    EndCondition.FREE: "Free",
+}
 
 
 def _backend_version() -> str:
@@ -228,11 +234,7 @@ class RapierDloSolver:
         for k, (other, other_layout) in enumerate(zip(scenario.rods, layouts)):
             if k == primary:
                 continue
-            far = {
-                EndCondition.CLAMPED: "Clamped",
-                EndCondition.PINNED: "Pinned",
-                EndCondition.FREE: "Free",
-            }[other_layout.far]
+            far = _END_NAMES[other_layout.far]
             others.append(
                 f"(rod: {self._rod(scenario, other, other_layout, n_elements)}, far_end: {far})"
             )
@@ -272,11 +274,7 @@ class RapierDloSolver:
             nodes = nodes[::-1]
         material = rod.material
         second_moment = rod.second_moment_of_area
-        near = {
-            EndCondition.CLAMPED: "Clamped",
-            EndCondition.PINNED: "Pinned",
-            EndCondition.FREE: "Free",
-        }[layout.near]
+        near = _END_NAMES[layout.near]
         direction = nodes[1] - nodes[0]
         points = ", ".join(_vec(p) for p in nodes[1:])
         # Each node at its rest arc length, so a rod that starts stretched does (for one that
