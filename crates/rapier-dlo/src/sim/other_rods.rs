@@ -74,11 +74,6 @@ impl OtherRods {
             .collect()
     }
 
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.rods.is_empty()
-    }
-
     /// Before a physics step: each rod's springs re-centred, as [`Dlo::prepare_step`] does.
     pub fn prepare_step(
         &mut self,
