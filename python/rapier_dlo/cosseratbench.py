@@ -23,14 +23,17 @@ plane the top face of a ``Table`` a hundred rod lengths across, each with the fr
 suite means against the rod (the larger of the two coefficients).
 
 What the adapter cannot map raises ``NotImplementedError`` naming it, which the suite
-reports as unsupported: an end that slides freely along an axis, driven ends or loads on more
-than one rod, elements shorter than the rod is thick.
+reports as unsupported: driven near ends on two rods, elements shorter than the rod is thick.
 
-Several rods become one scene: the rod that is driven or loaded (or the first) is the scene's
-``dlo``, the others its ``other_rods``, each held only at its ends and touching the rest.
+Several rods become one scene: the rod whose near end is driven (or else the first driven or
+loaded rod, or else the first) is the scene's ``dlo``, the others its ``other_rods``, each
+touching the rest.
 
-A driven clamp is a 6-DoF gripper commanded, step by step, with the displacement and the turn
-the motion makes over the step divided by it, which a kinematic gripper integrates exactly.
+A driven clamp of the DLO is a 6-DoF gripper commanded, step by step, with the displacement
+and the turn the motion makes over the step divided by it, which a kinematic gripper
+integrates exactly. A driven clamp of another rod is that rod's ``drive``: the motion's own
+keyframes, which rapier-dlo interpolates as the suite does. An end that slides along an axis
+is held on a rail along it (``slides_along``), and loads act on the ends they name.
 """
 
 from __future__ import annotations
@@ -91,6 +94,30 @@ def _layout(rod: Rod) -> _Layout:
     if start is EndCondition.FREE and end is not EndCondition.FREE:
         return _Layout(True, end, start, end_motion, start_motion)
     return _Layout(False, start, end, start_motion, end_motion)
+
+
+def _loads(rod: Rod, layout: _Layout) -> str:
+    """A rod's point loads as a scene's ``loads`` (RON list items), on the ends the layout
+    puts them at."""
+    loads = []
+    for load in rod.loads:
+        far = (load.at is End.END) != layout.reversed
+        loads.append(f"(at: {'Far' if far else 'Near'}, force: {_vec(load.force)})")
+    return ", ".join(loads)
+
+
+def _drive(motion: Motion | None) -> str:
+    """A far clamp's motion as an other rod's ``drive``: the motion's keyframes, which the
+    scene interpolates as the suite does (displacement and rotation vector, each straight
+    between keyframes), and its rail."""
+    if motion is None:
+        return "None"
+    keyframes = ", ".join(
+        f"({float(t)!r}, {_vec(d)}, {_vec(r)})"
+        for t, d, r in zip(motion.times, motion.displacement, motion.rotation)
+    )
+    rail = "None" if motion.slides_along is None else f"Some({_vec(motion.axis)})"
+    return f"Some((keyframes: [{keyframes}], slides_along: {rail}))"
 
 
 def _gripper_commands(motion: Motion | None, times: np.ndarray) -> np.ndarray:
@@ -194,57 +221,62 @@ class RapierDloSolver:
     ) -> tuple[Scene, int, list[_Layout]]:
         """The scene, which of the scenario's rods is its DLO, and every rod's layout."""
         for rod in scenario.rods:
-            for motion in (rod.start_motion, rod.end_motion):
-                if motion is not None and motion.slides_along is not None:
-                    raise NotImplementedError(
-                        "a driven end that slides freely along an axis: rapier-dlo's grippers "
-                        "are kinematic, so they hold every direction they do not drive"
-                    )
-            link = rod.length / n_elements
-            if 2.0 * rod.radius >= link:
+            # The scene's own check, in its single precision: a link no shorter than the rod
+            # is thick.
+            link = np.float32(rod.length) / np.float32(n_elements)
+            if np.float32(2.0) * np.float32(rod.radius) > link:
                 raise NotImplementedError(
                     f"elements shorter than the rod is thick ({n_elements} elements of "
                     f"{link:.4g} m, diameter {2.0 * rod.radius:.4g} m): rapier-dlo's links are "
-                    "capsules, each longer than it is thick"
+                    "capsules, each at least as long as it is thick"
                 )
-        # The scene's DLO is the rod its grippers drive and its loads act on; the others are
-        # held only at their ends.
+        layouts = [_layout(rod) for rod in scenario.rods]
+        # Only the DLO's near end can be driven (by its near gripper): the rod whose near end
+        # is, or else the first that is driven or loaded, is the scene's DLO.
+        near_driven = [k for k, layout in enumerate(layouts) if layout.near_motion is not None]
+        if len(near_driven) > 1:
+            raise NotImplementedError(
+                f"driven near ends on {len(near_driven)} rods: a rapier-dlo scene drives the "
+                "near end of its DLO only (other rods' drives move their far clamps)"
+            )
         acted_on = [
             k
             for k, rod in enumerate(scenario.rods)
             if rod.loads or rod.start_motion is not None or rod.end_motion is not None
         ]
-        if len(acted_on) > 1:
+        primary = (near_driven or acted_on or [0])[0]
+        near_motion = layouts[primary].near_motion
+        if near_motion is not None and near_motion.slides_along is not None:
             raise NotImplementedError(
-                f"driven ends or loads on {len(acted_on)} rods: a rapier-dlo scene drives and "
-                "loads one rod, its DLO; the others are held only at their ends"
+                "a driven near end that slides along an axis: the adapter reads a held near "
+                "end's node from its motion, which does not say where the end slid"
             )
-        primary = acted_on[0] if acted_on else 0
-        layouts = [_layout(rod) for rod in scenario.rods]
         rod = scenario.rods[primary]
         layout = layouts[primary]
-        loads = []
-        for load in rod.loads:
-            at = load.at is End.END
-            if layout.reversed:
-                at = not at
-            loads.append(f"(at: {'Far' if at else 'Near'}, force: {_vec(load.force)})")
         held_far = layout.far is EndCondition.CLAMPED
         others = []
         for k, (other, other_layout) in enumerate(zip(scenario.rods, layouts)):
             if k == primary:
                 continue
             far = _END_NAMES[other_layout.far]
+            drive = _drive(other_layout.far_motion)
             others.append(
-                f"(rod: {self._rod(scenario, other, other_layout, n_elements)}, far_end: {far})"
+                f"(rod: {self._rod(scenario, other, other_layout, n_elements)}, far_end: {far}, "
+                f"drive: {drive}, loads: [{_loads(other, other_layout)}])"
             )
+
         # A driven near clamp is a gripper holding the near end (the multibody's root welded
         # to it); a still one is the fixed root itself. Grippers are unlimited: the scenario
         # prescribes their motion, whatever it takes.
-        gripper = (
-            "(kind: SixDof, speed_limit: None, angular_speed_limit: None, "
-            "max_force: None, max_torque: None)"
-        )
+        def gripper(motion: Motion | None) -> str:
+            rail = "None" if motion is None or motion.slides_along is None else (
+                f"Some({_vec(motion.axis)})"
+            )
+            return (
+                "Some((kind: SixDof, speed_limit: None, angular_speed_limit: None, "
+                f"max_force: None, max_torque: None, slides_along: {rail}))"
+            )
+
         text = f"""(
             physics: (
                 dt: {dt!r}, substeps: 1, joint_iterations: 16,
@@ -256,9 +288,9 @@ class RapierDloSolver:
             dlo: {self._rod(scenario, rod, layout, n_elements)},
             other_rods: [{", ".join(others)}],
             obstacles: [{", ".join(_obstacle(o, rod) for o in scenario.obstacles)}],
-            gripper: {gripper if held_far else "None"},
-            near_gripper: {gripper if layout.near_motion is not None else "None"},
-            loads: [{", ".join(loads)}],
+            gripper: {gripper(layout.far_motion) if held_far else "None"},
+            near_gripper: {gripper(layout.near_motion) if layout.near_motion else "None"},
+            loads: [{_loads(rod, layout)}],
             invariants: (link_speed: {self._speed_limit(scenario)!r}),
             control_rate_hz: {1.0 / dt!r},
             settle_seconds: 0.0,

@@ -67,10 +67,43 @@ def test_a_cable_pinned_at_both_ends_sags_as_the_elastic_catenary(solver):
     assert sag_error(scenario, trajectory) < 1e-3
 
 
+def test_the_twist_turns_each_rods_sliding_end_as_its_motion_says(solver):
+    # Six rods, each clamped at its start and twisted at its end, which slides along the rod
+    # under a load: the first the scene's DLO (its gripper on a rail), the others
+    # `other_rods` driven by their motions' keyframes.
+    scenario = twist.scenario
+    trajectory = solver.run(scenario, n_elements=20, n_frames=11)
+    assert len(trajectory.positions) == 6
+    for rod, directors, positions in zip(
+        scenario.rods, trajectory.directors, trajectory.positions
+    ):
+        # The last element's director turned about the rod's axis (x) as the motion's last
+        # rotation says: the clamp holds it.
+        start, end = directors[0, -1], directors[-1, -1]
+        turned = np.arctan2(np.cross(start, end)[0], np.dot(start, end))
+        target = rod.end_motion.rotation[-1][0]
+        assert abs(np.angle(np.exp(1j * (turned - target)))) < 1e-3, (turned, target)
+        # Held across its rail: the end stays on the rod's axis line.
+        assert np.abs(positions[:, -1, 1:] - positions[0, -1, 1:]).max() < 1e-3
+
+
 def test_what_the_adapter_cannot_map_is_unsupported_not_wrong(solver):
-    # Twist's ends slide freely along the rods under their loads.
-    with pytest.raises(NotImplementedError, match="slides freely"):
-        solver.run(twist.scenario, n_elements=20, n_frames=11)
+    # Only the scene's DLO can have its near end driven.
+    still = Motion(times=(0.0, 1.0), displacement=((0.0,) * 3,) * 2, rotation=((0.0,) * 3,) * 2)
+    material = Material(youngs_modulus=1e7, shear_modulus=1e7 / 3.0, density=1000.0)
+    rods = tuple(
+        Rod(
+            centerline=((0.0, y, 0.0), (0.5, y, 0.0)),
+            radius=0.005,
+            material=material,
+            start=EndCondition.CLAMPED,
+            start_motion=still,
+        )
+        for y in (0.0, 0.2)
+    )
+    two_driven = Scenario(rods=rods, duration=1.0, quasi_static=True)
+    with pytest.raises(NotImplementedError, match="near ends on 2 rods"):
+        solver.run(two_driven, n_elements=10, n_frames=11)
     # The cantilever is 4 cm thick: 40 elements of 2.5 cm cannot be capsules.
     with pytest.raises(NotImplementedError, match="thick"):
         solver.run(cantilever.scenario, n_elements=40, n_frames=11)

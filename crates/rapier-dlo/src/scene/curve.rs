@@ -143,21 +143,38 @@ fn along_polyline(corners: &[Vec3], ends: &[f32], s: f32) -> Vec3 {
     a + (b - a) * ((s - start) / (ends[piece] - start))
 }
 
-/// The closest two links that are not neighbours come to each other on the polyline
-/// `points` (joint positions): `(i, j, distance between their axes)`, for the validation of a
-/// shape that must not start inside itself.
-pub(super) fn closest_links(points: &[Vec3]) -> Option<(usize, usize, f32)> {
+/// The closest two links at least `apart` links apart along the rope (`i + apart <= j`) come
+/// to each other on the polyline `points` (joint positions): `(i, j, distance between their
+/// axes)`, for the validation of a shape that must not start inside itself.
+pub(super) fn closest_links(points: &[Vec3], apart: usize) -> Option<(usize, usize, f32)> {
     let axes: Vec<(Vec3, Vec3)> = points.windows(2).map(|p| (p[0], p[1])).collect();
-    closest_non_neighbours(&axes)
+    closest_apart(&axes, apart)
+}
+
+/// How far apart along a rope of `radius` in links of `link_length` two links must be to
+/// touch: links `i` and `i + k` for the smallest such `k` (at least 2, neighbours share a
+/// joint). Two points of a rope can only touch when the rope between them is at least a
+/// hairpin, `pi r` long, so links whose facing ends are closer than that along the rope
+/// (`(k - 1) l < pi r`) never do.
+pub fn first_touching_apart(radius: f32, link_length: f32) -> usize {
+    let hairpin = std::f32::consts::PI * radius;
+    (2..)
+        .find(|&k| (k - 1) as f32 * link_length >= hairpin)
+        .expect("a link has a length")
 }
 
 /// The two segments of a chain, not neighbours in it (`i + 1 < j`), that come closest, and
 /// their distance; `None` for fewer than three. Every pair is measured, so the cost is
 /// quadratic in the segments.
 pub fn closest_non_neighbours(segments: &[(Vec3, Vec3)]) -> Option<(usize, usize, f32)> {
+    closest_apart(segments, 2)
+}
+
+/// [`closest_non_neighbours`] of the segments at least `apart` apart in the chain.
+fn closest_apart(segments: &[(Vec3, Vec3)], apart: usize) -> Option<(usize, usize, f32)> {
     let mut closest: Option<(usize, usize, f32)> = None;
     for (i, a) in segments.iter().enumerate() {
-        for (j, b) in segments.iter().enumerate().skip(i + 2) {
+        for (j, b) in segments.iter().enumerate().skip(i + apart) {
             let d = segment_distance(*a, *b);
             if closest.is_none_or(|(_, _, best)| d < best) {
                 closest = Some((i, j, d));
@@ -282,7 +299,7 @@ mod tests {
         );
         // Second neighbours are a link apart; links a third of a turn or more apart along the
         // rope are nearer the turn above or below than each other.
-        let (_, _, neighbours) = closest_links(&points).unwrap();
+        let (_, _, neighbours) = closest_links(&points, 2).unwrap();
         assert!((neighbours - 0.01).abs() < 1e-4, "{neighbours}");
         let segment = |i: usize| (points[i], points[i + 1]);
         let turns = (0..100)

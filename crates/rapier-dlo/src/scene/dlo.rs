@@ -227,4 +227,41 @@ pub struct OtherRod {
     pub rod: DloSpec,
     /// How the far end is held (default `Free`).
     pub far_end: FarEnd,
+    /// A prescribed motion of a `Clamped` far end (none by default: the clamp stays where it
+    /// starts).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drive: Option<EndDrive>,
+    /// Constant forces on the rod's ends (none by default), as the scene's `loads` on the
+    /// DLO: on a free end, or on a driven end along the direction it slides.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub loads: Vec<super::EndLoad>,
+}
+
+/// A clamped end moved by a script: its displacement and rotation at given times, from where
+/// it starts, both in world axes and straight between keyframes (the rotation vector
+/// interpolated component by component), still after the last.
+///
+/// ```
+/// use rapier_dlo::scene::Scene;
+/// // A rod along x, its far end turned half a turn about x in 2 s and free to slide along x.
+/// let scene = Scene::from_ron_str(
+///     "inline.ron",
+///     "(other_rods: [(rod: (fixed_end: (0, 0.3, 0.2), near_end: Clamped), far_end: Clamped,
+///       drive: Some((keyframes: [(0.0, (0, 0, 0), (0, 0, 0)), (2.0, (0, 0, 0), (3.14159, 0, 0))],
+///                    slides_along: Some((1, 0, 0)))))])",
+/// )
+/// .unwrap();
+/// assert_eq!(scene.other_rods[0].drive.as_ref().unwrap().keyframes.len(), 2);
+/// ```
+#[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EndDrive {
+    /// `(time s, displacement m, rotation vector rad)`, times from 0 and increasing, the first
+    /// keyframe at time 0 with no displacement or rotation.
+    pub keyframes: Vec<(f32, Vec3, Vec3)>,
+    /// A direction (world axes at the start, turning with the clamp) along which the end is
+    /// not held but slides freely, a carriage on a rail; the keyframes may then neither move
+    /// the end along it nor turn it about any other axis (default `None`: held every way).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub slides_along: Option<Vec3>,
 }

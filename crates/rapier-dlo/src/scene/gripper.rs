@@ -1,6 +1,6 @@
 //! The controlled grippers and the limits on their commands.
 
-use super::{Aabb, NonNegative, Positive};
+use super::{Aabb, NonNegative, Positive, Vec3};
 pub use crate::common::GripperKind;
 use serde::{Deserialize, Serialize};
 
@@ -71,6 +71,13 @@ pub struct GripperSpec {
     /// tense or straight, whatever the controller asks.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub taut_guard: Option<TautGuardSpec>,
+    /// A direction (world axes at the start, turning with the gripper) along which the
+    /// gripper does not hold its end: the end slides freely along it, a carriage on a rail,
+    /// under whatever pulls it (a load in the scene's `loads`, the rope's own tension). The
+    /// gripper still holds it across the rail and in rotation, and its weld checks measure
+    /// only across the rail. Default `None`: held every way.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub slides_along: Option<Vec3>,
 }
 
 /// The taut-rope guard of a gripper (`crate::sim::TautGuard`).
@@ -114,6 +121,7 @@ impl Default for GripperSpec {
             max_force: Some(Positive::lit(DEFAULT_MAX_FORCE)),
             max_torque: Some(Positive::lit(DEFAULT_MAX_TORQUE)),
             taut_guard: None,
+            slides_along: None,
         }
     }
 }

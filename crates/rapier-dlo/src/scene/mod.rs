@@ -34,7 +34,9 @@ mod task;
 mod validate;
 mod values;
 
-pub use dlo::{DloSpec, FarEnd, InitialShape, Mass, NearEnd, OtherRod, Stiffness, Stretch};
+pub use dlo::{
+    DloSpec, EndDrive, FarEnd, InitialShape, Mass, NearEnd, OtherRod, Stiffness, Stretch,
+};
 pub use error::SceneError;
 pub use features::FeatureSpec;
 pub use gripper::{

@@ -51,6 +51,7 @@ impl Scene {
                 .rod
                 .check(other.far_end == FarEnd::Clamped)
                 .map_err(|(field, message)| (field.replacen("dlo", &prefix, 1), message))?;
+            check_other_rod_ends(i, other)?;
         }
         if self.near_gripper.is_some() && !self.dlo.near_end.is_clamped() {
             let held = match self.dlo.near_end {
@@ -62,12 +63,16 @@ impl Scene {
                 format!("a near_gripper holds the near end: it cannot also be {held}"),
             );
         }
+        let slides =
+            |g: &Option<super::GripperSpec>| g.as_ref().is_some_and(|g| g.slides_along.is_some());
         for (i, load) in self.loads.iter().enumerate() {
             let held = match load.at {
+                HeldEnd::Near if slides(&self.near_gripper) => None,
                 HeldEnd::Near if self.near_gripper.is_some() => Some("held by near_gripper"),
                 HeldEnd::Near if self.dlo.near_end != NearEnd::Free => {
                     Some("held in place by dlo.near_end")
                 }
+                HeldEnd::Far if slides(&self.gripper) => None,
                 HeldEnd::Far if self.gripper.is_some() => Some("held by gripper"),
                 _ => None,
             };
@@ -119,6 +124,9 @@ impl Scene {
                     &format!("{name}.taut_guard.straightness_margin"),
                     "must be below 1 (a fraction of the rope's length)".into(),
                 );
+            }
+            if let Some(rail) = g.slides_along {
+                check_direction(&format!("{name}.slides_along"), rail)?;
             }
             let locks_rotation = g.locked_axes.rx || g.locked_axes.ry || g.locked_axes.rz;
             if g.kind == super::GripperKind::Translating
@@ -271,6 +279,95 @@ fn motion_values(field: &str, motion: Option<&Motion>) -> Vec<(String, Vec<f32>)
     }
 }
 
+/// A direction must have a length.
+fn check_direction(field: &str, direction: Vec3) -> Result<(), (String, String)> {
+    if norm(direction) <= f32::EPSILON {
+        return Err((field.into(), "must be a direction, not zero".into()));
+    }
+    Ok(())
+}
+
+/// An other rod's drive and loads: a drive moves a clamped far end, from where it starts,
+/// within what its rail allows; a load acts on a free end or along a driven end's rail.
+fn check_other_rod_ends(i: usize, other: &super::OtherRod) -> Result<(), (String, String)> {
+    let at = |f: &str| format!("other_rods[{i}].{f}");
+    let rail = match &other.drive {
+        None => None,
+        Some(_) if other.far_end != FarEnd::Clamped => {
+            return Err((
+                at("drive"),
+                format!(
+                    "drives a clamped far end, but far_end is {:?}",
+                    other.far_end
+                ),
+            ));
+        }
+        Some(drive) => {
+            let keyframes = &drive.keyframes;
+            let field = at("drive.keyframes");
+            match keyframes.first() {
+                None => return Err((field, "needs at least one keyframe".into())),
+                Some((t, d, r)) if *t != 0.0 || norm(*d) != 0.0 || norm(*r) != 0.0 => {
+                    return Err((
+                        field,
+                        "the first keyframe is the start: time 0, no displacement or rotation"
+                            .into(),
+                    ));
+                }
+                Some(_) => {}
+            }
+            if keyframes.windows(2).any(|k| k[1].0 <= k[0].0) {
+                return Err((field, "keyframe times must increase".into()));
+            }
+            if let Some(rail) = drive.slides_along {
+                check_direction(&at("drive.slides_along"), rail)?;
+                let rail = normalize(rail);
+                // Off the rail by more than rounding: the end would be driven along it, or
+                // the rail turned.
+                let off = |v: Vec3, along: bool| {
+                    let a = dot(v, rail);
+                    let across = norm([v[0] - a * rail[0], v[1] - a * rail[1], v[2] - a * rail[2]]);
+                    let stray = if along { a.abs() } else { across };
+                    stray > 1e-6 * norm(v).max(1.0)
+                };
+                if let Some(k) = keyframes
+                    .iter()
+                    .position(|(_, d, r)| off(*d, true) || off(*r, false))
+                {
+                    return Err((
+                        format!("{field}[{k}]"),
+                        "a sliding end moves only across slides_along and turns only about it"
+                            .into(),
+                    ));
+                }
+            }
+            drive.slides_along
+        }
+    };
+    for (k, load) in other.loads.iter().enumerate() {
+        let held = match load.at {
+            HeldEnd::Near if other.rod.near_end != NearEnd::Free => {
+                Some("held in place by rod.near_end")
+            }
+            HeldEnd::Far if other.far_end == FarEnd::Clamped && rail.is_none() => {
+                Some("clamped, and not on a rail (drive.slides_along)")
+            }
+            HeldEnd::Far if other.far_end == FarEnd::Pinned => Some("pinned"),
+            _ => None,
+        };
+        if let Some(held) = held {
+            return Err((
+                at(&format!("loads[{k}].at")),
+                format!(
+                    "the {:?} end is {held}: a load there would act on nothing",
+                    load.at
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// A waypoint script needs waypoints, at times from 0 on, increasing.
 fn check_motion(field: &str, motion: &Motion) -> Result<(), (String, String)> {
     if let Motion::Waypoints(w) = motion {
@@ -395,6 +492,33 @@ impl Scene {
         }
         if let Some(ws) = self.gripper.as_ref().and_then(|g| g.workspace) {
             named.push(("gripper.workspace".into(), [ws.min, ws.max].concat()));
+        }
+        for (name, g) in [
+            ("gripper", &self.gripper),
+            ("near_gripper", &self.near_gripper),
+        ] {
+            if let Some(rail) = g.as_ref().and_then(|g| g.slides_along) {
+                named.push((format!("{name}.slides_along"), rail.to_vec()));
+            }
+        }
+        for (i, other) in self.other_rods.iter().enumerate() {
+            let at = |f: &str| format!("other_rods[{i}].{f}");
+            if let Some(drive) = &other.drive {
+                named.extend(items(
+                    &at("drive.keyframes"),
+                    drive
+                        .keyframes
+                        .iter()
+                        .map(|(t, d, r)| [&[*t][..], d, r].concat())
+                        .collect(),
+                ));
+                if let Some(rail) = drive.slides_along {
+                    named.push((at("drive.slides_along"), rail.to_vec()));
+                }
+            }
+            for (k, load) in other.loads.iter().enumerate() {
+                named.push((at(&format!("loads[{k}].force")), load.force.to_vec()));
+            }
         }
         for (i, load) in self.loads.iter().enumerate() {
             named.push((format!("loads[{i}].force"), load.force.to_vec()));
@@ -676,12 +800,12 @@ impl DloSpec {
         let bad = |f: &str, m: String| Err((f.to_string(), m));
         let d = self;
         let link_length = d.length.get() / d.links.get() as f32;
-        if d.radius.get() * 2.0 >= link_length {
+        if d.radius.get() * 2.0 > link_length {
             return bad(
                 "dlo.radius",
                 format!(
                     "radius {} m does not fit in a link of {:.4} m ({} links over {} m): \
-                     the diameter must be shorter than a link",
+                     the diameter must not be longer than a link",
                     d.radius.get(),
                     link_length,
                     d.links.get(),
@@ -696,11 +820,17 @@ impl DloSpec {
             );
         }
         match &d.shape {
-            InitialShape::Straight if held_at_both_ends && d.near_end != NearEnd::Free => {
+            // A stretchable rod has the freedom along its length that an inextensible one
+            // lacks when it is held straight at both ends.
+            InitialShape::Straight
+                if held_at_both_ends
+                    && d.near_end != NearEnd::Free
+                    && d.stretch == super::Stretch::Inextensible =>
+            {
                 return bad(
                     "dlo.shape",
-                    "a straight DLO held by both grippers starts taut and singular; \
-                     use Arc(..) or remove the gripper"
+                    "a straight, inextensible DLO held at both ends starts taut and singular; \
+                     use Arc(..), give it a `stretch` or remove the gripper"
                         .into(),
                 );
             }
@@ -754,9 +884,11 @@ impl DloSpec {
             );
         }
         // A curve must not start inside itself: Rapier would push the overlapping links apart
-        // in the first step, or, without self-collision, leave them inside each other.
+        // in the first step, or, without self-collision, leave them inside each other. Links
+        // too close along the rope to touch (a thick rope's second neighbours) never collide.
+        let apart = super::curve::first_touching_apart(d.radius.get(), link_length);
         if let Some((i, j, gap)) =
-            super::curve::joint_points(d).and_then(|p| super::curve::closest_links(&p))
+            super::curve::joint_points(d).and_then(|p| super::curve::closest_links(&p, apart))
             && gap < 2.0 * d.radius.get()
         {
             return bad(

@@ -4,10 +4,13 @@
 //! Owns those rods' [`Dlo`]s and nothing else. Each is a rod like the DLO, in a collision
 //! group of its own (so that with `physics.self_collision` off a rod still touches the others),
 //! held at its ends as the scene says and never commanded: a clamped far end is welded to a
-//! kinematic body that never moves, a pinned one is nailed at its tip.
+//! kinematic body that stays where it starts or moves on its drive's keyframes (on a rail, if
+//! the drive has one), a pinned one is nailed at its tip. Each rod's loads are held on it
+//! every step.
 
 use super::{Dlo, DloError, InvariantMonitor, RapierSets, SimError};
-use crate::scene::{FarEnd, Scene};
+use crate::scene::{EndDrive, FarEnd, HeldEnd, Scene};
+use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 
 /// The collision group of the scene's `index`-th other rod: the groups below the DLO's
@@ -20,6 +23,60 @@ pub fn other_rod_group(index: usize) -> Group {
 #[derive(Clone, Debug, Default)]
 pub struct OtherRods {
     rods: Vec<Dlo>,
+    /// Each driven clamp, with the rod it holds.
+    drives: Vec<(usize, ClampDrive)>,
+    /// Each rod's loads: the rod, the end and the force (N, world axes).
+    loads: Vec<(usize, HeldEnd, Vector)>,
+}
+
+/// A clamp moved by an [`EndDrive`]: its kinematic body, where it started and the keyframes.
+#[derive(Clone, Debug)]
+struct ClampDrive {
+    body: RigidBodyHandle,
+    start: Pose,
+    /// `(time, displacement, rotation vector)`.
+    keyframes: Vec<(f32, Vector, Vector)>,
+}
+
+impl ClampDrive {
+    /// The clamp's pose at `t` (s): the keyframes' displacement and rotation vector, straight
+    /// between them, applied at its starting pose; the start before the first keyframe, the
+    /// last keyframe after it.
+    fn pose_at(&self, t: f32) -> Pose {
+        let k = &self.keyframes;
+        let i = k.partition_point(|(time, _, _)| *time <= t);
+        let (displacement, rotation) = match i {
+            0 => (Vector::ZERO, Vector::ZERO),
+            i if i == k.len() => (k[i - 1].1, k[i - 1].2),
+            i => {
+                let ((t0, d0, r0), (t1, d1, r1)) = (k[i - 1], k[i]);
+                let f = (t - t0) / (t1 - t0);
+                (d0 + (d1 - d0) * f, r0 + (r1 - r0) * f)
+            }
+        };
+        Pose::from_parts(
+            self.start.translation + displacement,
+            Rotation::from_scaled_axis(rotation) * self.start.rotation,
+        )
+    }
+}
+
+impl ClampDrive {
+    /// Takes over the clamp `body` (a velocity-based gripper as built) as a position-based
+    /// kinematic body moved on `drive`.
+    fn new(bodies: &mut RigidBodySet, body: RigidBodyHandle, drive: &EndDrive) -> ClampDrive {
+        let clamp = &mut bodies[body];
+        clamp.set_body_type(RigidBodyType::KinematicPositionBased, true);
+        ClampDrive {
+            body,
+            start: *clamp.position(),
+            keyframes: drive
+                .keyframes
+                .iter()
+                .map(|&(t, d, r)| (t, Vector::from(d), Vector::from(r)))
+                .collect(),
+        }
+    }
 }
 
 impl OtherRods {
@@ -31,13 +88,20 @@ impl OtherRods {
     pub fn add(scene: &Scene, mut sets: RapierSets<'_>) -> Result<Self, SimError> {
         let physics = &scene.physics;
         let mut rods = Vec::with_capacity(scene.other_rods.len());
+        let (mut drives, mut loads) = (Vec::new(), Vec::new());
         for (index, other) in scene.other_rods.iter().enumerate() {
             let in_rod = |e: DloError| SimError::OtherRod {
                 rod: index,
                 source: Box::new(e.into()),
             };
+            let rail = other
+                .drive
+                .as_ref()
+                .and_then(|d| d.slides_along)
+                .map(Vector::from);
             let mut rod = Dlo::builder(&other.rod)
                 .gripper(other.far_end == FarEnd::Clamped)
+                .gripper_rail(HeldEnd::Far, rail)
                 .collision_group(other_rod_group(index))
                 .multibody_links(physics.multibody_links.get())
                 .multibody_solver(physics.multibody_solver)
@@ -50,9 +114,33 @@ impl OtherRods {
                 rod.nail(tip, sets.bodies, sets.impulse_joints)
                     .map_err(in_rod)?;
             }
+            if let (Some(drive), Some(body)) = (&other.drive, rod.gripper_at(HeldEnd::Far)) {
+                drives.push((index, ClampDrive::new(sets.bodies, body, drive)));
+            }
+            loads.extend(
+                other
+                    .loads
+                    .iter()
+                    .map(|load| (index, load.at, Vector::from(load.force))),
+            );
             rods.push(rod);
         }
-        Ok(OtherRods { rods })
+        Ok(OtherRods {
+            rods,
+            drives,
+            loads,
+        })
+    }
+
+    /// Before a physics step that ends at time `t` (s): each driven clamp set to arrive at its
+    /// pose then, and each rod's loads held on it for the step.
+    pub fn drive(&self, bodies: &mut RigidBodySet, t: f32) {
+        for (_, drive) in &self.drives {
+            bodies[drive.body].set_next_kinematic_position(drive.pose_at(t));
+        }
+        for &(rod, end, force) in &self.loads {
+            self.rods[rod].apply_end_force(bodies, end, force);
+        }
     }
 
     /// The rods, in the scene's order.

@@ -132,9 +132,14 @@ impl DloWorld {
             impulse_joints: &mut impulse_joints,
             multibody_joints: &mut multibody_joints,
         };
+        let rail = |g: &Option<crate::scene::GripperSpec>| {
+            g.as_ref().and_then(|g| g.slides_along).map(Vector::from)
+        };
         let dlo = Dlo::builder(&scene.dlo)
             .gripper(scene.gripper.is_some())
             .near_gripper(scene.near_gripper.is_some())
+            .gripper_rail(HeldEnd::Far, rail(&scene.gripper))
+            .gripper_rail(HeldEnd::Near, rail(&scene.near_gripper))
             .multibody_links(scene.physics.multibody_links.get())
             .multibody_solver(scene.physics.multibody_solver)
             .spring_integration(scene.physics.spring_integration)
@@ -210,6 +215,8 @@ impl DloWorld {
         }
         // The stepper's clock now reads the step's end, where moving obstacles must arrive.
         self.obstacles
+            .drive(&mut self.physics.bodies, self.stepper.time() as f32);
+        self.other_rods
             .drive(&mut self.physics.bodies, self.stepper.time() as f32);
         // A panic inside the engine (e.g. a degenerate contact query) becomes an error of this
         // run rather than taking the caller's process down; the world is then unusable.

@@ -10,6 +10,7 @@ mod common;
 
 mod bad_scenes;
 mod blow_up;
+mod driven_ends;
 mod end_conditions;
 mod friction;
 mod grippers;

@@ -13,6 +13,8 @@ pub struct DloBuilder {
     spec: DloSpec,
     gripper: bool,
     near_gripper: bool,
+    /// Each gripper's rail in world axes, near end then far end (see [`DloBuilder::gripper_rail`]).
+    rails: [Option<Vector>; 2],
     group: Group,
     multibody_links: usize,
     solver: MultibodySolver,
@@ -33,6 +35,15 @@ impl DloBuilder {
     /// becomes a dynamic free root of the rod with a link's mass, welded to the gripper.
     pub fn near_gripper(mut self, held: bool) -> Self {
         self.near_gripper = held;
+        self
+    }
+
+    /// A direction (world axes, turning with the gripper) along which the gripper holding
+    /// `end` lets its end slide freely, a carriage on a rail; `None` (the default) holds it
+    /// every way. The weld then holds the end across the rail and in rotation only, and the
+    /// weld checks ([`Dlo::gripper_gap`], [`Dlo::grip_offset`]) measure across it.
+    pub fn gripper_rail(mut self, end: HeldEnd, direction: Option<Vector>) -> Self {
+        self.rails[end_index(end)] = direction.map(Vector::normalize);
         self
     }
 
@@ -104,6 +115,7 @@ impl DloBuilder {
         let mut dlo = Dlo::build(
             &self.spec,
             (self.near_gripper, self.gripper),
+            self.rails,
             self.group,
             self.multibody_links,
             (self.solver, self.self_collision),
@@ -175,19 +187,18 @@ fn insert_links(
     Ok(links)
 }
 
-/// Keeps links that are close along the rope from touching: two points of a rope of radius `r`
-/// can only touch when the rope between them is at least a hairpin, `pi r` long, so links `i`
-/// and `i + k` whose facing ends are closer than that along the rope (`(k - 1) l < pi r`) never
-/// touch. Neighbours (`k = 1`) are kept apart by their own joint; for the rest, where links
+/// Keeps links too close along the rope to touch
+/// ([`crate::scene::curve::first_touching_apart`]: closer than a hairpin, `pi r`) from
+/// touching. Neighbours (`k = 1`) are kept apart by their own joint; for the rest, where links
 /// are short next to the rope's thickness, Rapier's only per-pair filter that needs no hooks
 /// from the app is a joint with its contacts disabled: a free joint (no axis locked, no motor,
 /// so no constraint rows) between the two links. Without it, thin links would press
-/// speculative contacts on their second neighbours all the time. Since a link is longer than
-/// the rope is thick (`2 r < l`, checked on load), `pi r < 1.6 l`: only second neighbours are
-/// ever this close, one free joint per link at most.
+/// speculative contacts on their second neighbours all the time. Since a link is at least as
+/// long as the rope is thick (`2 r <= l`, checked on load), `pi r < 1.6 l`: only second
+/// neighbours are ever this close, one free joint per link at most.
 fn ignore_close_neighbours(sets: &mut RapierSets<'_>, links: &[RigidBodyHandle], c: &RodConstants) {
-    let hairpin = std::f32::consts::PI * c.radius;
-    for k in (2..links.len()).take_while(|&k| (k - 1) as f32 * c.link_length < hairpin) {
+    let touching = crate::scene::curve::first_touching_apart(c.radius, c.link_length);
+    for k in 2..touching.min(links.len()) {
         for pair in links.windows(k + 1) {
             let free = GenericJointBuilder::new(JointAxesMask::empty()).contacts_enabled(false);
             sets.impulse_joints.insert(pair[0], pair[k], free, false);
@@ -235,25 +246,53 @@ fn junction_between_pieces(
     junction
 }
 
-/// A kinematic gripper at `pose`, welded to `held` at `held_anchor` along the link's axis.
+/// A kinematic gripper at `pose` (the held body's orientation), welded to `held` at
+/// `held_anchor` along the link's axis; with a `rail` (a unit world direction) the weld leaves
+/// the translation along it free. Returns the gripper, its weld and the rail in the gripper's
+/// frame.
 fn weld_gripper(
     sets: &mut RapierSets<'_>,
     pose: Pose,
     held: RigidBodyHandle,
     held_anchor: f32,
-) -> (RigidBodyHandle, ImpulseJointHandle) {
+    rail: Option<Vector>,
+) -> (RigidBodyHandle, ImpulseJointHandle, Option<Vector>) {
     let gripper = sets.bodies.insert(
         RigidBodyBuilder::kinematic_velocity_based()
             .pose(pose)
             .build(),
     );
-    let weld = FixedJointBuilder::new()
-        .local_anchor1(Vector::ZERO)
-        .local_anchor2(Vector::new(held_anchor, 0.0, 0.0));
+    let anchor2 = Vector::new(held_anchor, 0.0, 0.0);
+    let Some(rail) = rail else {
+        let weld = FixedJointBuilder::new()
+            .local_anchor1(Vector::ZERO)
+            .local_anchor2(anchor2);
+        return (
+            gripper,
+            sets.impulse_joints.insert(gripper, held, weld, true),
+            None,
+        );
+    };
+    // Both joint frames with their x along the rail (the gripper and the held body start at
+    // one orientation, so one rotation serves both), x left free.
+    let local_rail = pose.rotation.inverse() * rail;
+    let frame = Rotation::from_rotation_arc(Vector::X, local_rail);
+    let slide = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES & !JointAxesMask::LIN_X)
+        .local_frame1(Pose::from_parts(Vector::ZERO, frame))
+        .local_frame2(Pose::from_parts(anchor2, frame));
     (
         gripper,
-        sets.impulse_joints.insert(gripper, held, weld, true),
+        sets.impulse_joints.insert(gripper, held, slide, true),
+        Some(local_rail),
     )
+}
+
+/// The index of `end` in `[near, far]` pairs.
+pub(super) fn end_index(end: HeldEnd) -> usize {
+    match end {
+        HeldEnd::Near => 0,
+        HeldEnd::Far => 1,
+    }
 }
 
 impl Dlo {
@@ -264,6 +303,7 @@ impl Dlo {
             spec: spec.clone(),
             gripper: true,
             near_gripper: false,
+            rails: [None; 2],
             group: DEFAULT_DLO_GROUP,
             multibody_links: DEFAULT_MULTIBODY_LINKS,
             solver: MultibodySolver::default(),
@@ -275,6 +315,7 @@ impl Dlo {
     fn build(
         spec: &DloSpec,
         (with_near_gripper, with_gripper): (bool, bool),
+        [near_rail, far_rail]: [Option<Vector>; 2],
         group: Group,
         multibody_links: usize,
         (solver, self_collision): (MultibodySolver, bool),
@@ -315,6 +356,7 @@ impl Dlo {
             links,
             gripper: None,
             near_gripper: None,
+            rails: [None; 2],
             nail_base: None,
             anchor_is_fixed: !free_root,
             nails: Vec::new(),
@@ -338,11 +380,16 @@ impl Dlo {
                 *last.position() * Vector::new(h, 0.0, 0.0),
                 last.position().rotation,
             );
-            dlo.gripper = Some(weld_gripper(&mut sets, tip, *dlo.links.last().unwrap(), h));
+            let (g, weld, rail) =
+                weld_gripper(&mut sets, tip, *dlo.links.last().unwrap(), h, far_rail);
+            dlo.gripper = Some((g, weld));
+            dlo.rails[1] = rail;
         }
         if with_near_gripper {
             let held = sets.bodies[anchor].position().to_owned();
-            dlo.near_gripper = Some(weld_gripper(&mut sets, held, anchor, 0.0));
+            let (g, weld, rail) = weld_gripper(&mut sets, held, anchor, 0.0, near_rail);
+            dlo.near_gripper = Some((g, weld));
+            dlo.rails[0] = rail;
         }
         Ok(dlo)
     }

@@ -84,8 +84,11 @@ impl Dlo {
             HeldEnd::Near => self.near_gripper?,
             HeldEnd::Far => self.gripper?,
         };
-        let impulses = impulse_joints.get(weld)?.impulses;
-        let rotation = bodies[gripper].rotation();
+        let joint = impulse_joints.get(weld)?;
+        let impulses = joint.impulses;
+        // The impulses are in the weld's frame on the gripper (the gripper's own, turned onto
+        // a rail).
+        let rotation = bodies[gripper].rotation() * joint.data.local_frame1.rotation;
         let linear = Vector::new(impulses[0], impulses[1], impulses[2]);
         let angular = Vector::new(impulses[3], impulses[4], impulses[5]);
         Some((
@@ -131,21 +134,40 @@ impl Dlo {
         self.gripper.map(|(g, _)| bodies[g].translation())
     }
 
-    /// Distance between a gripper and the end of the DLO it holds, the larger of the two
-    /// with two grippers (0 without a gripper).
+    /// The rail of the gripper holding `end` in world axes (see
+    /// [`DloBuilder::gripper_rail`]); `None` without that gripper or when it holds its end
+    /// every way.
+    pub fn gripper_rail(&self, bodies: &RigidBodySet, end: HeldEnd) -> Option<Vector> {
+        let local = self.rails[super::builder::end_index(end)]?;
+        Some(bodies[self.gripper_at(end)?].rotation() * local)
+    }
+
+    /// `offset` from the gripper holding `end` without its part along the gripper's rail
+    /// (all of it for a gripper without one): what its weld holds.
+    fn across_rail(&self, bodies: &RigidBodySet, end: HeldEnd, offset: Vector) -> Vector {
+        match self.gripper_rail(bodies, end) {
+            Some(rail) => offset - rail * rail.dot(offset),
+            None => offset,
+        }
+    }
+
+    /// Distance between a gripper and the end of the DLO it holds (across its rail, for a
+    /// gripper on one), the larger of the two with two grippers (0 without a gripper).
     pub fn gripper_gap(&self, bodies: &RigidBodySet) -> f32 {
         let far = self.gripper.map_or(0.0, |(g, _)| {
             let end = self.point_at(bodies, self.constants.length);
-            (bodies[g].translation() - end).length()
+            self.across_rail(bodies, HeldEnd::Far, bodies[g].translation() - end)
+                .length()
         });
         let near = self.near_gripper.map_or(0.0, |(g, _)| {
-            (bodies[g].translation() - bodies[self.anchor].translation()).length()
+            let offset = bodies[g].translation() - bodies[self.anchor].translation();
+            self.across_rail(bodies, HeldEnd::Near, offset).length()
         });
         far.max(near)
     }
 
     /// How far the grasp of the gripper holding `end` has given (`None` without that gripper):
-    /// from the point of the rope it holds to the gripper, m, and the rotation vector from
+    /// from the point of the rope it holds to the gripper (across its rail), m, and the rotation vector from
     /// the held body's orientation to the gripper's, rad, world axes. Zero for a weld that
     /// holds exactly; Rapier's iterative solve leaves a residual that grows with the load.
     pub fn grip_offset(&self, bodies: &RigidBodySet, end: HeldEnd) -> Option<(Vector, Vector)> {
@@ -162,7 +184,8 @@ impl Dlo {
         };
         let gripper = &bodies[gripper];
         let turn = (*gripper.rotation() * bodies[held].rotation().inverse()).normalize();
-        Some((gripper.translation() - held_point, turn.to_scaled_axis()))
+        let offset = self.across_rail(bodies, end, gripper.translation() - held_point);
+        Some((offset, turn.to_scaled_axis()))
     }
 
     /// Rotation between a gripper and the body it holds, radians, the larger of the two with

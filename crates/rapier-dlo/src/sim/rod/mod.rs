@@ -171,6 +171,8 @@ pub struct Dlo {
     gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
     /// The kinematic gripper holding the near end and its weld to the anchor, if held.
     near_gripper: Option<(RigidBodyHandle, ImpulseJointHandle)>,
+    /// The rail of each gripper (near, far) in the gripper's frame, where it has one.
+    rails: [Option<Vector>; 2],
     /// The fixed body nails attach to, made on the first nail.
     nail_base: Option<RigidBodyHandle>,
     /// Whether the anchor is a fixed body (the clamp), not a free root.
