@@ -145,6 +145,13 @@ pub struct DloSpec {
     /// Kelvin-Voigt relaxation time in s: each joint's damping is this times its stiffness,
     /// so damping scales with the material, not with the discretisation.
     pub damping_time: NonNegative,
+    /// Damping of the rod's motion in the world, 1/s (0, the default: none): each step every
+    /// link's velocity and turn rate are divided by `1 + c dt`, the drag of a viscous medium
+    /// in proportion to mass (Rayleigh's mass-proportional damping). Where `damping_time`
+    /// damps the rod's deformation, and its faster modes the more, this damps every mode at
+    /// the one rate `c / 2`, rigid motion too: a quasi-static run's way to settle.
+    #[serde(skip_serializing_if = "NonNegative::is_zero")]
+    pub velocity_damping: NonNegative,
     /// Coulomb friction coefficient of the DLO's surface.
     pub friction: NonNegative,
     /// Where the fixed end is held (or, with `near_end: Free`, where it starts).
@@ -179,6 +186,7 @@ impl Default for DloSpec {
             },
             stretch: Stretch::Inextensible,
             damping_time: NonNegative::lit(0.02),
+            velocity_damping: NonNegative::lit(0.0),
             friction: NonNegative::lit(0.5),
             fixed_end: [0.0, 0.0, 0.3],
             near_end: NearEnd::Clamped,

@@ -87,6 +87,13 @@ checked_number!(
     Negative
 );
 
+impl NonNegative {
+    /// Whether it is zero (a field off by default leaves itself out of a written scene).
+    pub fn is_zero(&self) -> bool {
+        self.0 == 0.0
+    }
+}
+
 /// A count of one or more.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(transparent)]

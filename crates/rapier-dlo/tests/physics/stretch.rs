@@ -208,6 +208,38 @@ fn second_order_springs_keep_the_axial_vibration_of_a_rod_released_unstretched()
 }
 
 #[test]
+fn velocity_damping_damps_the_axial_vibration_at_half_its_rate() {
+    // The undamped swing of the test above, with `dlo.velocity_damping` c: damping in
+    // proportion to mass takes every mode down as exp(-c t / 2), whatever its frequency.
+    let (dt, c) = (0.001, 1.0);
+    let omega =
+        2.0 * std::f32::consts::PI * (AXIAL_RIGIDITY / (MASS / LENGTH)).sqrt() / (4.0 * LENGTH);
+    let mut scene = hanging_rod(20, 0.0, 9.81);
+    scene.settle_seconds = NonNegative::new(0.0).unwrap();
+    scene.physics.dt = Positive::new(dt).unwrap();
+    scene.physics.spring_integration = SpringIntegration::SecondOrder;
+    scene.dlo.velocity_damping = NonNegative::new(c).unwrap();
+    let mut world = DloWorld::new(&scene).unwrap_or_else(|e| panic!("{e}"));
+    let mut stretch = Vec::new();
+    for _ in 0..2000 {
+        world.step_physics().unwrap();
+        stretch.push((0.8 - LENGTH) - tip(&world).z);
+    }
+    let (first, last) = first_mode_swing(&stretch, dt, omega);
+    // The two fits' windows are two periods long, at the run's start and end.
+    let window = 2.0 * 2.0 * std::f32::consts::PI / omega;
+    let expected = (-0.5 * c * (2000.0 * dt - window)).exp();
+    println!(
+        "velocity damping {c}/s: the swing kept {:.4} of itself, exp(-c t / 2) = {expected:.4}",
+        last / first
+    );
+    assert!(
+        (last / first / expected - 1.0).abs() < 0.02,
+        "{first} -> {last}, against {expected}"
+    );
+}
+
+#[test]
 fn a_rod_laid_stretched_as_it_hangs_starts_in_equilibrium() {
     // `dlo.rest_arc_length`: the polyline through the hanging rod's material points, each at
     // its rest arc length, stretched by the weight below it (strain w (L - s) / EA). Released

@@ -24,6 +24,8 @@ pub struct RodConstants {
     pub axial_rigidity: Option<f32>,
     /// Kelvin-Voigt relaxation time, s.
     pub damping_time: f32,
+    /// Mass-proportional damping rate of the links' velocities, 1/s.
+    pub velocity_damping: f32,
     /// Whether the near end is pinned ([`NearEnd::Pinned`]): the clamp's joint has no springs.
     pub pinned: bool,
 }
@@ -73,6 +75,7 @@ impl RodConstants {
             twisting_rigidity,
             axial_rigidity,
             damping_time: spec.damping_time.get(),
+            velocity_damping: spec.velocity_damping.get(),
             pinned: spec.near_end == NearEnd::Pinned,
         }
     }

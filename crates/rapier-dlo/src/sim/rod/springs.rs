@@ -108,22 +108,30 @@ fn renormalise_joint_rotation(joint: &mut MultibodyJoint) {
 }
 
 impl Dlo {
-    /// Call once before every physics step of the pipeline's `params`: re-centres the joint
-    /// springs on the true relative rotations (see the module docs) and, with
-    /// [`SpringIntegration::SecondOrder`], turns them into second-order springs for this
-    /// step's substeps. Allocates nothing after the first step.
+    /// Call once before every physics step of the pipeline's `params`: damps the links'
+    /// velocities by the rod's `velocity_damping`, re-centres the joint springs on the true
+    /// relative rotations (see the module docs) and, with [`SpringIntegration::SecondOrder`],
+    /// turns them into second-order springs for this step's substeps. Allocates nothing after
+    /// the first step.
     pub fn prepare_step(
         &mut self,
         multibodies: &mut MultibodyJointSet,
         params: &IntegrationParameters,
     ) {
         let c = self.constants;
+        // Every link's twist is linear in its multibody's generalized velocities (the root's
+        // own among them when it is free), so scaling them scales every link's velocity:
+        // `v / (1 + c dt)`, the implicit step of `dv/dt = -c v`.
+        let kept = 1.0 / (1.0 + c.velocity_damping * params.dt);
         for (k, range) in self.segments().enumerate() {
             let Some((mb, _)) =
                 multibodies.get_mut(MultibodyJointHandle(self.links[range.start].0))
             else {
                 continue;
             };
+            if c.velocity_damping > 0.0 {
+                mb.generalized_velocity_mut().scale_mut(kept);
+            }
             let first_id = if k == 0 { 1 } else { 0 };
             if k > 0
                 && let Some(root) = mb.link_mut(0)
