@@ -23,8 +23,8 @@ pub fn other_rod_group(index: usize) -> Group {
 #[derive(Clone, Debug, Default)]
 pub struct OtherRods {
     rods: Vec<Dlo>,
-    /// Each driven clamp, with the rod it holds.
-    drives: Vec<(usize, ClampDrive)>,
+    /// The driven clamps.
+    drives: Vec<ClampDrive>,
     /// Each rod's loads: the rod, the end and the force (N, world axes).
     loads: Vec<(usize, HeldEnd, Vector)>,
 }
@@ -39,6 +39,22 @@ struct ClampDrive {
 }
 
 impl ClampDrive {
+    /// Takes over the clamp `body` (a velocity-based gripper as built) as a position-based
+    /// kinematic body moved on `drive`.
+    fn new(bodies: &mut RigidBodySet, body: RigidBodyHandle, drive: &EndDrive) -> ClampDrive {
+        let clamp = &mut bodies[body];
+        clamp.set_body_type(RigidBodyType::KinematicPositionBased, true);
+        ClampDrive {
+            body,
+            start: *clamp.position(),
+            keyframes: drive
+                .keyframes
+                .iter()
+                .map(|&(t, d, r)| (t, Vector::from(d), Vector::from(r)))
+                .collect(),
+        }
+    }
+
     /// The clamp's pose at `t` (s): the keyframes' displacement and rotation vector, straight
     /// between them, applied at its starting pose; the start before the first keyframe, the
     /// last keyframe after it.
@@ -58,24 +74,6 @@ impl ClampDrive {
             self.start.translation + displacement,
             Rotation::from_scaled_axis(rotation) * self.start.rotation,
         )
-    }
-}
-
-impl ClampDrive {
-    /// Takes over the clamp `body` (a velocity-based gripper as built) as a position-based
-    /// kinematic body moved on `drive`.
-    fn new(bodies: &mut RigidBodySet, body: RigidBodyHandle, drive: &EndDrive) -> ClampDrive {
-        let clamp = &mut bodies[body];
-        clamp.set_body_type(RigidBodyType::KinematicPositionBased, true);
-        ClampDrive {
-            body,
-            start: *clamp.position(),
-            keyframes: drive
-                .keyframes
-                .iter()
-                .map(|&(t, d, r)| (t, Vector::from(d), Vector::from(r)))
-                .collect(),
-        }
     }
 }
 
@@ -115,7 +113,7 @@ impl OtherRods {
                     .map_err(in_rod)?;
             }
             if let (Some(drive), Some(body)) = (&other.drive, rod.gripper_at(HeldEnd::Far)) {
-                drives.push((index, ClampDrive::new(sets.bodies, body, drive)));
+                drives.push(ClampDrive::new(sets.bodies, body, drive));
             }
             loads.extend(
                 other
@@ -135,7 +133,7 @@ impl OtherRods {
     /// Before a physics step that ends at time `t` (s): each driven clamp set to arrive at its
     /// pose then, and each rod's loads held on it for the step.
     pub fn drive(&self, bodies: &mut RigidBodySet, t: f32) {
-        for (_, drive) in &self.drives {
+        for drive in &self.drives {
             bodies[drive.body].set_next_kinematic_position(drive.pose_at(t));
         }
         for &(rod, end, force) in &self.loads {

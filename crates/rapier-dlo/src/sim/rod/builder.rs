@@ -275,15 +275,15 @@ fn weld_gripper(
     };
     // Both joint frames with their x along the rail (the gripper and the held body start at
     // one orientation, so one rotation serves both), x left free.
-    let local_rail = pose.rotation.inverse() * rail;
-    let frame = Rotation::from_rotation_arc(Vector::X, local_rail);
+    let frame = Rotation::from_rotation_arc(Vector::X, pose.rotation.inverse() * rail);
     let slide = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES & !JointAxesMask::LIN_X)
         .local_frame1(Pose::from_parts(Vector::ZERO, frame))
         .local_frame2(Pose::from_parts(anchor2, frame));
     (
         gripper,
         sets.impulse_joints.insert(gripper, held, slide, true),
-        Some(local_rail),
+        // The axis the joint leaves free, exactly.
+        Some(frame * Vector::X),
     )
 }
 

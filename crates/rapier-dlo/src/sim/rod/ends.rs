@@ -167,8 +167,8 @@ impl Dlo {
     }
 
     /// How far the grasp of the gripper holding `end` has given (`None` without that gripper):
-    /// from the point of the rope it holds to the gripper (across its rail), m, and the rotation vector from
-    /// the held body's orientation to the gripper's, rad, world axes. Zero for a weld that
+    /// from the point of the rope it holds to the gripper (across its rail), m, and the
+    /// rotation vector from the held body's orientation to the gripper's, rad, world axes. Zero for a weld that
     /// holds exactly; Rapier's iterative solve leaves a residual that grows with the load.
     pub fn grip_offset(&self, bodies: &RigidBodySet, end: HeldEnd) -> Option<(Vector, Vector)> {
         let (gripper, held, held_point) = match end {
