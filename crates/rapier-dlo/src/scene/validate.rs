@@ -77,13 +77,7 @@ impl Scene {
                 _ => None,
             };
             if let Some(held) = held {
-                return bad(
-                    &format!("loads[{i}].at"),
-                    format!(
-                        "the {:?} end is {held}: a load there would act on nothing",
-                        load.at
-                    ),
-                );
+                return Err(load_on_nothing(format!("loads[{i}].at"), load.at, held));
             }
         }
         let pieces =
@@ -279,6 +273,13 @@ fn motion_values(field: &str, motion: Option<&Motion>) -> Vec<(String, Vec<f32>)
     }
 }
 
+/// The refusal of a load at `field` on an `end` that is `held` (how), where it would act on
+/// nothing: the DLO's `loads` and each other rod's.
+fn load_on_nothing(field: String, end: HeldEnd, held: &str) -> (String, String) {
+    let why = format!("the {end:?} end is {held}: a load there would act on nothing");
+    (field, why)
+}
+
 /// A direction must have a length.
 fn check_direction(field: &str, direction: Vec3) -> Result<(), (String, String)> {
     if norm(direction) <= f32::EPSILON {
@@ -356,12 +357,10 @@ fn check_other_rod_ends(i: usize, other: &super::OtherRod) -> Result<(), (String
             _ => None,
         };
         if let Some(held) = held {
-            return Err((
+            return Err(load_on_nothing(
                 at(&format!("loads[{k}].at")),
-                format!(
-                    "the {:?} end is {held}: a load there would act on nothing",
-                    load.at
-                ),
+                load.at,
+                held,
             ));
         }
     }
