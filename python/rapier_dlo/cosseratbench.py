@@ -23,7 +23,8 @@ plane the top face of a ``Table`` a hundred rod lengths across, each with the fr
 suite means against the rod (the larger of the two coefficients).
 
 What the adapter cannot map raises ``NotImplementedError`` naming it, which the suite
-reports as unsupported: driven near ends on two rods, elements shorter than the rod is thick.
+reports as unsupported: driven near ends on two rods, a driven near end that slides, elements
+shorter than the rod is thick.
 
 Several rods become one scene: the rod whose near end is driven (or else the first driven or
 loaded rod, or else the first) is the scene's ``dlo``, the others its ``other_rods``, each
@@ -106,6 +107,14 @@ def _loads(rod: Rod, layout: _Layout) -> str:
     return ", ".join(loads)
 
 
+def _rail(motion: Motion | None) -> str:
+    """A driven end's rail as a scene's ``slides_along``: the direction it slides along, if
+    it does."""
+    if motion is None or motion.slides_along is None:
+        return "None"
+    return f"Some({_vec(motion.axis)})"
+
+
 def _drive(motion: Motion | None) -> str:
     """A far clamp's motion as an other rod's ``drive``: the motion's keyframes, which the
     scene interpolates as the suite does (displacement and rotation vector, each straight
@@ -116,8 +125,7 @@ def _drive(motion: Motion | None) -> str:
         f"({float(t)!r}, {_vec(d)}, {_vec(r)})"
         for t, d, r in zip(motion.times, motion.displacement, motion.rotation)
     )
-    rail = "None" if motion.slides_along is None else f"Some({_vec(motion.axis)})"
-    return f"Some((keyframes: [{keyframes}], slides_along: {rail}))"
+    return f"Some((keyframes: [{keyframes}], slides_along: {_rail(motion)}))"
 
 
 def _gripper_commands(motion: Motion | None, times: np.ndarray) -> np.ndarray:
@@ -269,12 +277,9 @@ class RapierDloSolver:
         # to it); a still one is the fixed root itself. Grippers are unlimited: the scenario
         # prescribes their motion, whatever it takes.
         def gripper(motion: Motion | None) -> str:
-            rail = "None" if motion is None or motion.slides_along is None else (
-                f"Some({_vec(motion.axis)})"
-            )
             return (
                 "Some((kind: SixDof, speed_limit: None, angular_speed_limit: None, "
-                f"max_force: None, max_torque: None, slides_along: {rail}))"
+                f"max_force: None, max_torque: None, slides_along: {_rail(motion)}))"
             )
 
         text = f"""(
