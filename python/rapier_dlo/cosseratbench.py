@@ -24,7 +24,7 @@ suite means against the rod (the larger of the two coefficients).
 
 What the adapter cannot map raises ``NotImplementedError`` naming it, which the suite
 reports as unsupported: driven near ends on two rods, a driven near end that slides, elements
-shorter than the rod is thick.
+shorter than the rod's radius.
 
 Several rods become one scene: the rod whose near end is driven (or else the first driven or
 loaded rod, or else the first) is the scene's ``dlo``, the others its ``other_rods``, each
@@ -40,6 +40,7 @@ is held on a rail along it (``slides_along``), and loads act on the ends they na
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
 
@@ -228,16 +229,6 @@ class RapierDloSolver:
         self, scenario: Scenario, n_elements: int, dt: float
     ) -> tuple[Scene, int, list[_Layout]]:
         """The scene, which of the scenario's rods is its DLO, and every rod's layout."""
-        for rod in scenario.rods:
-            # The scene's own check, in its single precision: a link no shorter than the rod
-            # is thick.
-            link = np.float32(rod.length) / np.float32(n_elements)
-            if np.float32(2.0) * np.float32(rod.radius) > link:
-                raise NotImplementedError(
-                    f"elements shorter than the rod is thick ({n_elements} elements of "
-                    f"{link:.4g} m, diameter {2.0 * rod.radius:.4g} m): rapier-dlo's links are "
-                    "capsules, each at least as long as it is thick"
-                )
         layouts = [_layout(rod) for rod in scenario.rods]
         # Only the DLO's near end can be driven (by its near gripper): the rod whose near end
         # is, or else the first that is driven or loaded, is the scene's DLO.
@@ -301,7 +292,19 @@ class RapierDloSolver:
             settle_seconds: 0.0,
             duration: {scenario.duration!r},
         )"""
-        return Scene.from_ron(text, "cosseratbench scenario"), primary, layouts
+        try:
+            scene = Scene.from_ron(text, "cosseratbench scenario")
+        except ValueError as refusal:
+            # The scene's own rule, in its single precision: a link no shorter than the rod's
+            # radius. Anything else it refuses is a fault of this adapter, and raised as is.
+            if re.search(r"field `[^`]*\bradius`", str(refusal)) is None:
+                raise
+            rod = max(scenario.rods, key=lambda r: r.radius / r.length)
+            raise NotImplementedError(
+                f"elements shorter than the rod's radius ({n_elements} elements of "
+                f"{rod.length / n_elements:.4g} m, radius {rod.radius:.4g} m): {refusal}"
+            ) from refusal
+        return scene, primary, layouts
 
     def _rod(self, scenario: Scenario, rod: Rod, layout: _Layout, n_elements: int) -> str:
         """One rod as a scene's rod description (a ``dlo`` or an ``other_rods[i].rod``)."""

@@ -45,6 +45,10 @@ def test_the_cantilever_bends_as_beam_theory_says(solver):
     assert trajectory.directors[0].shape == (101, 20, 3)
     # The suite's own metric: 7.4e-2 and 7.3e-2 for its MuJoCo and PyElastica rows.
     assert tip_deflection_error(scenario, trajectory) < 2e-3
+    # At the suite's finer resolution a 2.5 cm element is shorter than the 4 cm thick rod;
+    # its links within a hairpin of each other must not push each other apart.
+    trajectory = solver.run(scenario, n_elements=40, n_frames=101)
+    assert tip_deflection_error(scenario, trajectory) < 2e-3
 
 
 def test_the_pendulum_keeps_its_swing_and_its_period(solver):
@@ -104,9 +108,9 @@ def test_what_the_adapter_cannot_map_is_unsupported_not_wrong(solver):
     two_driven = Scenario(rods=rods, duration=1.0, quasi_static=True)
     with pytest.raises(NotImplementedError, match="near ends on 2 rods"):
         solver.run(two_driven, n_elements=10, n_frames=11)
-    # The cantilever is 4 cm thick: 40 elements of 2.5 cm cannot be capsules.
-    with pytest.raises(NotImplementedError, match="thick"):
-        solver.run(cantilever.scenario, n_elements=40, n_frames=11)
+    # The cantilever's radius is 2 cm: 60 elements of 1.7 cm are shorter than it.
+    with pytest.raises(NotImplementedError, match="shorter than the rod's radius"):
+        solver.run(cantilever.scenario, n_elements=60, n_frames=11)
 
 
 def test_two_ropes_crossing_rest_one_on_the_other(solver):

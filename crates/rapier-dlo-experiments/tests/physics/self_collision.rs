@@ -1,9 +1,12 @@
 //! The rope collides with itself: a coil dropped on a table piles up instead of sinking into
-//! itself, and a rope dragged across itself rides over instead of passing through.
+//! itself (a rope thicker than its links too), and a rope dragged across itself rides over
+//! instead of passing through.
 
 use crate::common;
 
+use rapier_dlo::Scene;
 use rapier_dlo::scene::curve::segment_distance;
+use rapier_dlo::scene::{InitialShape, Positive};
 use rapier_dlo::sim::DloWorld;
 use rapier3d::math::Vector;
 
@@ -15,17 +18,17 @@ const TOLERANCE: f32 = 1.5e-3;
 
 /// The shipped coil scene (a soft 1 m rope that starts as a helix of two turns standing on
 /// a table), with self-collision on or off.
-fn coil_scene(self_collision: bool) -> rapier_dlo::Scene {
+fn coil_scene(self_collision: bool) -> Scene {
     let mut scene = common::shipped_scene("coil.ron");
     scene.physics.self_collision = self_collision;
     scene
 }
 
-/// Drops the coil and lets it come to rest; returns the closest approach of two links that are
-/// not neighbours at rest, the largest link speed then, and how far the lowest link centre
-/// sits above the table.
-fn drop_coil(self_collision: bool) -> (f32, f32, f32) {
-    let mut world = DloWorld::new(&coil_scene(self_collision)).unwrap();
+/// Drops the coil and lets it come to rest; returns the closest approach of two links that can
+/// touch at rest, the largest link speed then, and how far the lowest link centre sits above
+/// the table.
+fn drop_coil(scene: &Scene) -> (f32, f32, f32) {
+    let mut world = DloWorld::new(scene).unwrap();
     for _ in 0..100 {
         world.step_command(&[]).unwrap();
     }
@@ -43,28 +46,53 @@ fn drop_coil(self_collision: bool) -> (f32, f32, f32) {
     (closest, speed, lowest)
 }
 
-#[test]
-fn a_coil_dropped_on_a_table_rests_on_itself() {
-    let radius = coil_scene(true).dlo.radius.get();
-    let diameter = 2.0 * radius;
-    let (closest, speed, lowest) = drop_coil(true);
-    println!("self-collision on: closest {closest:.5} m, speed {speed:.4} m/s, lowest {lowest:.5}");
-    assert!(speed < 0.01, "the coil is still moving at {speed} m/s");
+/// Drops the coil of `scene` and checks that it comes to rest on the table and on itself: still,
+/// no link sunk into the table, and no two links that can touch inside each other.
+fn assert_rests_on_itself(scene: &Scene, label: &str) {
+    let radius = scene.dlo.radius.get();
+    let (closest, speed, lowest) = drop_coil(scene);
+    println!("{label}: closest {closest:.5} m, speed {speed:.4} m/s, lowest {lowest:.5}");
+    assert!(
+        speed < 0.01,
+        "{label}: the coil is still moving at {speed} m/s"
+    );
     assert!(
         lowest > radius - TOLERANCE,
-        "a link sank into the table ({lowest} m)"
+        "{label}: a link sank into the table ({lowest} m)"
     );
     assert!(
-        closest >= diameter - TOLERANCE,
-        "two links came to rest {closest} m apart, inside each other (diameter {diameter} m)"
+        closest >= 2.0 * radius - TOLERANCE,
+        "{label}: two links came to rest {closest} m apart, inside each other \
+         (diameter {} m)",
+        2.0 * radius
     );
+}
+
+#[test]
+fn a_coil_dropped_on_a_table_rests_on_itself() {
+    assert_rests_on_itself(&coil_scene(true), "self-collision on");
     // The same drop without self-collision sinks through itself: the check above can fail.
-    let (through, _, _) = drop_coil(false);
+    let diameter = 2.0 * coil_scene(true).dlo.radius.get();
+    let (through, _, _) = drop_coil(&coil_scene(false));
     println!("self-collision off: closest {through:.5} m");
     assert!(
         through < diameter - TOLERANCE,
         "without self-collision the coil should pass through itself ({through} m)"
     );
+}
+
+#[test]
+fn a_coil_of_a_rope_thicker_than_its_links_rests_on_itself() {
+    // The coil's 25 mm links on a rope 35 mm thick, in turns 5 cm apart: links up to three
+    // apart along the rope (closer than a hairpin) never touch each other, the turns do.
+    let mut scene = coil_scene(true);
+    let radius = 0.0175;
+    scene.dlo.radius = Positive::new(radius).unwrap();
+    if let InitialShape::Helix { pitch, .. } = &mut scene.dlo.shape {
+        *pitch = Positive::new(0.05).unwrap();
+    }
+    scene.dlo.fixed_end[2] = radius + 0.0005;
+    assert_rests_on_itself(&scene, "a rope thicker than its links");
 }
 
 /// A soft rope lying on the table, nearly straight; its gripper, 3 cm above the table, drags

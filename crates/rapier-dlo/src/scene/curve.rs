@@ -148,7 +148,7 @@ fn along_polyline(corners: &[Vec3], ends: &[f32], s: f32) -> Vec3 {
 /// axes)`, for the validation of a shape that must not start inside itself.
 pub(super) fn closest_links(points: &[Vec3], apart: usize) -> Option<(usize, usize, f32)> {
     let axes: Vec<(Vec3, Vec3)> = points.windows(2).map(|p| (p[0], p[1])).collect();
-    closest_apart(&axes, apart)
+    closest_segments_apart(&axes, apart)
 }
 
 /// How far apart along a rope of `radius` in links of `link_length` two links must be to
@@ -163,15 +163,26 @@ pub fn first_touching_apart(radius: f32, link_length: f32) -> usize {
         .expect("a link has a length")
 }
 
-/// The two segments of a chain, not neighbours in it (`i + 1 < j`), that come closest, and
-/// their distance; `None` for fewer than three. Every pair is measured, so the cost is
-/// quadratic in the segments.
-pub fn closest_non_neighbours(segments: &[(Vec3, Vec3)]) -> Option<(usize, usize, f32)> {
-    closest_apart(segments, 2)
-}
-
-/// [`closest_non_neighbours`] of the segments at least `apart` apart in the chain.
-fn closest_apart(segments: &[(Vec3, Vec3)], apart: usize) -> Option<(usize, usize, f32)> {
+/// The two segments of a chain at least `apart` apart in it (`i + apart <= j`; 2 for every
+/// pair that is not neighbours) that come closest, and their distance; `None` where no pair
+/// is that far apart. Every pair is measured, so the cost is quadratic in the segments.
+///
+/// ```
+/// use glam::Vec3;
+/// use rapier_dlo::scene::curve::closest_segments_apart;
+/// // A hairpin: the first and last of three segments lie 1 apart.
+/// let segments = [
+///     (Vec3::ZERO, Vec3::X),
+///     (Vec3::X, Vec3::new(1.0, 1.0, 0.0)),
+///     (Vec3::new(1.0, 1.0, 0.0), Vec3::Y),
+/// ];
+/// assert_eq!(closest_segments_apart(&segments, 2), Some((0, 2, 1.0)));
+/// assert_eq!(closest_segments_apart(&segments, 3), None);
+/// ```
+pub fn closest_segments_apart(
+    segments: &[(Vec3, Vec3)],
+    apart: usize,
+) -> Option<(usize, usize, f32)> {
     let mut closest: Option<(usize, usize, f32)> = None;
     for (i, a) in segments.iter().enumerate() {
         for (j, b) in segments.iter().enumerate().skip(i + apart) {

@@ -6,6 +6,10 @@ use super::{
 use super::{dot, norm, normalize};
 use crate::common::gripper_kinds;
 
+/// The relative slack of the radius-against-link check: a few `f32` roundings of
+/// `length / links`, so that a radius equal to the link in decimal is accepted.
+const LINK_ROUNDING: f32 = 1e-6;
+
 /// The error of a check failed by a scene or rod built in code (no file, no position).
 fn in_memory((field, message): (String, String)) -> SceneError {
     SceneError::Invalid {
@@ -18,7 +22,7 @@ fn in_memory((field, message): (String, String)) -> SceneError {
 }
 
 impl Scene {
-    /// Checks everything that relates several fields (a radius that fits in a link, a control
+    /// Checks everything that relates several fields (a radius no longer than a link, a control
     /// period that is a whole number of physics steps, task features that exist, ...). Files
     /// are checked on load; a scene built or changed in code is checked by every entry point
     /// that runs it, and can be checked here first.
@@ -30,7 +34,7 @@ impl Scene {
     /// ```
     /// use rapier_dlo::scene::{Positive, Scene};
     /// let mut scene = Scene::default();
-    /// scene.dlo.radius = Positive::new(0.05).unwrap(); // 0.1 m thick, in 25 mm links
+    /// scene.dlo.radius = Positive::new(0.05).unwrap(); // a 5 cm radius in 25 mm links
     /// let err = scene.validate().unwrap_err();
     /// assert_eq!(err.field(), Some("dlo.radius"));
     /// ```
@@ -799,12 +803,17 @@ impl DloSpec {
         let bad = |f: &str, m: String| Err((f.to_string(), m));
         let d = self;
         let link_length = d.length.get() / d.links.get() as f32;
-        if d.radius.get() * 2.0 > link_length {
+        // Links within a hairpin (`pi r`) of each other along the rope are kept out of contact
+        // (`first_touching_apart`), so a link shorter than the rope is thick is fine; one
+        // shorter than the radius resolves detail finer than the cross-section, which a rod
+        // model does not describe, at the cost of more such pairs. The tolerance lets a link
+        // that equals the radius in decimal through the rounding of `length / links`.
+        if d.radius.get() > link_length * (1.0 + LINK_ROUNDING) {
             return bad(
                 "dlo.radius",
                 format!(
-                    "radius {} m does not fit in a link of {:.4} m ({} links over {} m): \
-                     the diameter must not be longer than a link",
+                    "radius {} m is longer than a link of {:.4} m ({} links over {} m): \
+                     a link must be at least as long as the rope's radius",
                     d.radius.get(),
                     link_length,
                     d.links.get(),
@@ -884,7 +893,7 @@ impl DloSpec {
         }
         // A curve must not start inside itself: Rapier would push the overlapping links apart
         // in the first step, or, without self-collision, leave them inside each other. Links
-        // too close along the rope to touch (a thick rope's second neighbours) never collide.
+        // too close along the rope to touch (a thick rope's nearest neighbours) never collide.
         let apart = super::curve::first_touching_apart(d.radius.get(), link_length);
         if let Some((i, j, gap)) =
             super::curve::joint_points(d).and_then(|p| super::curve::closest_links(&p, apart))

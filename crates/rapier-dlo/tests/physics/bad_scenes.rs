@@ -46,8 +46,9 @@ fn negative_length_is_refused() {
 }
 
 #[test]
-fn radius_larger_than_a_link_is_refused() {
-    let err = refuse("(\n  dlo: (\n    links: 20,\n    length: 0.5,\n    radius: 0.02,\n  ),\n)");
+fn radius_longer_than_a_link_is_refused() {
+    // 20 links over 0.5 m are 25 mm long; a 30 mm radius is longer.
+    let err = refuse("(\n  dlo: (\n    links: 20,\n    length: 0.5,\n    radius: 0.03,\n  ),\n)");
     assert!(
         matches!(
             err,

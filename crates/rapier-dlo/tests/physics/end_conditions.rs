@@ -7,9 +7,11 @@ use rapier_dlo::sim::DloWorld;
 
 /// The cosseratbench cantilever: 1 m, radius 2 cm, E = 1 MPa (EI = 0.1257 N m²), 1.257 kg,
 /// no gravity, 7.5 mN down at the tip. Damped (1.5 s) so it settles in 20 s: its first
-/// mode is 1.1 rad/s.
+/// mode is 1.1 rad/s. Past 25 links its links are shorter than it is thick (self-collision
+/// on: links within a hairpin of each other must not push each other apart), and past 50 the
+/// radius shrinks to a link's length, the shortest a link may be.
 fn loaded_cantilever(links: usize) -> DloWorld {
-    let radius = 0.02f32.min(0.4 / links as f32);
+    let radius = 0.02f32.min(1.0 / links as f32);
     let scene = common::inline_scene(&format!(
         "(
             physics: (gravity: (0, 0, 0)),
@@ -28,7 +30,7 @@ fn loaded_cantilever(links: usize) -> DloWorld {
 #[test]
 fn a_tip_load_bends_a_cantilever_by_f_l_cubed_over_three_ei() {
     let reference = 0.0075 / (3.0 * 0.125664);
-    for links in [20, 100] {
+    for links in [20, 40, 100] {
         let world = loaded_cantilever(links);
         let drop = -world.dlo().point_at(&world.physics.bodies, 1.0).z as f64;
         let err = (drop - reference).abs() / reference;

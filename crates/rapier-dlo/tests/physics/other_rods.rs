@@ -120,7 +120,7 @@ fn a_rod_pinned_at_both_ends_keeps_its_ends_and_sags() {
 
 #[test]
 fn a_bad_other_rod_is_refused_naming_its_field() {
-    let text = "(other_rods: [(), (rod: (links: 10, length: 0.1, radius: 0.01))])";
+    let text = "(other_rods: [(), (rod: (links: 10, length: 0.1, radius: 0.02))])";
     let err = Scene::from_ron_str("two_rods.ron", text).unwrap_err();
     assert_eq!(err.field(), Some("other_rods[1].rod.radius"), "{err}");
     let text = "(other_rods: [(rod: (fixed_end: (0, 0, NaN)))])";

@@ -193,9 +193,10 @@ fn insert_links(
 /// are short next to the rope's thickness, Rapier's only per-pair filter that needs no hooks
 /// from the app is a joint with its contacts disabled: a free joint (no axis locked, no motor,
 /// so no constraint rows) between the two links. Without it, thin links would press
-/// speculative contacts on their second neighbours all the time. Since a link is at least as
-/// long as the rope is thick (`2 r <= l`, checked on load), `pi r < 1.6 l`: only second
-/// neighbours are ever this close, one free joint per link at most.
+/// speculative contacts on their nearest neighbours all the time. A link is at least as long
+/// as the rope's radius (`r <= l`, checked on load), so `pi r < 4 l`: links up to four apart,
+/// three free joints per link at most (none while `pi r <= l`, one while
+/// `pi r <= 2 l`, which holds for links at least as long as the rope is thick).
 fn ignore_close_neighbours(sets: &mut RapierSets<'_>, links: &[RigidBodyHandle], c: &RodConstants) {
     let touching = crate::scene::curve::first_touching_apart(c.radius, c.link_length);
     for k in 2..touching.min(links.len()) {

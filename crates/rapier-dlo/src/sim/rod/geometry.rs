@@ -82,11 +82,13 @@ impl Dlo {
         }
     }
 
-    /// The closest approach of two links that are not neighbours: the pair `(i, j)`, `i + 1 <
-    /// j`, whose centrelines (each link's axis, a segment of the link's length) come closest,
-    /// and that distance. With [`DloBuilder::self_collision`] on, it stays at or above the rope's
-    /// diameter (less Rapier's contact tolerance) where the rope lies on itself. `None` for a
-    /// rope of fewer than three links.
+    /// The closest approach of two links that can touch: the pair `(i, j)` whose centrelines
+    /// (each link's axis, a segment of the link's length) come closest, and that distance, over
+    /// the links at least a hairpin (`pi r`) apart along the rope
+    /// ([`crate::scene::curve::first_touching_apart`]; where links are at least `pi r` long,
+    /// every pair that is not neighbours, `i + 1 < j`). With [`DloBuilder::self_collision`] on, it
+    /// stays at or above the rope's diameter (less Rapier's contact tolerance) where the rope
+    /// lies on itself. `None` for a rope too short for two links to touch.
     ///
     /// Every pair is measured: the cost is quadratic in the links (5,000 pairs at 100 links),
     /// for checks and tests, not for every step of a long run.
@@ -103,6 +105,10 @@ impl Dlo {
                 )
             })
             .collect();
-        crate::scene::curve::closest_non_neighbours(&axes)
+        let apart = crate::scene::curve::first_touching_apart(
+            self.constants.radius,
+            self.constants.link_length,
+        );
+        crate::scene::curve::closest_segments_apart(&axes, apart)
     }
 }
