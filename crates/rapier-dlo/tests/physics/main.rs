@@ -20,3 +20,4 @@ mod obstacle_shapes;
 mod other_rods;
 mod stretch;
 mod taut_rope;
+mod twist_buckling;

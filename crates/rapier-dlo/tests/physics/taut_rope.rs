@@ -25,6 +25,9 @@ fn pulled_past_its_length_the_gripper_stalls_instead_of_breaking_the_rope() {
         // 4 s away from the clamp at full speed: 40 cm past a rope whose chord is 2 cm short.
         let mut widest: f32 = 0.0;
         let mut at_2s = None;
+        // Over the last 2 s, the control periods in which the gripper pulled out faster than
+        // 1 cm/s, and those it ended stalled.
+        let (mut pulling, mut stalled_periods) = (0, 0);
         for k in 0..40 {
             world
                 .step_command(&[0.1, 0.0, 0.0])
@@ -33,6 +36,10 @@ fn pulled_past_its_length_the_gripper_stalls_instead_of_breaking_the_rope() {
             if k == 19 {
                 at_2s = world.gripper_position();
             }
+            if k >= 20 {
+                pulling += usize::from(world.achieved_command()[0] > 0.01);
+                stalled_periods += usize::from(world.gripper_loads()[0].stalled);
+            }
         }
         // Over the last 2 s, 20 cm of commanded pull: the gripper holds (or gives way).
         let travel = world.gripper_position().unwrap().x - at_2s.unwrap().x;
@@ -40,7 +47,8 @@ fn pulled_past_its_length_the_gripper_stalls_instead_of_breaking_the_rope() {
         let achieved = world.achieved_command()[0];
         println!(
             "{stretch:?}: stalled {stalled:.2} s of 4, weld gap at most {:.2} mm, tension {:.1} N, \
-             achieved {achieved:.3} m/s, {:.2} mm in the last 2 s",
+             achieved {achieved:.3} m/s, {:.2} mm in the last 2 s, pulling out in {pulling} of \
+             its 20 control periods",
             1e3 * widest,
             world.gripper_loads()[0].force.length(),
             1e3 * travel
@@ -52,11 +60,13 @@ fn pulled_past_its_length_the_gripper_stalls_instead_of_breaking_the_rope() {
             travel < 0.005,
             "{stretch:?}: pulled {travel} m in the last 2 s"
         );
+        // A grasp that slipped gives way until the weld has relaxed, then pulls again for a
+        // control period and slips again: a probe every second or so, never a follow.
         assert!(
-            achieved < 0.01,
-            "{stretch:?}: still pulling at {achieved} m/s"
+            pulling <= 4 && stalled_periods >= 16,
+            "{stretch:?}: pulled out in {pulling} of the last 20 control periods, \
+             stalled at the end of {stalled_periods}"
         );
-        assert!(world.gripper_loads()[0].stalled);
 
         // Eased off, it follows its command again, exactly.
         for _ in 0..20 {

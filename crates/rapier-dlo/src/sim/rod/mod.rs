@@ -18,8 +18,9 @@
 //! Rapier integrates the joint springs on the joint's accumulated angular coordinates, which
 //! drift away from the true relative rotation once a joint has turned about several axes.
 //! [`Dlo::prepare_step`] re-centres each spring's rest value every step so the restoring torque
-//! is always `-k log(R)` of the actual relative rotation `R`, and renormalises `R`, whose norm
-//! Rapier lets drift.
+//! is always that of the springs' energy `½ θᵀ K θ` at the actual relative rotation `R`
+//! (`θ = log R`: `-K θ`, and the terms a spherical joint's angular-velocity coordinates add
+//! where a joint is both twisted and bent), and renormalises `R`, whose norm Rapier lets drift.
 //!
 //! # Pieces
 //! A rod may be cut into several multibodies ([`DloBuilder::multibody_links`]): each piece

@@ -1,15 +1,9 @@
 //! The joints' bending and twisting springs: their stiffness and damping, the per-step re-centring
-//! of their rest values ([`Dlo::prepare_step`]) and the second-order integration.
+//! of their rest values on the torque of the springs' energy ([`Dlo::prepare_step`]) and the
+//! second-order integration.
 
 use super::*;
 
-/// Rapier 0.36 integrates a spherical joint's rotation as `exp(w dt) * R` in `f32` and never
-/// renormalises it, so the quaternion's norm drifts (by about 1e-4 per simulated minute here)
-/// and every link pose computed from it is scaled by the square of that norm: over an hour the
-/// gripper weld gap triples. The joint's rotation has no public setter, so the joint is rebuilt
-/// from the normalised rotation (its accumulated coordinates restart at `log R`, which the
-/// springs are re-centred on anyway). Velocities live in the multibody, not the joint, and are
-/// untouched.
 /// Sets rod joint `j`'s springs: bending and twisting about `rest` (the spring coordinates of
 /// a straight rod, see [`Dlo::prepare_step`]), and an extensible rod's axial spring at zero
 /// stretch.
@@ -26,6 +20,43 @@ pub(super) fn set_joint_springs(
     if let Some(k_axial) = c.joint_axial_stiffness(j) {
         joint.set_spring(0, k_axial, 0.0);
     }
+}
+
+/// The rest values that make rod joint `j`'s springs exert the torque of its energy
+/// `E = ½ θᵀ K θ` (`θ = log R`, `K = diag(k_twist, k_bend, k_bend)` in the joint's frame),
+/// given its accumulated coordinates `q`.
+///
+/// A spherical joint's velocity coordinates are its angular velocity `ω` in the parent's joint
+/// frame (`Ṙ = [ω] R`), not `θ̇`: `ω = J(θ) θ̇` with `J` the left Jacobian of `SO(3)`. The
+/// generalized force of `E` is therefore `−J(θ)⁻ᵀ K θ = −(Kθ + ½ θ × Kθ + β θ × (θ × Kθ))`,
+/// `β = 1/a² − cot(a/2) / (2a)` for `a = |θ|` (1/12 at 0, 1/π² at π), where Rapier's spring
+/// alone gives `−Kθ`. The missing terms vanish (exactly, as computed here) for an isotropic
+/// `K` and for a joint that only bends or only twists, but where a rod is both twisted and
+/// bent they turn part of the twisting moment into a bending one that no energy accounts for:
+/// a rod under twist then buckles at the wrong load, by an error first order in the link
+/// length. Rapier's force is `−k_i (q_i − rest_i)` per coordinate, so moving each rest by
+/// `f_i / k_i` adds the missing `f`. They are explicit: next to the implicit `−Kθ`, which
+/// takes the stiff modes down, their own stiffness, about `½ |k_twist − k_bend| |θ|`, stays
+/// small for a rod's rigidities (by this estimate; ten simulated minutes of the free-motion
+/// rope at `GJ` 3 and 10 times `EI` keep every invariant).
+fn spring_rests(q: [f32; 6], log: Vector, (k_twist, k_bend): (f32, f32)) -> [f32; 3] {
+    let k = Vector::new(k_twist, k_bend, k_bend);
+    // `θ × Kθ` written so that it is exactly zero for isotropic springs: with
+    // `Kθ = k_bend θ + (k_twist − k_bend) θₓ x̂`, it is `(k_twist − k_bend) θₓ (θ × x̂)`.
+    let mixed = (k_twist - k_bend) * log.x * Vector::new(0.0, log.z, -log.y);
+    let a = log.length();
+    let beta = if a < 0.05 {
+        1.0 / 12.0 + a * a / 720.0
+    } else {
+        // `(1 + cos a) / sin a = cot(a / 2)`: finite up to `a = pi`, the largest `log` gives.
+        1.0 / (a * a) - 1.0 / (2.0 * a * (0.5 * a).tan())
+    };
+    let missing = -(0.5 * mixed + beta * log.cross(mixed));
+    let rest = |i: usize| {
+        let shift = if k[i] > 0.0 { missing[i] / k[i] } else { 0.0 };
+        q[3 + i] - log[i] + shift
+    };
+    [rest(0), rest(1), rest(2)]
 }
 
 /// The length of one of Rapier's substeps under `params`, s: its `dt` split over its
@@ -85,6 +116,13 @@ fn make_springs_second_order(
     }
 }
 
+/// Rapier 0.36 integrates a spherical joint's rotation as `exp(w dt) * R` in `f32` and never
+/// renormalises it, so the quaternion's norm drifts (by about 1e-4 per simulated minute here)
+/// and every link pose computed from it is scaled by the square of that norm: over an hour the
+/// gripper weld gap triples. The joint's rotation has no public setter, so the joint is rebuilt
+/// from the normalised rotation (its accumulated coordinates restart at `log R`, which the
+/// springs are re-centred on anyway). Velocities live in the multibody, not the joint, and are
+/// untouched.
 fn renormalise_joint_rotation(joint: &mut MultibodyJoint) {
     let rotation = joint.joint_rot();
     if (rotation.length_squared() - 1.0).abs() <= 1e-6 {
@@ -143,9 +181,8 @@ impl Dlo {
                     return;
                 };
                 renormalise_joint_rotation(&mut link.joint);
-                let q = link.joint.coords();
                 let log = link.joint.joint_rot().to_scaled_axis();
-                let rest = [q[3] - log.x, q[4] - log.y, q[5] - log.z];
+                let rest = spring_rests(link.joint.coords(), log, c.joint_stiffness(j));
                 set_joint_springs(&mut link.joint, &c, j, rest);
             }
         }
