@@ -22,9 +22,9 @@ pub(super) fn set_joint_springs(
     }
 }
 
-/// The rest values that make rod joint `j`'s springs exert the torque of its energy
-/// `E = ½ θᵀ K θ` (`θ = log R`, `K = diag(k_twist, k_bend, k_bend)` in the joint's frame),
-/// given its accumulated coordinates `q`.
+/// The rest values that make a rod joint's springs, of stiffnesses `(k_twist, k_bend)`, exert
+/// the torque of their energy `E = ½ θᵀ K θ` (`θ = log R`, `K = diag(k_twist, k_bend, k_bend)`
+/// in the joint's frame), given the joint's accumulated coordinates `q`.
 ///
 /// A spherical joint's velocity coordinates are its angular velocity `ω` in the parent's joint
 /// frame (`Ṙ = [ω] R`), not `θ̇`: `ω = J(θ) θ̇` with `J` the left Jacobian of `SO(3)`. The
